@@ -1,0 +1,35 @@
+//! # drillsweep-model
+//!
+//! The coupled axial-torsional drill-string model of Vasconcellos and Savi
+//! (after Christoforou and Yigit, and Divenyi), its integrators, and the
+//! observers that reduce a trajectory to what a drilling engineer reads:
+//! the steady-state maxima of x, stick-slip and bit-bounce, and drilling
+//! metrics. This crate does no IO, spawns no threads and knows nothing of
+//! tables or the command line.
+//!
+//! ```
+//! use drillsweep_model::{Case, InitialState, Params, simulate};
+//! let mut case = Case::new(Params::default(), InitialState::Rotating);
+//! case.window.duration_s = 20.0;
+//! case.window.transient_s = 10.0;
+//! let s = simulate(&case, None).unwrap();
+//! println!("{} with {} maxima of x", s.regime.as_str(), s.x_max_m.len());
+//! ```
+#![doc = include_str!("../README.md")]
+
+pub mod bitrock;
+pub mod integrate;
+pub mod observe;
+pub mod params;
+pub mod reference;
+pub mod simulate;
+pub mod string;
+pub mod system;
+pub mod units;
+
+pub use integrate::{Method, SolveError, SolverOptions, SolverStats};
+pub use observe::{Criteria, Recorder, Regime, Sample};
+pub use params::{ParamError, Params};
+pub use simulate::{BitState, Case, InitialState, SimError, Summary, Window, simulate};
+pub use string::StringProperties;
+pub use system::DrillString;

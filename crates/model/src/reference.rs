@@ -1,0 +1,85 @@
+//! Reference problems reused by tests, examples and benchmarks: the four
+//! operating points of the paper's Section 3.
+
+use crate::observe::Regime;
+use crate::params::Params;
+use crate::units::{klbf_to_n, rpm_to_rad_s};
+
+/// One published operating point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperPoint {
+    /// Short name (`normal_1500m`).
+    pub name: &'static str,
+    /// Depth, m.
+    pub depth_m: f64,
+    /// Lithology.
+    pub lithology: &'static str,
+    /// Rotary speed, rpm.
+    pub omega_rpm: f64,
+    /// Nominal WOB, klbf.
+    pub f_b_klbf: f64,
+    /// Rock stiffness, N/m.
+    pub k_c_n_per_m: f64,
+    /// What the paper reports.
+    pub published: Regime,
+}
+
+/// The k_c read for the 1600 m case, N/m. The paper prints `1.83 N/m` (model
+/// notes item 9): the exponent is lost. 1.83e8 is the 1580 m value and
+/// gives both phenomena there, while 1600 m shows bit-bounce only, so the
+/// reading here is **1.83e7 N/m**: the same mantissa with one decade less,
+/// the geometric middle of the paper's range (6e6 to 1.83e8).
+pub const K_C_1600_M_READING: f64 = 1.83e7;
+
+/// The four points of Section 3, in the paper's order.
+pub const PAPER_POINTS: [PaperPoint; 4] = [
+    PaperPoint {
+        name: "normal_1500m",
+        depth_m: 1500.0,
+        lithology: "shale",
+        omega_rpm: 163.1,
+        f_b_klbf: 4.395,
+        k_c_n_per_m: 6e6,
+        published: Regime::Normal,
+    },
+    PaperPoint {
+        name: "stick_slip_1800m",
+        depth_m: 1800.0,
+        lithology: "shale",
+        omega_rpm: 171.0,
+        f_b_klbf: 4.29,
+        k_c_n_per_m: 1.09e7,
+        published: Regime::StickSlip,
+    },
+    PaperPoint {
+        name: "bit_bounce_1600m",
+        depth_m: 1600.0,
+        lithology: "basalt",
+        omega_rpm: 176.4,
+        f_b_klbf: 4.96,
+        k_c_n_per_m: K_C_1600_M_READING,
+        published: Regime::BitBounce,
+    },
+    PaperPoint {
+        name: "both_1580m",
+        depth_m: 1580.0,
+        lithology: "basalt",
+        omega_rpm: 176.4,
+        f_b_klbf: 4.96,
+        k_c_n_per_m: 1.83e8,
+        published: Regime::StickSlipAndBitBounce,
+    },
+];
+
+impl PaperPoint {
+    /// `base` with this point's depth, operating point and formation.
+    pub fn apply(&self, base: &Params) -> Params {
+        let mut p = base.clone();
+        p.operating.depth_m = self.depth_m;
+        p.operating.omega_mr_rad_s = rpm_to_rad_s(self.omega_rpm);
+        p.operating.f_b_n = klbf_to_n(self.f_b_klbf);
+        p.formation.k_c_n_per_m = self.k_c_n_per_m;
+        p.formation.lithology = self.lithology.to_owned();
+        p
+    }
+}

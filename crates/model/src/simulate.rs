@@ -1,0 +1,277 @@
+//! One case, start to summary.
+
+use std::f64::consts::PI;
+
+use serde::{Deserialize, Serialize};
+
+use crate::bitrock::rop_eq8_m_per_s;
+use crate::integrate::{SolveError, SolverOptions, SolverStats, integrate};
+use crate::observe::{Criteria, Recorder, Regime, SummaryObserver};
+use crate::params::{ParamError, Params};
+use crate::system::{DrillString, State};
+use crate::units::m_per_s_to_m_per_h;
+
+/// The state of the string at an instant, enough to continue a run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BitState {
+    /// Axial displacement x, m.
+    pub x_m: f64,
+    /// Axial velocity x', m/s.
+    pub v_m_s: f64,
+    /// Twist phi - phi_mr, rad (negative when the table leads the bit).
+    pub twist_rad: f64,
+    /// Bit speed phi', rad/s.
+    pub phi_dot_rad_s: f64,
+    /// Rotary-table angle modulo 2 pi, rad (keeps the phase of the surface
+    /// profile `s0 sin(n_b phi)` across a continuation).
+    pub phi_mr_rad: f64,
+}
+
+/// How a run starts.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InitialState {
+    /// The bit rests on the rock at its static penetration (WOB = F_b), the
+    /// string untwisted and still; the table starts turning at omega_mr.
+    Rest,
+    /// The bit turns at omega_mr, the string wound up to the static torque
+    /// `k_t theta = -(TOB(F_b, omega_mr) + c_t omega_mr)`.
+    Rotating,
+    /// A given state (continuation from a previous run).
+    Given(BitState),
+}
+
+/// The simulated time window.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Window {
+    /// Total simulated time, s.
+    pub duration_s: f64,
+    /// Transient discarded before the steady-state window, s.
+    pub transient_s: f64,
+}
+
+impl Default for Window {
+    fn default() -> Self {
+        Self { duration_s: 200.0, transient_s: 150.0 }
+    }
+}
+
+/// Everything that defines one run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Case {
+    /// Model parameters.
+    pub params: Params,
+    /// Initial state.
+    pub start: InitialState,
+    /// Time window.
+    pub window: Window,
+    /// Solver options.
+    pub solver: SolverOptions,
+    /// Classification thresholds.
+    pub criteria: Criteria,
+}
+
+impl Case {
+    /// A case with default window, solver and criteria.
+    pub fn new(params: Params, start: InitialState) -> Self {
+        Self {
+            params,
+            start,
+            window: Window::default(),
+            solver: SolverOptions::default(),
+            criteria: Criteria::default(),
+        }
+    }
+}
+
+/// Why a case could not be simulated.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// A parameter is invalid.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// The window is invalid.
+    #[error("window: {0}")]
+    Window(&'static str),
+    /// A solver option is invalid.
+    #[error("solver: {0}")]
+    Solver(&'static str),
+    /// The integration failed.
+    #[error("integration failed: {0}")]
+    Solve(#[from] SolveError),
+}
+
+/// The steady-state summary of one run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Regime.
+    pub regime: Regime,
+    /// Stick-slip seen in the window.
+    pub stick: bool,
+    /// Bit-bounce seen in the window.
+    pub bounce: bool,
+    /// Fraction of the window with `phi' <= stick speed`.
+    pub stick_fraction: f64,
+    /// Fraction of the window with `x <= s0 sin(n_b phi)`.
+    pub bounce_fraction: f64,
+    /// Stick-slip severity `(max phi' - min phi') / (2 omega_mr)`.
+    pub ssi: f64,
+    /// Entries into stick in the window.
+    pub stick_events: u64,
+    /// Losses of contact in the window.
+    pub contact_losses: u64,
+    /// Local maxima of x in the window, m, in time order.
+    pub x_max_m: Vec<f64>,
+    /// Times of those maxima, s.
+    pub x_max_t_s: Vec<f64>,
+    /// Smallest bit speed, rad/s.
+    pub bit_speed_min_rad_s: f64,
+    /// Largest bit speed, rad/s.
+    pub bit_speed_max_rad_s: f64,
+    /// Mean bit speed, rad/s.
+    pub bit_speed_mean_rad_s: f64,
+    /// Smallest gap `x - s0 sin(n_b phi)`, m (negative: the bit left the rock).
+    pub min_gap_m: f64,
+    /// Mean weight on bit, N.
+    pub wob_mean_n: f64,
+    /// Mean torque on bit, N m.
+    pub tob_mean_n_m: f64,
+    /// Mean rotary power at the bit, W.
+    pub bit_power_mean_w: f64,
+    /// Rate of penetration: time mean of eq. 8 with the instantaneous WOB
+    /// and bit speed (zero off bottom and in stick), m/h.
+    pub rop_m_per_h: f64,
+    /// Eq. 8 at the nominal operating point, m/h.
+    pub rop_nominal_m_per_h: f64,
+    /// Mechanical specific energy `WOB/A + P/(A ROP)` with A the hole area
+    /// and P the mean bit power (`2 pi N T` for a steady torque), Pa.
+    /// `None` when the bit does not drill (ROP = 0).
+    pub mse_pa: Option<f64>,
+    /// Solver work.
+    pub stats: SolverStats,
+    /// State at the end of the run (for continuation).
+    pub final_state: BitState,
+}
+
+/// The initial state vector and table angle of a start.
+pub fn initial_state(p: &Params, start: &InitialState) -> (State, f64) {
+    let sys = DrillString::new(p, 0.0);
+    let x_s = sys.static_x_m();
+    match start {
+        InitialState::Rest => (State::new(x_s, 0.0, 0.0, 0.0), 0.0),
+        InitialState::Rotating => {
+            let w = sys.omega;
+            let y = State::new(x_s, 0.0, 0.0, w);
+            let tob = sys.forces(0.0, &y).tob_n_m;
+            let twist = -(tob + sys.c_t * w) / sys.props.k_t_n_m_per_rad;
+            (State::new(x_s, 0.0, twist, w), 0.0)
+        }
+        InitialState::Given(s) => {
+            (State::new(s.x_m, s.v_m_s, s.twist_rad, s.phi_dot_rad_s), s.phi_mr_rad)
+        }
+    }
+}
+
+/// The largest step for a case: a fraction of its shortest period.
+pub fn max_step_s(sys: &DrillString, fraction: f64) -> f64 {
+    let p = &sys.props;
+    let w_axial = ((p.k_a_n_per_m + sys.k_c) / p.m_a_kg).sqrt();
+    let w_tors = (p.k_t_n_m_per_rad / p.i_t_kg_m2).sqrt();
+    let w_surface = sys.n_b * sys.omega;
+    let w_max = w_axial.max(w_tors).max(w_surface);
+    fraction * 2.0 * PI / w_max
+}
+
+fn check_case(case: &Case) -> Result<(), SimError> {
+    case.params.validate()?;
+    let w = &case.window;
+    if !(w.duration_s.is_finite() && w.duration_s > 0.0) {
+        return Err(SimError::Window("duration_s must be a finite number > 0"));
+    }
+    if !(w.transient_s.is_finite() && w.transient_s >= 0.0 && w.transient_s < w.duration_s) {
+        return Err(SimError::Window("transient_s must be >= 0 and less than duration_s"));
+    }
+    let s = &case.solver;
+    if !(s.rtol.is_finite() && s.rtol > 0.0 && s.rtol < 1.0) {
+        return Err(SimError::Solver("rtol must be in (0, 1)"));
+    }
+    let atol = [s.atol_x_m, s.atol_v_m_s, s.atol_twist_rad, s.atol_w_rad_s];
+    if atol.iter().any(|a| !(a.is_finite() && *a > 0.0)) {
+        return Err(SimError::Solver("absolute tolerances must be finite and > 0"));
+    }
+    if !(s.max_step_period_fraction.is_finite() && s.max_step_period_fraction > 0.0) {
+        return Err(SimError::Solver("max_step_period_fraction must be > 0"));
+    }
+    if !(s.initial_step_s.is_finite() && s.initial_step_s > 0.0) {
+        return Err(SimError::Solver("initial_step_s must be > 0"));
+    }
+    Ok(())
+}
+
+/// Runs one case and reduces it to its steady-state summary. With a
+/// recorder, also records the time history (the recorder chooses its own
+/// interval and start).
+pub fn simulate(case: &Case, recorder: Option<&mut Recorder>) -> Result<Summary, SimError> {
+    check_case(case)?;
+    let p = &case.params;
+    let (y0, phi_mr0) = initial_state(p, &case.start);
+    let sys = DrillString::new(p, phi_mr0);
+    let h_max = max_step_s(&sys, case.solver.max_step_period_fraction);
+    let w = case.window;
+    let mut obs = SummaryObserver::new(w.transient_s, &case.criteria, p.rop.c1, p.rop.c2_m_per_s);
+    let mut stats = SolverStats::default();
+    let y_end = match recorder {
+        Some(rec) => integrate(&sys, &case.solver, h_max, 0.0, y0, w.duration_s, &mut (&mut obs, rec), &mut stats)?,
+        None => integrate(&sys, &case.solver, h_max, 0.0, y0, w.duration_s, &mut obs, &mut stats)?,
+    };
+    Ok(summarise(&sys, p, &obs, stats, y_end, w.duration_s))
+}
+
+fn summarise(
+    sys: &DrillString,
+    p: &Params,
+    obs: &SummaryObserver,
+    stats: SolverStats,
+    y_end: State,
+    t_end: f64,
+) -> Summary {
+    let span = obs.covered_s.max(f64::MIN_POSITIVE);
+    let stick = obs.stick_time_s > 0.0;
+    let bounce = obs.bounce_time_s > 0.0;
+    let [wob, tob, power, rop_len] = obs.integrals.map(|v| v / span);
+    let area = PI * p.bit.radius_m.powi(2);
+    let rop = rop_len; // m/s
+    let mse = (rop > 0.0).then(|| wob / area + power / (area * rop));
+    let omega = p.operating.omega_mr_rad_s;
+    Summary {
+        regime: Regime::from_flags(stick, bounce),
+        stick,
+        bounce,
+        stick_fraction: obs.stick_time_s / span,
+        bounce_fraction: obs.bounce_time_s / span,
+        ssi: (obs.w_range.1 - obs.w_range.0) / (2.0 * omega),
+        stick_events: obs.stick_entries,
+        contact_losses: obs.contact_losses,
+        x_max_m: obs.x_max.iter().map(|m| m.1).collect(),
+        x_max_t_s: obs.x_max.iter().map(|m| m.0).collect(),
+        bit_speed_min_rad_s: obs.w_range.0,
+        bit_speed_max_rad_s: obs.w_range.1,
+        bit_speed_mean_rad_s: obs.turned_rad / span,
+        min_gap_m: obs.min_gap_m,
+        wob_mean_n: wob,
+        tob_mean_n_m: tob,
+        bit_power_mean_w: power,
+        rop_m_per_h: m_per_s_to_m_per_h(rop),
+        rop_nominal_m_per_h: m_per_s_to_m_per_h(rop_eq8_m_per_s(&p.rop, p.operating.f_b_n, omega)),
+        mse_pa: mse,
+        stats,
+        final_state: BitState {
+            x_m: y_end[0],
+            v_m_s: y_end[1],
+            twist_rad: y_end[2],
+            phi_dot_rad_s: y_end[3],
+            phi_mr_rad: sys.phi_mr(t_end).rem_euclid(2.0 * PI),
+        },
+    }
+}

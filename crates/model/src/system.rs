@@ -1,0 +1,340 @@
+//! The equations of motion (eqs. 1 to 13), compiled for one case.
+//!
+//! State `y = (x, v, theta, w)`: bit axial displacement x (m, 0 at first
+//! contact, positive into the rock), its velocity v (m/s), the twist
+//! `theta = phi - phi_mr` (rad; phi the bit angle, `phi_mr = phi_mr0 + omega_mr
+//! t` the rotary table) and the bit speed `w = phi'` (rad/s). The twist is
+//! integrated instead of phi so that error control sees a bounded quantity;
+//! `phi = theta + phi_mr` is recovered exactly.
+//!
+//! ```text
+//! m_a x'' + c_a x' + k_a x = F_0 - WOB
+//! I_t w'  + c_t w  + k_t theta = -TOB
+//! g   = x - s0 sin(n_b phi)
+//! WOB = k_c g                       for g >= eta
+//!     = k_c (g + eta)^2 / (4 eta)   for |g| < eta   (C1 blend; or printed)
+//!     = 0                           for g <= -eta
+//! TOB = WOB (2/3 r_h mu(w) + zeta sqrt(r_h delta_c) s(w))
+//! ```
+//! with `s(w) = (2/pi) atan(eps w)` and `mu(w) = s(w) m(w)` the friction law.
+
+use nalgebra::{Matrix4, Vector4};
+
+use crate::bitrock::{
+    depth_of_cut_m, direction_factor, direction_factor_dw, friction_magnitude, rop_eq8_m_per_s,
+};
+use crate::params::{ContactBand, CuttingTorque, DepthOfCut, FrictionLaw, Params};
+use crate::string::StringProperties;
+
+/// State vector `(x [m], v [m/s], theta [rad], w [rad/s])`.
+pub type State = Vector4<f64>;
+
+/// Forces at the bit at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BitForces {
+    /// Gap function `g = x - s0 sin(n_b phi)`, m (contact for g > 0).
+    pub gap_m: f64,
+    /// Weight on bit, N.
+    pub wob_n: f64,
+    /// Torque on bit, N m (positive resists positive rotation).
+    pub tob_n_m: f64,
+}
+
+/// All constants of the right-hand side of one case, precomputed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DrillString {
+    /// Lumped string properties at the case's depth.
+    pub props: StringProperties,
+    /// Axial damping, N s/m.
+    pub c_a: f64,
+    /// Torsional damping, N m s/rad.
+    pub c_t: f64,
+    /// Static axial pre-load F_0 = F_b (1 + k_a/k_c), N.
+    pub f_0_n: f64,
+    /// Rotary speed, rad/s.
+    pub omega: f64,
+    /// Table angle at t = 0, rad.
+    pub phi_mr0: f64,
+    /// Rock stiffness, N/m.
+    pub k_c: f64,
+    /// Surface amplitude, m.
+    pub s0: f64,
+    /// Peaks per revolution.
+    pub n_b: f64,
+    /// Band half-width, m.
+    pub eta: f64,
+    /// Friction arm 2/3 r_h, m.
+    pub r_f: f64,
+    /// Cutting arm zeta sqrt(r_h delta_c), m.
+    pub r_cut: f64,
+    /// eps, s/rad.
+    pub eps: f64,
+    /// tau, s/rad.
+    pub tau: f64,
+    /// Static friction coefficient.
+    pub mu_e: f64,
+    /// Dynamic friction coefficient.
+    pub mu_d: f64,
+    /// Friction law.
+    pub friction: FrictionLaw,
+    /// Contact band.
+    pub contact: ContactBand,
+    /// Cutting torque form.
+    pub cutting: CuttingTorque,
+    /// Depth of cut used in the cutting torque, m.
+    pub delta_c_m: f64,
+}
+
+/// Weights of the friction and cutting terms as functions of the gap, and
+/// their slopes: TOB = wf(g) r_f mu(w) + wc(g) r_cut s(w).
+struct Weights {
+    wob: f64,
+    dwob: f64,
+    wf: f64,
+    dwf: f64,
+    wc: f64,
+    dwc: f64,
+}
+
+impl DrillString {
+    /// Compiles a validated parameter set. `phi_mr0_rad` is the table angle at
+    /// t = 0 (continuation keeps the surface phase).
+    pub fn new(p: &Params, phi_mr0_rad: f64) -> Self {
+        let props = StringProperties::at_depth(&p.string, p.operating.depth_m);
+        let omega = p.operating.omega_mr_rad_s;
+        let delta_c_m = match p.laws.depth_of_cut {
+            DepthOfCut::RopEq8 => {
+                depth_of_cut_m(rop_eq8_m_per_s(&p.rop, p.operating.f_b_n, omega), omega)
+            }
+            DepthOfCut::Fixed => p.bit.fixed_depth_of_cut_m,
+        };
+        let k_c = p.formation.k_c_n_per_m;
+        Self {
+            props,
+            c_a: p.damping.c_a_n_s_per_m,
+            c_t: p.damping.c_t_n_m_s_per_rad,
+            f_0_n: p.operating.f_b_n * (1.0 + props.k_a_n_per_m / k_c),
+            omega,
+            phi_mr0: phi_mr0_rad,
+            k_c,
+            s0: p.formation.s0_m,
+            n_b: f64::from(p.formation.n_b),
+            eta: p.smoothing.eta_m,
+            r_f: 2.0 / 3.0 * p.bit.radius_m,
+            r_cut: p.bit_rock.zeta * (p.bit.radius_m * delta_c_m).sqrt(),
+            eps: p.smoothing.eps_s_per_rad,
+            tau: p.smoothing.tau_s_per_rad,
+            mu_e: p.bit_rock.mu_e,
+            mu_d: p.bit_rock.mu_d,
+            friction: p.laws.friction,
+            contact: p.laws.contact,
+            cutting: p.laws.cutting,
+            delta_c_m,
+        }
+    }
+
+    /// Rotary-table angle at time t, rad.
+    #[inline]
+    pub fn phi_mr(&self, t: f64) -> f64 {
+        self.phi_mr0 + self.omega * t
+    }
+
+    /// Bit angle phi at time t for state y, rad.
+    #[inline]
+    pub fn phi(&self, t: f64, y: &State) -> f64 {
+        y[2] + self.phi_mr(t)
+    }
+
+    /// Gap `g = x - s0 sin(n_b phi)`, m.
+    #[inline]
+    pub fn gap(&self, t: f64, y: &State) -> f64 {
+        y[0] - self.s0 * (self.n_b * self.phi(t, y)).sin()
+    }
+
+    #[inline]
+    fn weights(&self, g: f64) -> Weights {
+        let (k, e) = (self.k_c, self.eta);
+        if g >= e {
+            let w = k * g;
+            Weights { wob: w, dwob: k, wf: w, dwf: k, wc: w, dwc: k }
+        } else if g <= -e {
+            Weights { wob: 0.0, dwob: 0.0, wf: 0.0, dwf: 0.0, wc: 0.0, dwc: 0.0 }
+        } else {
+            match self.contact {
+                ContactBand::C1Blend => {
+                    let w = k * (g + e) * (g + e) / (4.0 * e);
+                    let dw = k * (g + e) / (2.0 * e);
+                    Weights { wob: w, dwob: dw, wf: w, dwf: dw, wc: w, dwc: dw }
+                }
+                ContactBand::Printed => Weights {
+                    wob: k * (g + e),
+                    dwob: k,
+                    wf: k * e,
+                    dwf: 0.0,
+                    wc: k * (g + e) / 2.0,
+                    dwc: k / 2.0,
+                },
+            }
+        }
+    }
+
+    /// Friction coefficient mu(w) and the cutting direction factor, with
+    /// their derivatives in w.
+    #[inline]
+    fn speed_terms(&self, w: f64) -> (f64, f64, f64, f64) {
+        let s = direction_factor(self.eps, w);
+        let ds = direction_factor_dw(self.eps, w);
+        let (m, dm) = friction_magnitude(self.friction, self.mu_e, self.mu_d, self.tau, w);
+        let (c, dc) = match self.cutting {
+            CuttingTorque::Regularised => (s, ds),
+            CuttingTorque::Printed => (1.0, 0.0),
+        };
+        (s * m, ds * m + s * dm, c, dc)
+    }
+
+    /// WOB, TOB and gap at (t, y).
+    pub fn forces(&self, t: f64, y: &State) -> BitForces {
+        let g = self.gap(t, y);
+        let wt = self.weights(g);
+        let (mu, _, c, _) = self.speed_terms(y[3]);
+        BitForces { gap_m: g, wob_n: wt.wob, tob_n_m: wt.wf * self.r_f * mu + wt.wc * self.r_cut * c }
+    }
+
+    /// The right-hand side y' = f(t, y).
+    #[inline]
+    pub fn rhs(&self, t: f64, y: &State) -> State {
+        let p = &self.props;
+        let f = self.forces(t, y);
+        Vector4::new(
+            y[1],
+            (self.f_0_n - self.c_a * y[1] - p.k_a_n_per_m * y[0] - f.wob_n) / p.m_a_kg,
+            y[3] - self.omega,
+            (-self.c_t * y[3] - p.k_t_n_m_per_rad * y[2] - f.tob_n_m) / p.i_t_kg_m2,
+        )
+    }
+
+    /// The right-hand side together with its analytic Jacobian `df/dy` and
+    /// time derivative `df/dt`.
+    pub fn rhs_jac(&self, t: f64, y: &State) -> (State, Matrix4<f64>, State) {
+        let p = &self.props;
+        let phi = self.phi(t, y);
+        let (sn, cs) = (self.n_b * phi).sin_cos();
+        let g = y[0] - self.s0 * sn;
+        // dg/dtheta and dg/dt (phi = theta + phi_mr0 + omega t).
+        let dg_dth = -self.s0 * self.n_b * cs;
+        let dg_dt = dg_dth * self.omega;
+        let wt = self.weights(g);
+        let (mu, dmu, c, dc) = self.speed_terms(y[3]);
+        let tob = wt.wf * self.r_f * mu + wt.wc * self.r_cut * c;
+        let dtob_dg = wt.dwf * self.r_f * mu + wt.dwc * self.r_cut * c;
+        let dtob_dw = wt.wf * self.r_f * dmu + wt.wc * self.r_cut * dc;
+        let (m, i) = (p.m_a_kg, p.i_t_kg_m2);
+        let f = Vector4::new(
+            y[1],
+            (self.f_0_n - self.c_a * y[1] - p.k_a_n_per_m * y[0] - wt.wob) / m,
+            y[3] - self.omega,
+            (-self.c_t * y[3] - p.k_t_n_m_per_rad * y[2] - tob) / i,
+        );
+        #[rustfmt::skip]
+        let j = Matrix4::new(
+            0.0, 1.0, 0.0, 0.0,
+            (-p.k_a_n_per_m - wt.dwob) / m, -self.c_a / m, -wt.dwob * dg_dth / m, 0.0,
+            0.0, 0.0, 0.0, 1.0,
+            -dtob_dg / i, 0.0, (-p.k_t_n_m_per_rad - dtob_dg * dg_dth) / i, (-self.c_t - dtob_dw) / i,
+        );
+        let ft = Vector4::new(0.0, -wt.dwob * dg_dt / m, 0.0, -dtob_dg * dg_dt / i);
+        (f, j, ft)
+    }
+
+    /// Kinetic plus elastic energy of the string relative to the table, J:
+    /// `m v^2/2 + k_a x^2/2 + I w^2/2 + k_t theta^2/2`.
+    pub fn energy_j(&self, y: &State) -> f64 {
+        let p = &self.props;
+        0.5 * (p.m_a_kg * y[1] * y[1]
+            + p.k_a_n_per_m * y[0] * y[0]
+            + p.i_t_kg_m2 * y[3] * y[3]
+            + p.k_t_n_m_per_rad * y[2] * y[2])
+    }
+
+    /// Static axial equilibrium `x_s = F_b / k_c`, m (WOB = F_b without
+    /// rotation, model notes item 5).
+    pub fn static_x_m(&self) -> f64 {
+        (self.f_0_n) / (self.props.k_a_n_per_m + self.k_c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn jac_fd_check(p: &Params, t: f64, y: State) {
+        let s = DrillString::new(p, 0.3);
+        let (f, j, ft) = s.rhs_jac(t, &y);
+        assert_eq!(f, s.rhs(t, &y));
+        for k in 0..4 {
+            let typical = [1e-4, 1e-3, 1.0, 1.0][k];
+            let h = 1e-6 * y[k].abs().max(typical);
+            let mut yp = y;
+            yp[k] += h;
+            let mut ym = y;
+            ym[k] -= h;
+            let col = (s.rhs(t, &yp) - s.rhs(t, &ym)) / (2.0 * h);
+            for r in 0..4 {
+                let scale = j[(r, k)].abs().max(1e-3 * j.column(k).amax()).max(1e-12);
+                assert!(
+                    (col[r] - j[(r, k)]).abs() < 1e-4 * scale,
+                    "J[{r},{k}] = {} vs fd {} at {y:?}",
+                    j[(r, k)],
+                    col[r]
+                );
+            }
+        }
+        let h = 1e-6;
+        let fdt = (s.rhs(t + h, &y) - s.rhs(t - h, &y)) / (2.0 * h);
+        for r in 0..4 {
+            assert!((fdt[r] - ft[r]).abs() < 1e-4 * ft[r].abs().max(1e-6), "ft[{r}]");
+        }
+    }
+
+    #[test]
+    fn analytic_jacobian_matches_finite_differences() {
+        let mut p = Params::default();
+        p.formation.s0_m = 1e-3;
+        // In contact, turning; in contact, creeping; in the band; off contact.
+        let x_s = p.operating.f_b_n / p.formation.k_c_n_per_m;
+        for y in [
+            Vector4::new(x_s, 1e-3, -2.0, 15.0),
+            Vector4::new(x_s, -1e-3, -2.0, 2e-5),
+            Vector4::new(1e-3 + 0.3e-6, 0.0, 0.1, 5.0),
+            Vector4::new(-5e-3, 0.0, -1.0, 3.0),
+        ] {
+            jac_fd_check(&p, 1.7, y);
+            p.laws.contact = ContactBand::Printed;
+            jac_fd_check(&p, 1.7, y);
+            p.laws.contact = ContactBand::C1Blend;
+        }
+    }
+
+    #[test]
+    fn c1_blend_is_continuous_at_both_edges() {
+        let p = Params::default();
+        let s = DrillString::new(&p, 0.0);
+        let e = s.eta;
+        for g in [e, -e] {
+            let a = s.weights(g - 1e-15);
+            let b = s.weights(g + 1e-15);
+            assert!((a.wob - b.wob).abs() < 1e-6 * s.k_c * e);
+            assert!((a.dwob - b.dwob).abs() < 1e-6 * s.k_c);
+        }
+    }
+
+    #[test]
+    fn static_state_has_wob_equal_to_f_b() {
+        let p = Params::default();
+        let s = DrillString::new(&p, 0.0);
+        let y = Vector4::new(s.static_x_m(), 0.0, 0.0, 0.0);
+        let f = s.forces(0.0, &y);
+        assert!((f.wob_n / p.operating.f_b_n - 1.0).abs() < 1e-12);
+        assert!(s.rhs(0.0, &y)[1].abs() < 1e-12);
+    }
+}

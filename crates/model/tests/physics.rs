@@ -1,0 +1,283 @@
+//! Physical and numerical facts of the model, each at a stated tolerance.
+
+use drillsweep_model::integrate::{Step, StepObserver, integrate};
+use drillsweep_model::reference::PAPER_POINTS;
+use drillsweep_model::simulate::{initial_state, max_step_s};
+use drillsweep_model::system::State;
+use drillsweep_model::units::{klbf_to_n, rpm_to_rad_s};
+use drillsweep_model::{
+    BitState, Case, DrillString, InitialState, Method, Params, Recorder, SimError, SolverOptions,
+    SolverStats, Summary, simulate,
+};
+
+const METHODS: [Method; 2] = [Method::Rodas4, Method::Dopri5];
+
+/// A case at low rotary speed and high weight that sticks and slips with
+/// the default friction law (one of the tests' reference problems).
+fn stick_slip_case() -> Params {
+    let mut p = Params::default();
+    p.operating.omega_mr_rad_s = rpm_to_rad_s(40.0);
+    p.operating.f_b_n = klbf_to_n(15.0);
+    p
+}
+
+fn run(p: &Params, start: InitialState, method: Method, rtol: f64, dur: f64, tr: f64) -> Summary {
+    let mut case = Case::new(p.clone(), start);
+    case.solver.method = method;
+    case.solver.rtol = rtol;
+    case.window.duration_s = dur;
+    case.window.transient_s = tr;
+    simulate(&case, None).unwrap()
+}
+
+/// Damped oscillator `m z'' + c z' + k z = 0` from (z0, v0): z(t).
+fn damped(m: f64, c: f64, k: f64, z0: f64, v0: f64, t: f64) -> f64 {
+    let wn = (k / m).sqrt();
+    let zeta = c / (2.0 * (k * m).sqrt());
+    assert!(zeta < 1.0);
+    let wd = wn * (1.0 - zeta * zeta).sqrt();
+    let a = z0;
+    let b = (v0 + zeta * wn * z0) / wd;
+    (-zeta * wn * t).exp() * (a * (wd * t).cos() + b * (wd * t).sin())
+}
+
+#[test]
+fn without_contact_both_modes_match_their_analytic_solutions() {
+    // The bit lifted 0.3 m off bottom: for the first 0.45 s (less than a
+    // quarter of the 2 s axial period) it does not reach the rock. Then
+    // m x'' + c_a x' + k_a x = F_0 is a damped oscillator about F_0/k_a,
+    // and with TOB = 0 the twist obeys I th'' + c_t th' + k_t th = -c_t omega,
+    // a damped oscillator about -c_t omega / k_t.
+    let p = Params::default();
+    let x0 = -0.3;
+    let (th0, w0) = (-1.0, 5.0);
+    let start = InitialState::Given(BitState {
+        x_m: x0,
+        v_m_s: 0.0,
+        twist_rad: th0,
+        phi_dot_rad_s: w0,
+        phi_mr_rad: 0.0,
+    });
+    for method in METHODS {
+        let mut case = Case::new(p.clone(), start);
+        case.solver.method = method;
+        case.solver.rtol = 1e-9;
+        case.window.duration_s = 0.45;
+        case.window.transient_s = 0.0;
+        let mut rec = Recorder::new(0.0, 0.01);
+        simulate(&case, Some(&mut rec)).unwrap();
+        let sys = DrillString::new(&p, 0.0);
+        let pr = sys.props;
+        let x_eq = sys.f_0_n / pr.k_a_n_per_m;
+        let th_eq = -sys.c_t * sys.omega / pr.k_t_n_m_per_rad;
+        assert_eq!(rec.samples.len(), 46);
+        for s in &rec.samples {
+            assert!(s.wob_n == 0.0 && s.tob_n_m == 0.0, "contact at t = {}", s.t_s);
+            let x = x_eq + damped(pr.m_a_kg, sys.c_a, pr.k_a_n_per_m, x0 - x_eq, 0.0, s.t_s);
+            // x within 1e-8 m (amplitude 0.34 m: a relative 3e-8).
+            assert!((s.x_m - x).abs() < 1e-8, "{method:?} x at {}: {} vs {x}", s.t_s, s.x_m);
+            let th = th_eq
+                + damped(pr.i_t_kg_m2, sys.c_t, pr.k_t_n_m_per_rad, th0 - th_eq, w0 - sys.omega, s.t_s);
+            let th_num = s.phi_rad - s.phi_mr_rad;
+            assert!((th_num - th).abs() < 1e-7, "{method:?} twist at {}: {th_num} vs {th}", s.t_s);
+        }
+    }
+}
+
+/// Integrates the power balance of the string step by step (Simpson on the
+/// Hermite interpolant).
+struct PowerBalance {
+    work_in_j: f64,
+    dissipated_j: f64,
+    scale_j: f64,
+}
+
+impl StepObserver for PowerBalance {
+    fn step(&mut self, sys: &DrillString, s: &Step) {
+        let m = 0.5 * (s.t0 + s.t1);
+        let pts = [(s.t0, s.y0), (m, s.at(m)), (s.t1, s.y1)];
+        let h = s.t1 - s.t0;
+        for (wgt, (t, y)) in [1.0, 4.0, 1.0].iter().zip(pts) {
+            let f = sys.forces(t, &y);
+            let (v, th, w) = (y[1], y[2], y[3]);
+            // Work in: the pre-load F_0 on the axial mass, and the rotary table's
+            // torque -k_t theta times its speed omega.
+            let p_in = sys.f_0_n * v - sys.props.k_t_n_m_per_rad * th * sys.omega;
+            // Out: viscous losses and the work done on the rock.
+            let p_out = sys.c_a * v * v + sys.c_t * w * w + f.wob_n * v + f.tob_n_m * w;
+            self.work_in_j += wgt * h / 6.0 * p_in;
+            self.dissipated_j += wgt * h / 6.0 * p_out;
+            self.scale_j += wgt * h / 6.0 * (p_in.abs() + p_out.abs());
+        }
+    }
+}
+
+#[test]
+fn energy_balance_closes_over_a_smooth_run() {
+    // Work in = change of energy + dissipation, to 1e-6 of the power flux.
+    for method in METHODS {
+        let p = PAPER_POINTS[0].apply(&Params::default());
+        let (y0, _) = initial_state(&p, &InitialState::Rest);
+        let sys = DrillString::new(&p, 0.0);
+        let mut opts = SolverOptions { method, ..SolverOptions::default() };
+        opts.rtol = 1e-8;
+        let mut bal = PowerBalance { work_in_j: 0.0, dissipated_j: 0.0, scale_j: 0.0 };
+        let mut stats = SolverStats::default();
+        let y1 = integrate(&sys, &opts, max_step_s(&sys, 0.25), 0.0, y0, 30.0, &mut bal, &mut stats)
+            .unwrap();
+        let de = sys.energy_j(&y1) - sys.energy_j(&y0);
+        let residual = bal.work_in_j - de - bal.dissipated_j;
+        assert!(
+            residual.abs() < 1e-6 * bal.scale_j,
+            "{method:?}: in {} dE {de} out {} residual {residual} (scale {})",
+            bal.work_in_j,
+            bal.dissipated_j,
+            bal.scale_j
+        );
+    }
+}
+
+fn summary_distance(a: &Summary, b: &Summary) -> [f64; 4] {
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    [
+        (mean(&a.x_max_m) - mean(&b.x_max_m)).abs(),
+        (a.ssi - b.ssi).abs(),
+        (a.wob_mean_n - b.wob_mean_n).abs() / b.wob_mean_n,
+        (a.tob_mean_n_m - b.tob_mean_n_m).abs() / b.tob_mean_n_m,
+    ]
+}
+
+#[test]
+fn summary_of_the_1500_m_case_converges_and_both_integrators_agree() {
+    // Tightening rtol from 1e-6 to 1e-7 moves the mean x maximum by less
+    // than 1e-8 m (x_s is 3.3e-3 m), the severity by less than 1e-4, and the
+    // mean WOB and TOB by less than 1e-5 relative. The integrators agree to
+    // the same bounds, but 1e-7 m on the mean x maximum.
+    let p = PAPER_POINTS[0].apply(&Params::default());
+    let bounds = [1e-8, 1e-4, 1e-5, 1e-5];
+    let base = run(&p, InitialState::Rest, Method::Rodas4, 1e-6, 60.0, 40.0);
+    let tight = run(&p, InitialState::Rest, Method::Rodas4, 1e-7, 60.0, 40.0);
+    let other = run(&p, InitialState::Rest, Method::Dopri5, 1e-6, 60.0, 40.0);
+    assert_eq!(base.regime, tight.regime);
+    assert_eq!(base.regime, other.regime);
+    assert_eq!(base.x_max_m.len(), tight.x_max_m.len());
+    for (d, b) in summary_distance(&base, &tight).iter().zip(bounds) {
+        assert!(*d < b, "tolerance: {d} >= {b}");
+    }
+    let bounds = [1e-7, 1e-4, 1e-5, 1e-5];
+    for (d, b) in summary_distance(&base, &other).iter().zip(bounds) {
+        assert!(*d < b, "integrators: {d} >= {b}");
+    }
+}
+
+#[test]
+fn stick_slip_reference_agrees_across_integrators() {
+    // In stick-slip the steady state is a limit cycle: the integrators agree
+    // on the regime, the stick fraction to 0.01 and the severity to 0.01.
+    let p = stick_slip_case();
+    let a = run(&p, InitialState::Rest, Method::Rodas4, 1e-6, 120.0, 60.0);
+    let b = run(&p, InitialState::Rest, Method::Dopri5, 1e-6, 120.0, 60.0);
+    assert!(a.stick, "the reference case must stick: {a:?}");
+    assert_eq!(a.regime, b.regime);
+    assert!((a.stick_fraction - b.stick_fraction).abs() < 0.01);
+    assert!((a.ssi - b.ssi).abs() < 0.01);
+    // The stiff method needs fewer steps through the stick phases.
+    assert!(a.stats.steps < b.stats.steps, "{:?} vs {:?}", a.stats, b.stats);
+}
+
+#[test]
+fn friction_and_cutting_torque_resist_rotation() {
+    let p = Params::default();
+    let sys = DrillString::new(&p, 0.0);
+    let x_s = sys.static_x_m();
+    for w in [-10.0, -0.1, -1e-5, 1e-5, 0.1, 10.0] {
+        for th in [-3.0, 0.0, 2.0] {
+            let f = sys.forces(0.3, &State::new(x_s, 0.0, th, w));
+            assert!(f.tob_n_m * w > 0.0, "TOB {} at w {w}", f.tob_n_m);
+        }
+    }
+    // At rest the torque on bit vanishes (the cutting term is regularised).
+    assert_eq!(sys.forces(0.3, &State::new(x_s, 0.0, 0.0, 0.0)).tob_n_m, 0.0);
+}
+
+#[test]
+fn stuck_bit_never_turns_backwards() {
+    // Bound: the bit speed never drops below -1e-4 rad/s (a quarter of the
+    // stick threshold) in a stick-slip run, sampled every 1 ms and at every
+    // step. With the printed (unregularised) cutting torque it does turn
+    // backwards, which shows the check can fail.
+    let p = stick_slip_case();
+    let mut case = Case::new(p.clone(), InitialState::Rest);
+    case.window.duration_s = 60.0;
+    case.window.transient_s = 10.0;
+    let mut rec = Recorder::new(10.0, 1e-3);
+    let s = simulate(&case, Some(&mut rec)).unwrap();
+    assert!(s.stick && s.stick_events >= 3, "{s:?}");
+    let min_w = rec.samples.iter().map(|s| s.phi_dot_rad_s).fold(f64::INFINITY, f64::min);
+    assert!(min_w > -1e-4, "min bit speed {min_w}");
+    assert!(s.bit_speed_min_rad_s > -1e-4);
+
+    case.params.laws.cutting = drillsweep_model::params::CuttingTorque::Printed;
+    // zeta = 10 makes the cutting torque exceed what static friction holds:
+    // from rest, with the string untwisted, the printed form turns the bit
+    // backwards at once.
+    case.params.bit_rock.zeta = 10.0;
+    case.window.transient_s = 0.0;
+    let s = simulate(&case, None).unwrap();
+    assert!(s.bit_speed_min_rad_s < -1e-3, "printed cutting torque: {}", s.bit_speed_min_rad_s);
+}
+
+#[test]
+fn located_maxima_coincide_with_maxima_of_a_dense_recording() {
+    // Every located maximum of x matches the largest recorded x within
+    // +-1 ms of it (recorded every 0.1 ms) to 1e-10 m above and 1e-11 m below, and the
+    // dense record has no maximum the observer missed.
+    let p = stick_slip_case();
+    for method in METHODS {
+        let mut case = Case::new(p.clone(), InitialState::Rest);
+        case.solver.method = method;
+        case.window.duration_s = 40.0;
+        case.window.transient_s = 20.0;
+        let mut rec = Recorder::new(20.0, 1e-4);
+        let s = simulate(&case, Some(&mut rec)).unwrap();
+        assert!(s.x_max_m.len() > 5);
+        let xs: Vec<f64> = rec.samples.iter().map(|s| s.x_m).collect();
+        let dense: Vec<usize> = (1..xs.len() - 1).filter(|&i| xs[i] > xs[i - 1] && xs[i] >= xs[i + 1]).collect();
+        assert_eq!(dense.len(), s.x_max_m.len(), "{method:?}: count of maxima");
+        for (&t, &x) in s.x_max_t_s.iter().zip(&s.x_max_m) {
+            let near = rec.samples.iter().filter(|r| (r.t_s - t).abs() <= 1e-3);
+            let best = near.map(|r| r.x_m).fold(f64::NEG_INFINITY, f64::max);
+            assert!(x >= best - 1e-11, "{method:?}: located {x} below recorded {best}");
+            assert!(x - best < 1e-10, "{method:?}: located {x} vs recorded {best} at {t}");
+        }
+    }
+}
+
+#[test]
+fn bad_input_is_an_error_naming_the_field() {
+    let mut p = Params::default();
+    p.damping.c_t_n_m_s_per_rad = f64::NAN;
+    let err = simulate(&Case::new(p, InitialState::Rest), None).unwrap_err();
+    match err {
+        SimError::Param(e) => assert_eq!(e.field, "damping.c_t_n_m_s_per_rad"),
+        e => panic!("unexpected {e}"),
+    }
+    let mut case = Case::new(Params::default(), InitialState::Rest);
+    case.window.transient_s = 500.0;
+    assert!(matches!(simulate(&case, None), Err(SimError::Window(_))));
+}
+
+#[test]
+fn continuation_from_a_final_state_is_seamless() {
+    // Running 20 s and then 20 s from the final state gives the state of one
+    // 40 s run, to 1e-6 relative (only step boundaries differ).
+    let p = PAPER_POINTS[0].apply(&Params::default());
+    let one = run(&p, InitialState::Rest, Method::Rodas4, 1e-9, 40.0, 0.0);
+    let first = run(&p, InitialState::Rest, Method::Rodas4, 1e-9, 20.0, 0.0);
+    let second = run(&p, InitialState::Given(first.final_state), Method::Rodas4, 1e-9, 20.0, 0.0);
+    let (a, b) = (one.final_state, second.final_state);
+    assert!((a.x_m - b.x_m).abs() < 1e-6 * a.x_m.abs());
+    assert!((a.twist_rad - b.twist_rad).abs() < 1e-6 * a.twist_rad.abs());
+    assert!((a.phi_dot_rad_s - b.phi_dot_rad_s).abs() < 1e-6 * a.phi_dot_rad_s.abs());
+    assert!((a.phi_mr_rad - b.phi_mr_rad).abs() < 1e-9);
+}
