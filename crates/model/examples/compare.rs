@@ -1,0 +1,21 @@
+//! Compares the integrators on a stick-slip case: `cargo run --release --example compare`.
+use std::time::Instant;
+use drillsweep_model::units::{klbf_to_n, rpm_to_rad_s};
+use drillsweep_model::*;
+fn main() {
+    let mut p = Params::default();
+    p.operating.omega_mr_rad_s = rpm_to_rad_s(40.0);
+    p.operating.f_b_n = klbf_to_n(15.0);
+    for method in [Method::Rodas4, Method::Dopri5] {
+        for rtol in [1e-4, 1e-5, 1e-6, 1e-7] {
+            let mut case = Case::new(p.clone(), InitialState::Rest);
+            case.solver.method = method;
+            case.solver.rtol = rtol;
+            let t = Instant::now();
+            let s = simulate(&case, None).unwrap();
+            let ms = t.elapsed().as_secs_f64() * 1e3;
+            println!("{method:?} rtol {rtol:e}: {} stick {:.4} ssi {:.4} xmax0 {:.6e} steps {} rej {} rhs {} ms {ms:.1}",
+                s.regime.as_str(), s.stick_fraction, s.ssi, s.x_max_m.iter().cloned().fold(0.0, f64::max), s.stats.steps, s.stats.rejected, s.stats.rhs_evals);
+        }
+    }
+}

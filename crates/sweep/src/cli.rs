@@ -1,0 +1,507 @@
+//! Command-line interface. Units are in every flag name.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, Parser, Subcommand};
+use drillsweep_model::observe::Recorder;
+use drillsweep_model::units::{kkgf_to_n, klbf_to_n, rad_s_to_rpm, rpm_to_rad_s};
+use drillsweep_model::{Case, Method, Params, Summary, Window, simulate};
+use serde_json::json;
+
+use crate::exec::{RunOptions, Shard};
+use crate::params_io::build_params;
+use crate::plan::Plan;
+use crate::plot::Units;
+use crate::spec::{AxisSpec, GridSpec, Spacing, StartSpec, SweepSpec, WindowSpec};
+
+/// Drill-string vibration sweeps: stick-slip and bit-bounce over depth and
+/// operating parameters (the model of Vasconcellos and Savi).
+///
+/// All quantities are SI unless a flag's name says otherwise: `--depth-m`
+/// in metres, `--rpm` in revolutions per minute, `--wob-klbf` in thousands
+/// of pounds-force, `--kc-n-per-m` in newtons per metre.
+#[derive(Parser, Debug)]
+#[command(name = "drillsweep", version, about, long_about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Simulate one case and print its steady-state summary.
+    Simulate(SimulateArgs),
+    /// Run a sweep spec (TOML) into Parquet tables and plots.
+    Run(RunArgs),
+    /// Run a quick grid given on the command line (no spec file).
+    Grid(GridArgs),
+    /// Merge the outputs of shards into one result folder.
+    Merge(MergeArgs),
+    /// Draw the plots of a result folder.
+    Plot(PlotArgs),
+}
+
+/// Flags shared by `simulate` and `grid`: the simulation window and the
+/// parameters.
+#[derive(Args, Debug, Clone)]
+struct SimFlags {
+    /// Simulated time, s.
+    #[arg(long, default_value_t = 200.0)]
+    duration_s: f64,
+    /// Transient discarded before the steady-state window, s.
+    #[arg(long, default_value_t = 150.0)]
+    transient_s: f64,
+    /// Initial state: `rest` (the table starts turning a still bit) or
+    /// `rotating` (turning at the table speed, wound up to the static torque).
+    #[arg(long, value_enum, default_value_t = StartSpec::Rest)]
+    start: StartSpec,
+    /// Parameter file (TOML with the sections of the model parameters).
+    #[arg(long, value_name = "FILE.toml")]
+    params: Option<PathBuf>,
+    /// Override one parameter, by dotted path or unique name: `--set mu_e=0.8`,
+    /// `--set laws.friction=printed`. Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// Integrator: `rodas4` (stiff, default) or `dopri5` (explicit).
+    #[arg(long, value_parser = parse_method)]
+    method: Option<Method>,
+    /// Relative tolerance of the integrator.
+    #[arg(long)]
+    rtol: Option<f64>,
+}
+
+fn parse_method(s: &str) -> Result<Method, String> {
+    match s {
+        "rodas4" => Ok(Method::Rodas4),
+        "dopri5" => Ok(Method::Dopri5),
+        _ => Err(format!("{s:?}: expected rodas4 or dopri5")),
+    }
+}
+
+#[derive(Args, Debug)]
+struct SimulateArgs {
+    /// Bit depth, m.
+    #[arg(long)]
+    depth_m: Option<f64>,
+    /// Rotary-table speed, rpm.
+    #[arg(long, conflicts_with = "omega_rad_s")]
+    rpm: Option<f64>,
+    /// Rotary-table speed, rad/s.
+    #[arg(long)]
+    omega_rad_s: Option<f64>,
+    /// Nominal weight on bit, klbf.
+    #[arg(long, conflicts_with_all = ["wob_n", "wob_kkgf"])]
+    wob_klbf: Option<f64>,
+    /// Nominal weight on bit, N.
+    #[arg(long, conflicts_with = "wob_kkgf")]
+    wob_n: Option<f64>,
+    /// Nominal weight on bit, kkgf (tonne-force).
+    #[arg(long)]
+    wob_kkgf: Option<f64>,
+    /// Rock contact stiffness k_c, N/m.
+    #[arg(long)]
+    kc_n_per_m: Option<f64>,
+    #[command(flatten)]
+    sim: SimFlags,
+    /// Print one JSON object instead of the human summary.
+    #[arg(long)]
+    json: bool,
+    /// Write the time history (t, x, x', phi, phi', phi_mr, WOB, TOB) here.
+    #[arg(long, value_name = "FILE.parquet")]
+    trajectory: Option<PathBuf>,
+    /// Interval of the recorded time history, s.
+    #[arg(long, default_value_t = 0.005)]
+    record_dt_s: f64,
+    /// Folder for the single-case plots.
+    #[arg(long, default_value = "results/simulate")]
+    plot_dir: PathBuf,
+    /// Do not draw the single-case plots.
+    #[arg(long)]
+    no_plot: bool,
+    /// Units of the plot axes: `si` or `field` (rpm, klbf, ft).
+    #[arg(long, value_enum, default_value_t = Units::Si)]
+    units: Units,
+}
+
+#[derive(Args, Debug, Clone)]
+struct ExecFlags {
+    /// Output folder (default `results/<name>`).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Run shard K of N (0-based), for example `--shard 0/4`. Also read from
+    /// SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT or from
+    /// JOB_COMPLETION_INDEX with DRILLSWEEP_SHARD_COUNT.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    /// Continue an interrupted run in the output folder.
+    #[arg(long)]
+    resume: bool,
+    /// Replace results already in the output folder.
+    #[arg(long)]
+    force: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    /// Do not draw the plots at the end.
+    #[arg(long)]
+    no_plot: bool,
+    /// Units of the plot axes: `si` or `field`.
+    #[arg(long, value_enum, default_value_t = Units::Si)]
+    units: Units,
+}
+
+#[derive(Args, Debug)]
+struct RunArgs {
+    /// The sweep spec (TOML), for example `sweeps/reservoir-section.toml`.
+    spec: PathBuf,
+    /// Override one parameter of the spec: `--set mu_e=0.8`. Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    #[command(flatten)]
+    exec: ExecFlags,
+}
+
+#[derive(Args, Debug)]
+struct GridArgs {
+    /// Name of the grid (output folder `results/<name>`).
+    #[arg(long, default_value = "grid")]
+    name: String,
+    /// Rotary speed axis, rpm: `120`, `60,90,120` or `start:stop:count`.
+    #[arg(long)]
+    rpm: Option<String>,
+    /// Rotary speed axis, rad/s.
+    #[arg(long)]
+    omega_rad_s: Option<String>,
+    /// WOB axis, klbf.
+    #[arg(long)]
+    wob_klbf: Option<String>,
+    /// WOB axis, N.
+    #[arg(long)]
+    wob_n: Option<String>,
+    /// WOB axis, kkgf.
+    #[arg(long)]
+    wob_kkgf: Option<String>,
+    /// Rock stiffness axis, N/m.
+    #[arg(long)]
+    kc_n_per_m: Option<String>,
+    /// Depth axis, m.
+    #[arg(long)]
+    depth_m: Option<String>,
+    /// Any other axis: `--axis bit_rock.mu_e=0.4:0.9:6`. Repeatable.
+    #[arg(long = "axis", value_name = "PARAM=VALUES")]
+    axes: Vec<String>,
+    /// Largest number of cases accepted.
+    #[arg(long, default_value_t = 100_000)]
+    max_cases: u64,
+    #[command(flatten)]
+    sim: SimFlags,
+    #[command(flatten)]
+    exec: ExecFlags,
+}
+
+#[derive(Args, Debug)]
+struct MergeArgs {
+    /// Shard output folders.
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Merged output folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// Do not draw the plots.
+    #[arg(long)]
+    no_plot: bool,
+}
+
+#[derive(Args, Debug)]
+struct PlotArgs {
+    /// A result folder (with cases.parquet and maxima.parquet).
+    dir: PathBuf,
+    /// Units of the plot axes: `si` or `field`.
+    #[arg(long, value_enum, default_value_t = Units::Si)]
+    units: Units,
+}
+
+/// Entry point; returns the exit code.
+pub fn main() -> Result<ExitCode> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Simulate(a) => simulate_cmd(a),
+        Command::Run(a) => run_cmd(a),
+        Command::Grid(a) => grid_cmd(a),
+        Command::Merge(a) => {
+            crate::merge::merge(&a.dirs, &a.out)?;
+            if !a.no_plot {
+                report_plots(crate::plot::plot_dir(&a.out, Units::Si));
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Plot(a) => {
+            let files = crate::plot::plot_dir(&a.dir, a.units)?;
+            for f in files {
+                println!("{}", f.display());
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+fn report_plots(r: Result<Vec<PathBuf>>) {
+    match r {
+        Ok(files) => {
+            for f in files {
+                eprintln!("plot: {}", f.display());
+            }
+        }
+        Err(e) => eprintln!("drillsweep: warning: plots not drawn: {e:#}"),
+    }
+}
+
+fn apply_solver(case: &mut Case, sim: &SimFlags) {
+    if let Some(m) = sim.method {
+        case.solver.method = m;
+    }
+    if let Some(r) = sim.rtol {
+        case.solver.rtol = r;
+    }
+}
+
+fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
+    let mut p = build_params(a.sim.params.as_deref(), &toml::Table::new(), &a.sim.sets)?;
+    if let Some(d) = a.depth_m {
+        p.operating.depth_m = d;
+    }
+    if let Some(r) = a.rpm {
+        p.operating.omega_mr_rad_s = rpm_to_rad_s(r);
+    }
+    if let Some(w) = a.omega_rad_s {
+        p.operating.omega_mr_rad_s = w;
+    }
+    if let Some(w) = a.wob_klbf.map(klbf_to_n).or(a.wob_n).or(a.wob_kkgf.map(kkgf_to_n)) {
+        p.operating.f_b_n = w;
+    }
+    if let Some(k) = a.kc_n_per_m {
+        p.formation.k_c_n_per_m = k;
+    }
+    p.validate()?;
+    let mut case = Case::new(p, a.sim.start.initial());
+    case.window = Window { duration_s: a.sim.duration_s, transient_s: a.sim.transient_s };
+    apply_solver(&mut case, &a.sim);
+    let want_record = a.trajectory.is_some() || !a.no_plot;
+    if !(a.record_dt_s.is_finite() && a.record_dt_s > 0.0) {
+        bail!("--record-dt-s {}: expected a number > 0", a.record_dt_s);
+    }
+    let mut rec = Recorder::new(if a.trajectory.is_some() { 0.0 } else { case.window.transient_s }, a.record_dt_s);
+    let t = std::time::Instant::now();
+    let s = simulate(&case, want_record.then_some(&mut rec))?;
+    let wall_ms = t.elapsed().as_secs_f64() * 1e3;
+    if let Some(f) = &a.trajectory {
+        crate::plot::write_trajectory(f, &rec.samples)?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&summary_json(&case, &s, wall_ms))?);
+    } else {
+        print_summary(&case, &s, wall_ms);
+    }
+    if !a.no_plot {
+        std::fs::create_dir_all(&a.plot_dir)
+            .with_context(|| format!("cannot create {}", a.plot_dir.display()))?;
+        let from = case.window.transient_s;
+        let steady: Vec<_> = rec.samples.iter().filter(|x| x.t_s >= from).copied().collect();
+        report_plots(crate::plot::single_case(&a.plot_dir, &case, &s, &steady, a.units));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn summary_json(case: &Case, s: &Summary, wall_ms: f64) -> serde_json::Value {
+    json!({
+        "regime": s.regime.as_str(),
+        "stick": s.stick,
+        "bounce": s.bounce,
+        "stick_fraction": s.stick_fraction,
+        "bounce_fraction": s.bounce_fraction,
+        "ssi": s.ssi,
+        "x_max": s.x_max_m,
+        "x_max_t_s": s.x_max_t_s,
+        "bit_speed_min_rad_s": s.bit_speed_min_rad_s,
+        "bit_speed_max_rad_s": s.bit_speed_max_rad_s,
+        "bit_speed_mean_rad_s": s.bit_speed_mean_rad_s,
+        "min_gap_m": s.min_gap_m,
+        "wob_mean_n": s.wob_mean_n,
+        "tob_mean_n_m": s.tob_mean_n_m,
+        "rop_m_per_h": s.rop_m_per_h,
+        "rop_nominal_m_per_h": s.rop_nominal_m_per_h,
+        "mse_pa": s.mse_pa,
+        "stick_events": s.stick_events,
+        "contact_losses": s.contact_losses,
+        "solver": { "method": case.solver.method, "rtol": case.solver.rtol, "stats": s.stats, "wall_ms": wall_ms },
+        "final_state": s.final_state,
+        "start": case.start,
+        "window": case.window,
+        "params": case.params,
+    })
+}
+
+fn print_summary(case: &Case, s: &Summary, wall_ms: f64) {
+    let p = &case.params;
+    let xm = |f: fn(f64, f64) -> f64| s.x_max_m.iter().copied().reduce(f).unwrap_or(f64::NAN);
+    println!(
+        "depth {:.1} m, {:.1} rpm, WOB {:.0} N ({:.3} klbf), k_c {:.3e} N/m, {}",
+        p.operating.depth_m,
+        rad_s_to_rpm(p.operating.omega_mr_rad_s),
+        p.operating.f_b_n,
+        drillsweep_model::units::n_to_klbf(p.operating.f_b_n),
+        p.formation.k_c_n_per_m,
+        p.formation.lithology
+    );
+    println!("regime            {}", s.regime.as_str());
+    println!("stick fraction    {:.4}  ({} stick events)", s.stick_fraction, s.stick_events);
+    println!("bounce fraction   {:.4}  ({} contact losses)", s.bounce_fraction, s.contact_losses);
+    println!("severity (ssi)    {:.4}", s.ssi);
+    println!(
+        "bit speed         {:.4} to {:.4} rad/s (table {:.4})",
+        s.bit_speed_min_rad_s, s.bit_speed_max_rad_s, p.operating.omega_mr_rad_s
+    );
+    println!("x maxima          {} from {:.6e} to {:.6e} m", s.x_max_m.len(), xm(f64::min), xm(f64::max));
+    println!("mean WOB, TOB     {:.1} N, {:.1} N m", s.wob_mean_n, s.tob_mean_n_m);
+    println!(
+        "ROP               {:.3} m/h (eq. 8 at nominal: {:.3} m/h)",
+        s.rop_m_per_h, s.rop_nominal_m_per_h
+    );
+    match s.mse_pa {
+        Some(m) => println!("MSE               {:.4e} Pa", m),
+        None => println!("MSE               none (no penetration)"),
+    }
+    println!(
+        "solver            {:?}: {} steps, {} rejected, {} rhs, {} jac, {:.1} ms",
+        case.solver.method, s.stats.steps, s.stats.rejected, s.stats.rhs_evals, s.stats.jac_evals, wall_ms
+    );
+}
+
+fn shard_of(flag: &Option<String>) -> Result<Shard> {
+    match flag {
+        Some(s) => Shard::parse(s),
+        None => Ok(Shard::from_env()?.unwrap_or(Shard::ALL)),
+    }
+}
+
+fn default_out(name: &str, shard: Shard) -> PathBuf {
+    let base = Path::new("results").join(name);
+    if shard.count > 1 { base.join(format!("shard-{}-of-{}", shard.index, shard.count)) } else { base }
+}
+
+fn execute(spec: &SweepSpec, sets: &[String], exec: &ExecFlags) -> Result<ExitCode> {
+    let params = build_params(spec.params_file.as_deref(), &spec.params, sets)
+        .with_context(|| format!("sweep `{}`: parameters", spec.name))?;
+    let plan = Plan::new(spec, params.clone())?;
+    let shard = shard_of(&exec.shard)?;
+    let out = exec.out.clone().unwrap_or_else(|| default_out(&spec.name, shard));
+    if let Some(log) = plan.well.as_ref().and_then(|w| w.log()) {
+        eprintln!("log {}: {}", log.path.display(), log.report);
+    }
+    let resolved = json!({ "spec": spec, "params": params, "set": sets });
+    let opts = RunOptions {
+        out: out.clone(),
+        threads: exec.threads,
+        shard,
+        resume: exec.resume,
+        force: exec.force,
+        quiet: exec.quiet,
+    };
+    let o = crate::exec::run(&plan, &resolved, &opts)?;
+    eprintln!(
+        "{}: {} cases ({} failed) of {} in the sweep, in {}",
+        spec.name,
+        o.done,
+        o.failed,
+        plan.total_cases,
+        out.display()
+    );
+    if !exec.no_plot {
+        report_plots(crate::plot::plot_dir(&out, exec.units));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run_cmd(a: RunArgs) -> Result<ExitCode> {
+    let spec = SweepSpec::load(&a.spec)?;
+    execute(&spec, &a.sets, &a.exec)
+}
+
+/// Parses an axis: `v`, `a,b,c` or `start:stop:count`.
+fn parse_axis(name: &str, s: &str) -> Result<AxisSpec> {
+    let mut ax = AxisSpec {
+        name: name.to_owned(),
+        values: None,
+        start: None,
+        stop: None,
+        count: None,
+        spacing: Spacing::Linear,
+    };
+    let num = |t: &str| -> Result<f64> {
+        t.trim().parse::<f64>().with_context(|| format!("axis {name}: {t:?} is not a number"))
+    };
+    let parts: Vec<&str> = s.split(':').collect();
+    match parts.as_slice() {
+        [one] => ax.values = Some(one.split(',').map(num).collect::<Result<_>>()?),
+        [a, b, n] => {
+            ax.start = Some(num(a)?);
+            ax.stop = Some(num(b)?);
+            ax.count = Some(n.trim().parse().with_context(|| format!("axis {name}: count {n:?} is not a whole number"))?);
+        }
+        _ => bail!("axis {name}: {s:?}: expected a value, a comma list, or start:stop:count"),
+    }
+    Ok(ax)
+}
+
+fn grid_cmd(a: GridArgs) -> Result<ExitCode> {
+    let mut axes = Vec::new();
+    for (name, v) in [
+        ("depth_m", &a.depth_m),
+        ("omega_mr_rpm", &a.rpm),
+        ("omega_mr_rad_s", &a.omega_rad_s),
+        ("f_b_klbf", &a.wob_klbf),
+        ("f_b_n", &a.wob_n),
+        ("f_b_kkgf", &a.wob_kkgf),
+        ("k_c_n_per_m", &a.kc_n_per_m),
+    ] {
+        if let Some(v) = v {
+            axes.push(parse_axis(name, v)?);
+        }
+    }
+    for s in &a.axes {
+        let (k, v) = s.split_once('=').with_context(|| format!("--axis {s:?}: expected PARAM=VALUES"))?;
+        axes.push(parse_axis(&crate::params_io::resolve_key(k.trim())?, v)?);
+    }
+    if axes.is_empty() {
+        bail!("grid: give at least one axis (--rpm, --wob-klbf, --kc-n-per-m, --depth-m, --axis)");
+    }
+    let mut solver = drillsweep_model::SolverOptions::default();
+    if let Some(m) = a.sim.method {
+        solver.method = m;
+    }
+    if let Some(r) = a.sim.rtol {
+        solver.rtol = r;
+    }
+    let spec = SweepSpec {
+        name: a.name.clone(),
+        params_file: a.sim.params.clone(),
+        params: toml::Table::new(),
+        window: WindowSpec {
+            duration_s: a.sim.duration_s,
+            transient_s: a.sim.transient_s,
+            ..WindowSpec::default()
+        },
+        solver,
+        criteria: Default::default(),
+        depth: None,
+        grid: Some(GridSpec { start: a.sim.start, max_cases: a.max_cases, chunk_cases: 16, axis: axes }),
+    };
+    spec.check()?;
+    let _ = Params::default();
+    execute(&spec, &a.sim.sets, &a.exec)
+}

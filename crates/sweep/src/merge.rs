@@ -1,0 +1,89 @@
+//! Merging shard outputs into one result folder.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use polars::prelude::*;
+use serde_json::{Value, json};
+
+use crate::exec::{iso_time, version_info, write_json};
+use crate::table::{read_parquet, write_parquet};
+
+fn sorted_by_case(df: DataFrame) -> Result<DataFrame> {
+    let ids: Vec<u64> = df.column("case_id")?.u64()?.into_no_null_iter().collect();
+    let mut order: Vec<IdxSize> = (0..ids.len() as IdxSize).collect();
+    order.sort_by_key(|&i| (ids[i as usize], i));
+    Ok(df.take(&IdxCa::from_vec("idx".into(), order))?)
+}
+
+/// Merges the `cases.parquet` and `maxima.parquet` of several shard folders
+/// into `out`, sorted by case id. The shards must come from the same spec
+/// and parameters, and no case may appear twice.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
+    let mut spec: Option<Value> = None;
+    let mut cases: Option<DataFrame> = None;
+    let mut maxima: Option<DataFrame> = None;
+    let (mut planned, mut total) = (0u64, 0u64);
+    let mut shards = Vec::new();
+    for d in dirs {
+        let mpath = d.join("manifest.json");
+        let m: Value = serde_json::from_str(
+            &std::fs::read_to_string(&mpath).with_context(|| format!("cannot read {}", mpath.display()))?,
+        )
+        .with_context(|| format!("{}: not valid JSON", mpath.display()))?;
+        if m["status"] != "complete" {
+            bail!("{}: the shard is not complete (status {}); resume it first", d.display(), m["status"]);
+        }
+        match &spec {
+            None => spec = Some(m["spec"].clone()),
+            Some(s) if *s != m["spec"] => {
+                bail!("{}: comes from a different spec or parameters than {}", d.display(), dirs[0].display())
+            }
+            _ => {}
+        }
+        planned += m["cases"]["planned"].as_u64().unwrap_or(0);
+        total = m["cases"]["total_in_sweep"].as_u64().unwrap_or(0);
+        shards.push(m["shard"].clone());
+        let c = read_parquet(&d.join("cases.parquet"))?;
+        let x = read_parquet(&d.join("maxima.parquet"))?;
+        match cases.as_mut() {
+            None => cases = Some(c),
+            Some(a) => {
+                a.vstack_mut(&c).map_err(anyhow::Error::from).with_context(|| format!("{}: cases.parquet has other columns", d.display()))?;
+            }
+        }
+        match maxima.as_mut() {
+            None => maxima = Some(x),
+            Some(a) => {
+                a.vstack_mut(&x)?;
+            }
+        }
+    }
+    let mut cases = sorted_by_case(cases.context("no shard folders")?)?;
+    let mut maxima = sorted_by_case(maxima.context("no shard folders")?)?;
+    let ids: Vec<u64> = cases.column("case_id")?.u64()?.into_no_null_iter().collect();
+    if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
+        bail!("case {} appears in more than one shard", w[0]);
+    }
+    let failed = cases.column("status")?.str()?.iter().filter(|s| *s == Some("error")).count();
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    write_parquet(&out.join("cases.parquet"), &mut cases)?;
+    write_parquet(&out.join("maxima.parquet"), &mut maxima)?;
+    write_json(
+        &out.join("manifest.json"),
+        &json!({
+            "status": "complete",
+            "version": version_info(),
+            "spec": spec,
+            "merged_from": dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>(),
+            "shards": shards,
+            "cases": { "planned": planned, "done": ids.len(), "failed": failed, "total_in_sweep": total },
+            "finished_at": iso_time(std::time::SystemTime::now()),
+        }),
+    )?;
+    if (ids.len() as u64) < total {
+        eprintln!("merge: warning: {} of {total} cases present; some shards are missing", ids.len());
+    }
+    eprintln!("merged {} shards: {} cases ({failed} failed) into {}", dirs.len(), ids.len(), out.display());
+    Ok(())
+}

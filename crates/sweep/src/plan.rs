@@ -1,0 +1,357 @@
+//! From a spec to a plan: the cases (computed on demand from an index, never
+//! stored), and the units of work (chunks of a grid, segments of a
+//! continuation chain) that are run in parallel, written together, resumed
+//! and sharded.
+
+use anyhow::{Result, bail};
+use drillsweep_model::bitrock::estimate_k_c;
+use drillsweep_model::units::{ft_to_m, kkgf_to_n, klbf_to_n, kn_to_n, rpm_to_rad_s};
+use drillsweep_model::{Criteria, Params, SolverOptions};
+use serde_json::Value;
+
+use crate::params_io::{parameter_paths, set_path};
+use crate::spec::{Continuation, StartSpec, SweepSpec, WindowSpec, depth_steps};
+use crate::well::{Well, WellPoint};
+
+/// What a grid axis sets.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AxisKind {
+    /// Rotary speed in rpm.
+    OmegaRpm,
+    /// Rotary speed in rad/s.
+    OmegaRadS,
+    /// WOB in N.
+    FbN,
+    /// WOB in kN.
+    FbKn,
+    /// WOB in klbf.
+    FbKlbf,
+    /// WOB in kkgf.
+    FbKkgf,
+    /// Rock stiffness, N/m.
+    KcNPerM,
+    /// Depth, m.
+    DepthM,
+    /// Depth, ft.
+    DepthFt,
+    /// Any numeric model parameter by dotted path.
+    Param(String),
+}
+
+impl AxisKind {
+    /// Parses an axis name.
+    pub fn parse(name: &str) -> Result<Self> {
+        Ok(match name {
+            "omega_mr_rpm" | "rpm" => Self::OmegaRpm,
+            "omega_mr_rad_s" => Self::OmegaRadS,
+            "f_b_n" | "wob_n" => Self::FbN,
+            "f_b_kn" | "wob_kn" => Self::FbKn,
+            "f_b_klbf" | "wob_klbf" => Self::FbKlbf,
+            "f_b_kkgf" | "wob_kkgf" => Self::FbKkgf,
+            "k_c_n_per_m" => Self::KcNPerM,
+            "depth_m" => Self::DepthM,
+            "depth_ft" => Self::DepthFt,
+            p => {
+                let paths = parameter_paths();
+                if !paths.iter().any(|q| q == p) {
+                    bail!(
+                        "grid axis `{p}`: expected omega_mr_rpm, omega_mr_rad_s, f_b_n, f_b_kn, f_b_klbf, f_b_kkgf, k_c_n_per_m, depth_m, depth_ft, or a parameter path ({})",
+                        paths.join(", ")
+                    );
+                }
+                let d = serde_json::to_value(Params::default())?;
+                let leaf = p.split('.').fold(&d, |v, k| &v[k]);
+                if !leaf.is_number() {
+                    bail!("grid axis `{p}`: not a numeric parameter");
+                }
+                Self::Param(p.to_owned())
+            }
+        })
+    }
+
+    /// The column name in `cases.parquet` for an axis with this name, when
+    /// it is not one of the base columns.
+    fn extra_column(&self, name: &str) -> Option<String> {
+        match self {
+            Self::OmegaRpm | Self::FbN | Self::KcNPerM | Self::DepthM => None,
+            Self::OmegaRadS => Some("omega_mr_rad_s".into()),
+            Self::FbKn => Some("f_b_kn".into()),
+            Self::FbKlbf => Some("f_b_klbf".into()),
+            Self::FbKkgf => Some("f_b_kkgf".into()),
+            Self::DepthFt => Some("depth_ft".into()),
+            Self::Param(_) => Some(name.to_owned()),
+        }
+    }
+}
+
+/// A continuation direction (or none).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Direction {
+    /// No continuation (grid or independent depths).
+    None,
+    /// Shallow to deep.
+    Forward,
+    /// Deep to shallow.
+    Backward,
+}
+
+impl Direction {
+    /// Name in tables.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Forward => "forward",
+            Self::Backward => "backward",
+        }
+    }
+}
+
+/// A unit of work.
+#[derive(Debug, Clone, PartialEq)]
+pub enum UnitKind {
+    /// Independent cases `start..end`.
+    Cases(u64, u64),
+    /// A continuation segment: `warmup` depths (indices) run and discarded,
+    /// then `depths` in order, each continuing from the one before.
+    Chain {
+        /// Direction.
+        direction: Direction,
+        /// Depth indices of the warm-up.
+        warmup: Vec<usize>,
+        /// Depth indices of the cases.
+        depths: Vec<usize>,
+    },
+}
+
+/// One case, ready to simulate.
+#[derive(Debug, Clone)]
+pub struct CaseInput {
+    /// Case id.
+    pub id: u64,
+    /// Direction.
+    pub direction: Direction,
+    /// Resolved parameters.
+    pub params: Params,
+    /// Values of the extra axis columns.
+    pub extra: Vec<f64>,
+    /// What the well says here (depth sweeps).
+    pub well: Option<WellPoint>,
+    /// A reason this case cannot run.
+    pub problem: Option<String>,
+}
+
+enum Kind {
+    Grid { axes: Vec<(AxisKind, Vec<f64>)> },
+    Depth { depths: Vec<f64>, points: Vec<WellPoint>, dirs: Vec<Direction> },
+}
+
+/// The plan of a sweep.
+pub struct Plan {
+    /// Sweep name.
+    pub name: String,
+    /// Base parameters (defaults, file, spec table, `--set`).
+    pub base: Params,
+    base_json: Value,
+    /// Window.
+    pub window: WindowSpec,
+    /// Solver.
+    pub solver: SolverOptions,
+    /// Criteria.
+    pub criteria: Criteria,
+    /// Start of each case or chain.
+    pub start: StartSpec,
+    /// Units of work, in case-id order.
+    pub units: Vec<UnitKind>,
+    /// Total cases.
+    pub total_cases: u64,
+    /// Names of the extra axis columns.
+    pub extra_columns: Vec<String>,
+    /// Whether this is a depth sweep.
+    pub is_depth: bool,
+    /// The well, for depth sweeps.
+    pub well: Option<Well>,
+    kind: Kind,
+}
+
+impl Plan {
+    /// Builds the plan of a checked spec with its base parameters.
+    pub fn new(spec: &SweepSpec, base: Params) -> Result<Self> {
+        let base_json = serde_json::to_value(&base)?;
+        let mut plan = Plan {
+            name: spec.name.clone(),
+            base,
+            base_json,
+            window: spec.window,
+            solver: spec.solver.clone(),
+            criteria: spec.criteria.clone(),
+            start: StartSpec::Rest,
+            units: Vec::new(),
+            total_cases: 0,
+            extra_columns: Vec::new(),
+            is_depth: false,
+            well: None,
+            kind: Kind::Grid { axes: Vec::new() },
+        };
+        if let Some(g) = &spec.grid {
+            let mut axes = Vec::new();
+            for a in &g.axis {
+                let k = AxisKind::parse(&a.name)?;
+                if let Some(c) = k.extra_column(&a.name) {
+                    plan.extra_columns.push(c);
+                }
+                axes.push((k, a.values()?));
+            }
+            let total: u64 = axes.iter().map(|a| a.1.len() as u64).product();
+            let chunk = g.chunk_cases as u64;
+            plan.units = (0..total.div_ceil(chunk))
+                .map(|i| UnitKind::Cases(i * chunk, ((i + 1) * chunk).min(total)))
+                .collect();
+            plan.total_cases = total;
+            plan.start = g.start;
+            plan.kind = Kind::Grid { axes };
+        } else if let Some(d) = &spec.depth {
+            let well = d.well.load()?;
+            let depths = depth_steps(d.from_m, d.to_m, d.step_m)?;
+            let half = d.step_m / 2.0;
+            let mut points: Vec<WellPoint> = depths.iter().map(|&z| well.at(z, half)).collect();
+            if well.estimates_k_c() {
+                for p in &mut points {
+                    p.k_c_n_per_m = estimate_k_c(&plan.base, p.f_b_n, p.omega_rad_s).map(|e| e.k_c_n_per_m);
+                }
+            }
+            let n = depths.len();
+            let dirs = match d.continuation {
+                Continuation::Forward => vec![Direction::Forward],
+                Continuation::Backward => vec![Direction::Backward],
+                Continuation::Both => vec![Direction::Forward, Direction::Backward],
+                Continuation::Independent => vec![Direction::None],
+            };
+            let seg = if d.segment_cases == 0 { n } else { d.segment_cases };
+            for (di, dir) in dirs.iter().enumerate() {
+                let off = (di * n) as u64;
+                match dir {
+                    Direction::None => {
+                        let chunk = 16u64;
+                        for i in 0..(n as u64).div_ceil(chunk) {
+                            plan.units.push(UnitKind::Cases(off + i * chunk, off + ((i + 1) * chunk).min(n as u64)));
+                        }
+                    }
+                    Direction::Forward => {
+                        for s in (0..n).step_by(seg) {
+                            let e = (s + seg).min(n);
+                            let w0 = s.saturating_sub(d.overlap_cases);
+                            plan.units.push(UnitKind::Chain {
+                                direction: *dir,
+                                warmup: (w0..s).collect(),
+                                depths: (s..e).collect(),
+                            });
+                        }
+                    }
+                    Direction::Backward => {
+                        // Segments listed shallow first (case-id order); each runs deep to shallow.
+                        for s in (0..n).step_by(seg) {
+                            let e = (s + seg).min(n);
+                            let w1 = (e + d.overlap_cases).min(n);
+                            plan.units.push(UnitKind::Chain {
+                                direction: *dir,
+                                warmup: (e..w1).rev().collect(),
+                                depths: (s..e).rev().collect(),
+                            });
+                        }
+                    }
+                }
+            }
+            plan.total_cases = (n * dirs.len()) as u64;
+            plan.start = d.start;
+            plan.is_depth = true;
+            plan.well = Some(well);
+            plan.kind = Kind::Depth { depths, points, dirs };
+        }
+        Ok(plan)
+    }
+
+    /// Depth of index `i` (depth sweeps).
+    pub fn depth_index_of(&self, id: u64) -> Option<usize> {
+        match &self.kind {
+            Kind::Depth { depths, .. } => Some((id % depths.len() as u64) as usize),
+            Kind::Grid { .. } => None,
+        }
+    }
+
+    /// Case id of depth index `i` in direction `dir`.
+    pub fn depth_case_id(&self, dir: Direction, i: usize) -> u64 {
+        match &self.kind {
+            Kind::Depth { depths, dirs, .. } => {
+                let di = dirs.iter().position(|d| *d == dir).expect("direction of the plan");
+                (di * depths.len() + i) as u64
+            }
+            Kind::Grid { .. } => unreachable!("grid plans have no depth ids"),
+        }
+    }
+
+    /// The case with id `id`.
+    pub fn case(&self, id: u64) -> CaseInput {
+        match &self.kind {
+            Kind::Grid { axes } => {
+                let mut rem = id;
+                let mut idx = vec![0usize; axes.len()];
+                for (k, a) in axes.iter().enumerate().rev() {
+                    let n = a.1.len() as u64;
+                    idx[k] = (rem % n) as usize;
+                    rem /= n;
+                }
+                // Named parameters first (through their JSON tree), typed axes on top.
+                let mut problem = None;
+                let mut p = if axes.iter().any(|a| matches!(a.0, AxisKind::Param(_))) {
+                    let mut j = self.base_json.clone();
+                    for (k, (kind, vals)) in axes.iter().enumerate() {
+                        if let AxisKind::Param(path) = kind {
+                            set_path(&mut j, path, Value::from(vals[idx[k]]));
+                        }
+                    }
+                    serde_json::from_value::<Params>(j).unwrap_or_else(|e| {
+                        problem = Some(format!("axis value: {e}"));
+                        self.base.clone()
+                    })
+                } else {
+                    self.base.clone()
+                };
+                let mut extra = Vec::new();
+                for (k, (kind, vals)) in axes.iter().enumerate() {
+                    let v = vals[idx[k]];
+                    match kind {
+                        AxisKind::OmegaRpm => p.operating.omega_mr_rad_s = rpm_to_rad_s(v),
+                        AxisKind::OmegaRadS => p.operating.omega_mr_rad_s = v,
+                        AxisKind::FbN => p.operating.f_b_n = v,
+                        AxisKind::FbKn => p.operating.f_b_n = kn_to_n(v),
+                        AxisKind::FbKlbf => p.operating.f_b_n = klbf_to_n(v),
+                        AxisKind::FbKkgf => p.operating.f_b_n = kkgf_to_n(v),
+                        AxisKind::KcNPerM => p.formation.k_c_n_per_m = v,
+                        AxisKind::DepthM => p.operating.depth_m = v,
+                        AxisKind::DepthFt => p.operating.depth_m = ft_to_m(v),
+                        AxisKind::Param(_) => {}
+                    }
+                    if kind.extra_column("").is_some() {
+                        extra.push(v);
+                    }
+                }
+                CaseInput { id, direction: Direction::None, params: p, extra, well: None, problem }
+            }
+            Kind::Depth { depths, points, dirs } => {
+                let n = depths.len() as u64;
+                let dir = dirs[(id / n) as usize];
+                let i = (id % n) as usize;
+                let pt = &points[i];
+                let mut p = self.base.clone();
+                p.operating.depth_m = depths[i];
+                p.operating.f_b_n = pt.f_b_n;
+                p.operating.omega_mr_rad_s = pt.omega_rad_s;
+                if let Some(k) = pt.k_c_n_per_m {
+                    p.formation.k_c_n_per_m = k;
+                }
+                p.formation.lithology = pt.lithology.clone();
+                CaseInput { id, direction: dir, params: p, extra: Vec::new(), well: Some(pt.clone()), problem: pt.problem.clone() }
+            }
+        }
+    }
+}

@@ -1,0 +1,112 @@
+//! Pictures, drawn with plotters and an embedded font (DejaVu Sans), so no
+//! system font is needed: the bifurcation diagram of a depth sweep, the
+//! regime map of a grid, and the single-case view. Every picture is
+//! written as PNG and SVG.
+
+mod bifurcation;
+mod regime_map;
+mod single;
+
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use anyhow::{Context, Result, anyhow};
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+pub use single::{single_case, write_trajectory};
+
+/// Units of the axes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Units {
+    /// m, rad/s, N.
+    #[default]
+    Si,
+    /// ft, rpm, klbf.
+    Field,
+}
+
+const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+pub(crate) const SANS: &str = "sans-serif";
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The embedded font is valid; a failure here would be a build defect.
+        plotters::style::register_font(SANS, FontStyle::Normal, FONT).ok();
+    });
+}
+
+/// Drawing errors as anyhow errors.
+pub(crate) fn de<E: std::fmt::Debug>(e: E) -> anyhow::Error {
+    anyhow!("drawing failed: {e:?}")
+}
+
+/// Colour of a regime (the paper: bit-bounce blue, stick-slip green).
+pub(crate) fn regime_color(regime: Option<&str>) -> RGBColor {
+    match regime {
+        Some("normal") => RGBColor(60, 60, 60),
+        Some("stick_slip") => RGBColor(0, 150, 60),
+        Some("bit_bounce") => RGBColor(30, 90, 220),
+        Some("stick_slip_and_bit_bounce") => RGBColor(160, 40, 170),
+        Some(_) => RGBColor(200, 200, 200),
+        None => RGBColor(220, 30, 30),
+    }
+}
+
+/// Human name of a regime.
+pub(crate) fn regime_label(regime: &str) -> &'static str {
+    match regime {
+        "normal" => "normal",
+        "stick_slip" => "stick-slip",
+        "bit_bounce" => "bit-bounce",
+        "stick_slip_and_bit_bounce" => "stick-slip and bit-bounce",
+        _ => "failed",
+    }
+}
+
+/// The four regimes in legend order.
+pub(crate) const REGIMES: [&str; 4] = ["normal", "stick_slip", "bit_bounce", "stick_slip_and_bit_bounce"];
+
+/// Renders `draw` into `stem.png` and `stem.svg`.
+pub(crate) fn render(
+    stem: &Path,
+    size: (u32, u32),
+    draw_png: impl FnOnce(&DrawingArea<BitMapBackend, plotters::coord::Shift>) -> Result<()>,
+    draw_svg: impl FnOnce(&DrawingArea<SVGBackend, plotters::coord::Shift>) -> Result<()>,
+) -> Result<Vec<PathBuf>> {
+    register_font();
+    let png = stem.with_extension("png");
+    let svg = stem.with_extension("svg");
+    {
+        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        root.fill(&WHITE).map_err(de)?;
+        draw_png(&root).with_context(|| format!("drawing {}", png.display()))?;
+        root.present().map_err(de)?;
+    }
+    {
+        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        root.fill(&WHITE).map_err(de)?;
+        draw_svg(&root).with_context(|| format!("drawing {}", svg.display()))?;
+        root.present().map_err(de)?;
+    }
+    Ok(vec![png, svg])
+}
+
+/// Draws the plots that fit the result folder: a bifurcation diagram for a
+/// depth sweep, a regime map (and severity map) for a grid.
+pub fn plot_dir(dir: &Path, units: Units) -> Result<Vec<PathBuf>> {
+    let mpath = dir.join("manifest.json");
+    let manifest: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(&mpath).with_context(|| format!("cannot read {}", mpath.display()))?,
+    )
+    .with_context(|| format!("{}: not valid JSON", mpath.display()))?;
+    let spec = &manifest["spec"]["spec"];
+    if spec["depth"].is_object() {
+        bifurcation::draw(dir, spec, units)
+    } else if spec["grid"].is_object() {
+        regime_map::draw(dir, spec, units)
+    } else {
+        Err(anyhow!("{}: neither a depth nor a grid sweep", mpath.display()))
+    }
+}

@@ -1,0 +1,208 @@
+//! The regime map of a grid: cells coloured by regime over two axes, one
+//! panel per value of a third; and the same grid shaded by stick-slip
+//! severity.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use drillsweep_model::units::{m_to_ft, n_to_klbf};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::{REGIMES, SANS, Units, de, regime_color, regime_label, render};
+use crate::table::read_parquet;
+
+struct Axis {
+    label: String,
+    scale: fn(f64) -> f64,
+    values: Vec<f64>,
+}
+
+struct Cell {
+    x: f64,
+    y: f64,
+    panel: f64,
+    regime: Option<String>,
+    ssi: Option<f64>,
+}
+
+struct Data {
+    x: Axis,
+    y: Option<Axis>,
+    panel: Option<Axis>,
+    cells: Vec<Cell>,
+    title: String,
+}
+
+fn column_of(name: &str, units: Units) -> (String, String, fn(f64) -> f64) {
+    let id: fn(f64) -> f64 = |v| v;
+    match (name, units) {
+        ("omega_mr_rpm" | "rpm", _) => ("omega_mr_rpm".into(), "rotary speed (rpm)".into(), id),
+        ("f_b_n" | "wob_n", Units::Si) => ("f_b_n".into(), "nominal WOB (kN)".into(), |v| v / 1e3),
+        ("f_b_n" | "wob_n", Units::Field) => ("f_b_n".into(), "nominal WOB (klbf)".into(), n_to_klbf),
+        ("k_c_n_per_m", _) => ("k_c_n_per_m".into(), "rock stiffness k_c (N/m)".into(), id),
+        ("depth_m", Units::Si) => ("depth_m".into(), "depth (m)".into(), id),
+        ("depth_m", Units::Field) => ("depth_m".into(), "depth (ft)".into(), m_to_ft),
+        ("f_b_klbf" | "wob_klbf", _) => ("f_b_klbf".into(), "nominal WOB (klbf)".into(), id),
+        ("f_b_kn" | "wob_kn", _) => ("f_b_kn".into(), "nominal WOB (kN)".into(), id),
+        ("f_b_kkgf" | "wob_kkgf", _) => ("f_b_kkgf".into(), "nominal WOB (kkgf)".into(), id),
+        ("omega_mr_rad_s", _) => ("omega_mr_rad_s".into(), "rotary speed (rad/s)".into(), id),
+        ("depth_ft", _) => ("depth_ft".into(), "depth (ft)".into(), id),
+        (p, _) => (p.into(), p.into(), id),
+    }
+}
+
+fn load(dir: &Path, spec: &serde_json::Value, units: Units) -> Result<Data> {
+    let df = read_parquet(&dir.join("cases.parquet"))?;
+    let names: Vec<String> = spec["grid"]["axis"]
+        .as_array()
+        .context("manifest: grid without axes")?
+        .iter()
+        .filter_map(|a| a["name"].as_str().map(str::to_owned))
+        .collect();
+    let mut axes = Vec::new();
+    let mut cols = Vec::new();
+    for n in &names {
+        let (column, label, scale) = column_of(n, units);
+        let v: Vec<f64> = df
+            .column(&column)
+            .with_context(|| format!("cases.parquet has no column {column}"))?
+            .f64()?
+            .into_no_null_iter()
+            .collect();
+        let mut u: Vec<f64> = v.iter().map(|&x| scale(x)).collect();
+        u.sort_by(f64::total_cmp);
+        u.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs().max(1e-300));
+        if u.len() > 1 {
+            axes.push(Axis { label, scale, values: u });
+            cols.push(v);
+        }
+    }
+    if axes.is_empty() {
+        bail!("the grid has no axis with more than one value: nothing to map");
+    }
+    let regime: Vec<Option<String>> = df.column("regime")?.str()?.iter().map(|s| s.map(str::to_owned)).collect();
+    let ssi: Vec<Option<f64>> = df.column("ssi")?.f64()?.iter().collect();
+    let n = regime.len();
+    let get = |k: usize, i: usize| -> f64 { if k < axes.len() { (axes[k].scale)(cols[k][i]) } else { 0.0 } };
+    let cells = (0..n)
+        .map(|i| Cell { x: get(0, i), y: get(1, i), panel: get(2, i), regime: regime[i].clone(), ssi: ssi[i] })
+        .collect();
+    let mut it = axes.into_iter();
+    let x = it.next().expect("one axis");
+    let y = it.next();
+    let panel = it.next();
+    let title = format!("Regime map: {}", spec["name"].as_str().unwrap_or(""));
+    Ok(Data { x, y, panel, cells, title })
+}
+
+/// Cell edges halfway between neighbouring values.
+fn edges(v: &[f64]) -> Vec<f64> {
+    let n = v.len();
+    if n == 1 {
+        return vec![v[0] - 0.5, v[0] + 0.5];
+    }
+    let mut e = vec![v[0] - (v[1] - v[0]) / 2.0];
+    for i in 0..n - 1 {
+        e.push(0.5 * (v[i] + v[i + 1]));
+    }
+    e.push(v[n - 1] + (v[n - 1] - v[n - 2]) / 2.0);
+    e
+}
+
+fn find(v: &[f64], x: f64) -> usize {
+    v.iter()
+        .enumerate()
+        .min_by(|a, b| (a.1 - x).abs().total_cmp(&(b.1 - x).abs()))
+        .map_or(0, |p| p.0)
+}
+
+fn ssi_color(s: f64, max: f64) -> RGBColor {
+    // White to dark red.
+    let t = if max > 0.0 { (s / max).clamp(0.0, 1.0) } else { 0.0 };
+    let l = |a: f64, b: f64| (a + (b - a) * t) as u8;
+    RGBColor(l(255.0, 140.0), l(255.0, 0.0), l(255.0, 20.0))
+}
+
+fn draw_on<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &Data, shade_ssi: bool) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let panels: Vec<f64> = d.panel.as_ref().map_or(vec![0.0], |p| p.values.clone());
+    let (w, _) = root.dim_in_pixel();
+    let (head, body) = root.split_vertically(70);
+    let what = if shade_ssi { "stick-slip severity (max - min bit speed) / (2 omega_mr)" } else { "regime" };
+    head.draw(&Text::new(format!("{}: {what}", d.title), (20, 12), (SANS, 22).into_font())).map_err(de)?;
+    let max_ssi = d.cells.iter().filter_map(|c| c.ssi).fold(0.0, f64::max);
+    // Legend line.
+    let mut lx = 20;
+    if shade_ssi {
+        for k in 0..=5 {
+            let s = max_ssi * k as f64 / 5.0;
+            head.draw(&Rectangle::new([(lx, 44), (lx + 16, 60)], ssi_color(s, max_ssi).filled())).map_err(de)?;
+            head.draw(&Text::new(format!("{s:.2}"), (lx + 20, 44), (SANS, 14).into_font())).map_err(de)?;
+            lx += 80;
+        }
+    } else {
+        for r in REGIMES {
+            head.draw(&Rectangle::new([(lx, 44), (lx + 16, 60)], regime_color(Some(r)).filled())).map_err(de)?;
+            let label = regime_label(r);
+            head.draw(&Text::new(label, (lx + 20, 44), (SANS, 14).into_font())).map_err(de)?;
+            lx += 30 + 8 * label.len() as i32;
+        }
+        head.draw(&Rectangle::new([(lx, 44), (lx + 16, 60)], regime_color(None).filled())).map_err(de)?;
+        head.draw(&Text::new("failed", (lx + 20, 44), (SANS, 14).into_font())).map_err(de)?;
+    }
+    let areas = body.split_evenly((1, panels.len()));
+    let xe = edges(&d.x.values);
+    let yv = d.y.as_ref().map_or(vec![0.0], |a| a.values.clone());
+    let ye = edges(&yv);
+    for (pi, area) in areas.iter().enumerate() {
+        let caption = match &d.panel {
+            Some(p) => format!("{} = {:.4e}", p.label, panels[pi]),
+            None => String::new(),
+        };
+        let mut chart = ChartBuilder::on(area)
+            .caption(caption, (SANS, 15))
+            .margin(10)
+            .x_label_area_size(45)
+            .y_label_area_size(if pi == 0 { 75 } else { 40 })
+            .build_cartesian_2d(xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1])
+            .map_err(de)?;
+        let mut mesh = chart.configure_mesh();
+        mesh.disable_mesh()
+            .x_desc(d.x.label.as_str())
+            .label_style((SANS, 13))
+            .axis_desc_style((SANS, 15))
+            .x_labels((w as usize / panels.len() / 90).clamp(3, 10));
+        if let Some(y) = &d.y {
+            mesh.y_desc(y.label.as_str());
+        } else {
+            mesh.disable_y_axis();
+        }
+        mesh.draw().map_err(de)?;
+        chart
+            .draw_series(d.cells.iter().filter(|c| d.panel.is_none() || find(&panels, c.panel) == pi).map(|c| {
+                let i = find(&d.x.values, c.x);
+                let j = find(&yv, c.y);
+                let color = if shade_ssi {
+                    c.ssi.map_or(regime_color(None), |s| ssi_color(s, max_ssi))
+                } else {
+                    regime_color(c.regime.as_deref())
+                };
+                Rectangle::new([(xe[i], ye[j]), (xe[i + 1], ye[j + 1])], color.filled())
+            }))
+            .map_err(de)?;
+    }
+    Ok(())
+}
+
+/// Draws `regime-map` and `ssi-map` (PNG and SVG) in `dir`.
+pub fn draw(dir: &Path, spec: &serde_json::Value, units: Units) -> Result<Vec<PathBuf>> {
+    let d = load(dir, spec, units)?;
+    let panels = d.panel.as_ref().map_or(1, |p| p.values.len()) as u32;
+    let size = ((420 * panels).clamp(900, 2400), 680);
+    let mut files = render(&dir.join("regime-map"), size, |r| draw_on(r, &d, false), |r| draw_on(r, &d, false))?;
+    files.extend(render(&dir.join("ssi-map"), size, |r| draw_on(r, &d, true), |r| draw_on(r, &d, true))?);
+    Ok(files)
+}

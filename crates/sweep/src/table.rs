@@ -1,0 +1,242 @@
+//! The tables: rows of `cases.parquet` and `maxima.parquet`, and their
+//! Parquet files (zstd). Every file is written to a temporary name and
+//! renamed when complete, so a partial file never looks whole.
+
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use drillsweep_model::Summary;
+use drillsweep_model::units::rad_s_to_rpm;
+use polars::prelude::*;
+
+use crate::plan::CaseInput;
+
+/// One row of `cases.parquet`.
+#[derive(Debug, Clone)]
+pub struct CaseRow {
+    /// The case.
+    pub input: CaseInput,
+    /// The summary, or the error.
+    pub result: std::result::Result<Summary, String>,
+    /// Wall-clock time of the case, ms.
+    pub wall_ms: f64,
+}
+
+/// One row of `maxima.parquet`.
+#[derive(Debug, Clone, Copy)]
+pub struct MaxRow {
+    /// Case id.
+    pub case_id: u64,
+    /// Depth, m.
+    pub depth_m: f64,
+    /// Direction.
+    pub direction: &'static str,
+    /// Value of the maximum, m.
+    pub x_max_m: f64,
+    /// Its time, s.
+    pub t_s: f64,
+}
+
+fn col<T>(name: &str, v: Vec<T>) -> Column
+where
+    Series: NamedFrom<Vec<T>, [T]>,
+{
+    Column::new(name.into(), v)
+}
+
+/// Builds the cases frame. `extra` names the extra axis columns; `well`
+/// adds the measured columns of a depth sweep.
+pub fn cases_frame(rows: &[CaseRow], extra: &[String], well: bool) -> Result<DataFrame> {
+    let ok = |f: &dyn Fn(&Summary) -> f64| -> Vec<Option<f64>> {
+        rows.iter().map(|r| r.result.as_ref().ok().map(f)).collect()
+    };
+    let okb = |f: &dyn Fn(&Summary) -> bool| -> Vec<Option<bool>> {
+        rows.iter().map(|r| r.result.as_ref().ok().map(f)).collect()
+    };
+    let oku = |f: &dyn Fn(&Summary) -> u64| -> Vec<Option<u64>> {
+        rows.iter().map(|r| r.result.as_ref().ok().map(f)).collect()
+    };
+    let p = |f: &dyn Fn(&CaseRow) -> f64| -> Vec<f64> { rows.iter().map(f).collect() };
+    let mut cols = vec![
+        col("case_id", rows.iter().map(|r| r.input.id).collect::<Vec<u64>>()),
+        col("depth_m", p(&|r| r.input.params.operating.depth_m)),
+        col("lithology", rows.iter().map(|r| r.input.params.formation.lithology.clone()).collect::<Vec<String>>()),
+        col("omega_mr_rpm", p(&|r| rad_s_to_rpm(r.input.params.operating.omega_mr_rad_s))),
+        col("f_b_n", p(&|r| r.input.params.operating.f_b_n)),
+        col("k_c_n_per_m", p(&|r| r.input.params.formation.k_c_n_per_m)),
+    ];
+    for (k, name) in extra.iter().enumerate() {
+        cols.push(col(name, p(&|r| r.input.extra[k])));
+    }
+    if well {
+        let w = |f: &dyn Fn(&crate::well::WellPoint) -> Option<f64>| -> Vec<Option<f64>> {
+            rows.iter().map(|r| r.input.well.as_ref().and_then(f)).collect()
+        };
+        cols.push(col("measured_rop_m_per_h", w(&|p| p.measured_rop_m_per_h)));
+        cols.push(col("measured_torque_n_m", w(&|p| p.measured_torque_n_m)));
+        cols.push(col(
+            "log_samples",
+            rows.iter().map(|r| r.input.well.as_ref().and_then(|p| p.log_samples)).collect::<Vec<Option<u32>>>(),
+        ));
+        cols.push(col(
+            "label",
+            rows.iter()
+                .map(|r| r.input.well.as_ref().and_then(|p| p.label).map(|l| l.as_str().to_owned()))
+                .collect::<Vec<Option<String>>>(),
+        ));
+    }
+    cols.extend([
+        col("direction", rows.iter().map(|r| r.input.direction.as_str().to_owned()).collect::<Vec<String>>()),
+        col(
+            "status",
+            rows.iter().map(|r| if r.result.is_ok() { "ok" } else { "error" }.to_owned()).collect::<Vec<String>>(),
+        ),
+        col("error", rows.iter().map(|r| r.result.as_ref().err().cloned()).collect::<Vec<Option<String>>>()),
+        col(
+            "regime",
+            rows.iter()
+                .map(|r| r.result.as_ref().ok().map(|s| s.regime.as_str().to_owned()))
+                .collect::<Vec<Option<String>>>(),
+        ),
+        col("stick", okb(&|s| s.stick)),
+        col("bounce", okb(&|s| s.bounce)),
+        col("stick_fraction", ok(&|s| s.stick_fraction)),
+        col("bounce_fraction", ok(&|s| s.bounce_fraction)),
+        col("ssi", ok(&|s| s.ssi)),
+        col("bit_speed_min_rad_s", ok(&|s| s.bit_speed_min_rad_s)),
+        col("bit_speed_max_rad_s", ok(&|s| s.bit_speed_max_rad_s)),
+        col("bit_speed_mean_rad_s", ok(&|s| s.bit_speed_mean_rad_s)),
+        col(
+            "x_max_min_m",
+            rows.iter()
+                .map(|r| r.result.as_ref().ok().and_then(|s| s.x_max_m.iter().copied().reduce(f64::min)))
+                .collect::<Vec<Option<f64>>>(),
+        ),
+        col(
+            "x_max_max_m",
+            rows.iter()
+                .map(|r| r.result.as_ref().ok().and_then(|s| s.x_max_m.iter().copied().reduce(f64::max)))
+                .collect::<Vec<Option<f64>>>(),
+        ),
+        col(
+            "n_x_max",
+            rows.iter()
+                .map(|r| r.result.as_ref().ok().map(|s| s.x_max_m.len() as u32))
+                .collect::<Vec<Option<u32>>>(),
+        ),
+        col("min_gap_m", ok(&|s| s.min_gap_m)),
+        col("wob_mean_n", ok(&|s| s.wob_mean_n)),
+        col("tob_mean_n_m", ok(&|s| s.tob_mean_n_m)),
+        col("rop_m_per_h", ok(&|s| s.rop_m_per_h)),
+        col("rop_nominal_m_per_h", ok(&|s| s.rop_nominal_m_per_h)),
+        col(
+            "mse_pa",
+            rows.iter().map(|r| r.result.as_ref().ok().and_then(|s| s.mse_pa)).collect::<Vec<Option<f64>>>(),
+        ),
+        col("stick_events", oku(&|s| s.stick_events)),
+        col("contact_losses", oku(&|s| s.contact_losses)),
+        col("steps", oku(&|s| s.stats.steps)),
+        col("rejected_steps", oku(&|s| s.stats.rejected)),
+        col("rhs_evals", oku(&|s| s.stats.rhs_evals)),
+        col("jac_evals", oku(&|s| s.stats.jac_evals)),
+        col("final_x_m", ok(&|s| s.final_state.x_m)),
+        col("final_v_m_s", ok(&|s| s.final_state.v_m_s)),
+        col("final_twist_rad", ok(&|s| s.final_state.twist_rad)),
+        col("final_phi_dot_rad_s", ok(&|s| s.final_state.phi_dot_rad_s)),
+        col("final_phi_mr_rad", ok(&|s| s.final_state.phi_mr_rad)),
+        col("wall_ms", p(&|r| r.wall_ms)),
+    ]);
+    Ok(DataFrame::new(rows.len(), cols)?)
+}
+
+/// The maxima rows of some cases.
+pub fn maxima_rows(rows: &[CaseRow]) -> Vec<MaxRow> {
+    let mut out = Vec::new();
+    for r in rows {
+        if let Ok(s) = &r.result {
+            for (&x, &t) in s.x_max_m.iter().zip(&s.x_max_t_s) {
+                out.push(MaxRow {
+                    case_id: r.input.id,
+                    depth_m: r.input.params.operating.depth_m,
+                    direction: r.input.direction.as_str(),
+                    x_max_m: x,
+                    t_s: t,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Builds the maxima frame.
+pub fn maxima_frame(rows: &[MaxRow]) -> Result<DataFrame> {
+    Ok(DataFrame::new(
+        rows.len(),
+        vec![
+            col("case_id", rows.iter().map(|r| r.case_id).collect::<Vec<u64>>()),
+            col("depth_m", rows.iter().map(|r| r.depth_m).collect::<Vec<f64>>()),
+            col("direction", rows.iter().map(|r| r.direction.to_owned()).collect::<Vec<String>>()),
+            col("x_max_m", rows.iter().map(|r| r.x_max_m).collect::<Vec<f64>>()),
+            col("t_s", rows.iter().map(|r| r.t_s).collect::<Vec<f64>>()),
+        ],
+    )?)
+}
+
+/// The temporary name a file is written under before it is renamed.
+pub fn tmp_path(path: &Path) -> PathBuf {
+    let mut s = path.as_os_str().to_owned();
+    s.push(format!(".tmp{}", std::process::id()));
+    PathBuf::from(s)
+}
+
+fn writer(file: File) -> ParquetWriter<File> {
+    ParquetWriter::new(file).with_compression(ParquetCompression::Zstd(None))
+}
+
+/// Writes a frame to `path` atomically (temporary name, fsync, rename).
+pub fn write_parquet(path: &Path, df: &mut DataFrame) -> Result<()> {
+    let tmp = tmp_path(path);
+    let f = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    writer(f.try_clone()?).finish(df).map_err(anyhow::Error::from).with_context(|| format!("cannot write {}", tmp.display()))?;
+    f.sync_all()?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename to {}", path.display()))?;
+    Ok(())
+}
+
+/// Reads a Parquet file.
+pub fn read_parquet(path: &Path) -> Result<DataFrame> {
+    let f = File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
+    ParquetReader::new(f).finish().map_err(anyhow::Error::from).with_context(|| format!("{}: not a readable Parquet file", path.display()))
+}
+
+/// Concatenates Parquet files (same schema, in order) into `out`, one
+/// file in memory at a time. Returns the rows written.
+pub fn concat_parquet(inputs: &[PathBuf], out: &Path, empty: DataFrame) -> Result<usize> {
+    let tmp = tmp_path(out);
+    let f = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    let mut rows = 0;
+    let mut batched: Option<polars::io::parquet::write::BatchedWriter<File>> = None;
+    for p in inputs {
+        let df = read_parquet(p)?;
+        if batched.is_none() {
+            batched = Some(writer(f.try_clone()?).batched(&df.schema())?);
+        }
+        rows += df.height();
+        if df.height() > 0 {
+            batched.as_mut().expect("writer").write_batch(&df)?;
+        }
+    }
+    match batched {
+        Some(b) => {
+            b.finish()?;
+        }
+        None => {
+            let mut e = empty;
+            writer(f.try_clone()?).finish(&mut e)?;
+        }
+    }
+    f.sync_all()?;
+    std::fs::rename(&tmp, out).with_context(|| format!("cannot rename to {}", out.display()))?;
+    Ok(rows)
+}
