@@ -1,7 +1,7 @@
 //! Compares the integrators on a stick-slip case: `cargo run --release --example compare`.
-use std::time::Instant;
 use drillsweep_model::units::{klbf_to_n, rpm_to_rad_s};
 use drillsweep_model::*;
+use std::time::Instant;
 fn main() {
     let mut p = Params::default();
     p.operating.omega_mr_rad_s = rpm_to_rad_s(40.0);
@@ -14,8 +14,16 @@ fn main() {
             let t = Instant::now();
             let s = simulate(&case, None).unwrap();
             let ms = t.elapsed().as_secs_f64() * 1e3;
-            println!("{method:?} rtol {rtol:e}: {} stick {:.4} ssi {:.4} xmax0 {:.6e} steps {} rej {} rhs {} ms {ms:.1}",
-                s.regime.as_str(), s.stick_fraction, s.ssi, s.x_max_m.iter().cloned().fold(0.0, f64::max), s.stats.steps, s.stats.rejected, s.stats.rhs_evals);
+            println!(
+                "{method:?} rtol {rtol:e}: {} stick {:.4} ssi {:.4} xmax0 {:.6e} steps {} rej {} rhs {} ms {ms:.1}",
+                s.regime.as_str(),
+                s.stick_fraction,
+                s.ssi,
+                s.x_max_m.iter().cloned().fold(0.0, f64::max),
+                s.stats.steps,
+                s.stats.rejected,
+                s.stats.rhs_evals
+            );
         }
     }
 }

@@ -10,10 +10,23 @@ fn main() {
     let base = Params::default();
     println!(
         "{:<18} {:<8} {:<7} {:<26} {:>6} {:>6} {:>6} {:>8} {:>8} {:>7} {:>9}",
-        "point", "start", "method", "regime", "stick", "bounce", "ssi", "steps", "rhs", "ms", "published"
+        "point",
+        "start",
+        "method",
+        "regime",
+        "stick",
+        "bounce",
+        "ssi",
+        "steps",
+        "rhs",
+        "ms",
+        "published"
     );
     for pt in PAPER_POINTS {
-        for (sname, start) in [("rest", InitialState::Rest), ("rotating", InitialState::Rotating)] {
+        for (sname, start) in [
+            ("rest", InitialState::Rest),
+            ("rotating", InitialState::Rotating),
+        ] {
             for method in [Method::Rodas4, Method::Dopri5] {
                 let mut case = Case::new(pt.apply(&base), start);
                 case.solver.method = method;

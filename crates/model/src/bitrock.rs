@@ -137,7 +137,11 @@ pub fn estimate_k_c(p: &Params, f_b_n: f64, omega_rad_s: f64) -> Option<KcEstima
 
 /// ROP of eq. 7 expressed in ft/h, for checks against field values.
 pub fn rop_hareland_rampersad_ft_per_h(bit: &Bit, depth_of_cut_m: f64, omega_rpm: f64) -> f64 {
-    m_per_s_to_ft_per_h(rop_hareland_rampersad_m_per_s(bit, depth_of_cut_m, omega_rpm))
+    m_per_s_to_ft_per_h(rop_hareland_rampersad_m_per_s(
+        bit,
+        depth_of_cut_m,
+        omega_rpm,
+    ))
 }
 
 #[cfg(test)]
@@ -163,7 +167,10 @@ mod tests {
         // delta_c = 0.33 mm gives about 2 GPa.
         let p = Params::default();
         let est = estimate_k_c(&p, klbf_to_n(4.395), rpm_to_rad_s(163.1)).unwrap();
-        assert!(est.contact_stress_pa > 1.5e9 && est.contact_stress_pa < 2.6e9, "{est:?}");
+        assert!(
+            est.contact_stress_pa > 1.5e9 && est.contact_stress_pa < 2.6e9,
+            "{est:?}"
+        );
         // The stiffness reading: F_b / delta_c, about 5.9e7 N/m.
         let expect = klbf_to_n(4.395) / est.depth_of_cut_m;
         assert!((est.k_c_n_per_m / expect - 1.0).abs() < 1e-12);

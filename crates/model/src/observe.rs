@@ -29,7 +29,10 @@ pub struct Criteria {
 
 impl Default for Criteria {
     fn default() -> Self {
-        Self { stick_speed_rad_s: 4e-4, bounce_gap_m: 0.0 }
+        Self {
+            stick_speed_rad_s: 4e-4,
+            bounce_gap_m: 0.0,
+        }
     }
 }
 
@@ -70,9 +73,14 @@ impl Regime {
 
     /// Parses the snake_case name.
     pub fn parse(s: &str) -> Option<Self> {
-        [Self::Normal, Self::StickSlip, Self::BitBounce, Self::StickSlipAndBitBounce]
-            .into_iter()
-            .find(|r| r.as_str() == s)
+        [
+            Self::Normal,
+            Self::StickSlip,
+            Self::BitBounce,
+            Self::StickSlipAndBitBounce,
+        ]
+        .into_iter()
+        .find(|r| r.as_str() == s)
     }
 
     /// Whether stick-slip is part of the regime.
@@ -156,7 +164,11 @@ pub fn find_root(mut a: f64, mut b: f64, mut fa: f64, mut fb: f64, f: impl Fn(f6
             break;
         }
         let c = (a * fb - b * fa) / (fb - fa);
-        let c = if c.is_finite() && c > a.min(b) && c < a.max(b) { c } else { 0.5 * (a + b) };
+        let c = if c.is_finite() && c > a.min(b) && c < a.max(b) {
+            c
+        } else {
+            0.5 * (a + b)
+        };
         let fc = f(c);
         if fc == 0.0 {
             return c;
@@ -212,13 +224,10 @@ impl StepObserver for SummaryObserver {
                 let tr = find_root(t0, t1, y0[1], y1[1], |t| s.component_at(1, t));
                 self.x_max.push((tr, s.component_at(0, tr)));
             }
-            let (dt, entered) = time_below(
-                t0,
-                t1,
-                y0[3] - self.stick_w,
-                y1[3] - self.stick_w,
-                |t| s.component_at(3, t) - self.stick_w,
-            );
+            let (dt, entered) =
+                time_below(t0, t1, y0[3] - self.stick_w, y1[3] - self.stick_w, |t| {
+                    s.component_at(3, t) - self.stick_w
+                });
             self.stick_time_s += dt;
             self.stick_entries += u64::from(entered);
             let (dt, lost) = time_below(t0, t1, gaps[k], gaps[k + 1], |t| gap(t, &s.at(t)));
@@ -233,7 +242,11 @@ impl StepObserver for SummaryObserver {
         for g in gaps {
             self.min_gap_m = self.min_gap_m.min(g + self.bounce_g);
         }
-        let q = [self.samples(sys, a, &ya), self.samples(sys, m, &ym), self.samples(sys, s.t1, &s.y1)];
+        let q = [
+            self.samples(sys, a, &ya),
+            self.samples(sys, m, &ym),
+            self.samples(sys, s.t1, &s.y1),
+        ];
         let len = s.t1 - a;
         for i in 0..4 {
             self.integrals[i] += len / 6.0 * (q[0][i] + 4.0 * q[1][i] + q[2][i]);
@@ -278,7 +291,12 @@ pub struct Recorder {
 impl Recorder {
     /// Records every `dt_s` seconds from `t_from_s` on.
     pub fn new(t_from_s: f64, dt_s: f64) -> Self {
-        Self { dt: dt_s, t_from: t_from_s, next_index: 0, samples: Vec::new() }
+        Self {
+            dt: dt_s,
+            t_from: t_from_s,
+            next_index: 0,
+            samples: Vec::new(),
+        }
     }
 
     fn push(&mut self, sys: &DrillString, t: f64, y: &State) {
@@ -327,7 +345,12 @@ mod tests {
 
     #[test]
     fn regime_names_round_trip() {
-        for r in [Regime::Normal, Regime::StickSlip, Regime::BitBounce, Regime::StickSlipAndBitBounce] {
+        for r in [
+            Regime::Normal,
+            Regime::StickSlip,
+            Regime::BitBounce,
+            Regime::StickSlipAndBitBounce,
+        ] {
             assert_eq!(Regime::parse(r.as_str()), Some(r));
             assert_eq!(Regime::from_flags(r.has_stick(), r.has_bounce()), r);
         }

@@ -289,25 +289,39 @@ impl Default for Bit {
 
 impl Default for BitRock {
     fn default() -> Self {
-        Self { mu_e: 0.8, mu_d: 0.5, zeta: 0.5 }
+        Self {
+            mu_e: 0.8,
+            mu_d: 0.5,
+            zeta: 0.5,
+        }
     }
 }
 
 impl Default for Smoothing {
     fn default() -> Self {
-        Self { eps_s_per_rad: 1e4, tau_s_per_rad: 10.9, eta_m: 1e-6 }
+        Self {
+            eps_s_per_rad: 1e4,
+            tau_s_per_rad: 10.9,
+            eta_m: 1e-6,
+        }
     }
 }
 
 impl Default for Damping {
     fn default() -> Self {
-        Self { c_a_n_s_per_m: 4000.0, c_t_n_m_s_per_rad: 10.0 }
+        Self {
+            c_a_n_s_per_m: 4000.0,
+            c_t_n_m_s_per_rad: 10.0,
+        }
     }
 }
 
 impl Default for RopConstants {
     fn default() -> Self {
-        Self { c1: 1.35e-8, c2_m_per_s: -1.9e-4 }
+        Self {
+            c1: 1.35e-8,
+            c2_m_per_s: -1.9e-4,
+        }
     }
 }
 
@@ -362,7 +376,15 @@ fn check(field: &'static str, value: f64, range: Range) -> Result<(), ParamError
             },
         ),
     };
-    if ok { Ok(()) } else { Err(ParamError { field, value, expected }) }
+    if ok {
+        Ok(())
+    } else {
+        Err(ParamError {
+            field,
+            value,
+            expected,
+        })
+    }
 }
 
 impl Params {
@@ -372,8 +394,16 @@ impl Params {
         use Range::*;
         let s = &self.string;
         check("string.bha_length_m", s.bha_length_m, Positive)?;
-        check("string.bha_outer_diameter_m", s.bha_outer_diameter_m, Positive)?;
-        check("string.bha_inner_diameter_m", s.bha_inner_diameter_m, NonNegative)?;
+        check(
+            "string.bha_outer_diameter_m",
+            s.bha_outer_diameter_m,
+            Positive,
+        )?;
+        check(
+            "string.bha_inner_diameter_m",
+            s.bha_inner_diameter_m,
+            NonNegative,
+        )?;
         if s.bha_inner_diameter_m >= s.bha_outer_diameter_m {
             return Err(ParamError {
                 field: "string.bha_inner_diameter_m",
@@ -381,8 +411,16 @@ impl Params {
                 expected: "less than string.bha_outer_diameter_m",
             });
         }
-        check("string.pipe_outer_diameter_m", s.pipe_outer_diameter_m, Positive)?;
-        check("string.pipe_inner_diameter_m", s.pipe_inner_diameter_m, NonNegative)?;
+        check(
+            "string.pipe_outer_diameter_m",
+            s.pipe_outer_diameter_m,
+            Positive,
+        )?;
+        check(
+            "string.pipe_inner_diameter_m",
+            s.pipe_inner_diameter_m,
+            NonNegative,
+        )?;
         if s.pipe_inner_diameter_m >= s.pipe_outer_diameter_m {
             return Err(ParamError {
                 field: "string.pipe_inner_diameter_m",
@@ -392,8 +430,16 @@ impl Params {
         }
         check("string.youngs_modulus_pa", s.youngs_modulus_pa, Positive)?;
         check("string.shear_modulus_pa", s.shear_modulus_pa, Positive)?;
-        check("string.steel_density_kg_per_m3", s.steel_density_kg_per_m3, Positive)?;
-        check("string.pipe_lumped_fraction", s.pipe_lumped_fraction, Within(0.0, 1.0))?;
+        check(
+            "string.steel_density_kg_per_m3",
+            s.steel_density_kg_per_m3,
+            Positive,
+        )?;
+        check(
+            "string.pipe_lumped_fraction",
+            s.pipe_lumped_fraction,
+            Within(0.0, 1.0),
+        )?;
 
         let o = &self.operating;
         check("operating.depth_m", o.depth_m, Positive)?;
@@ -421,12 +467,20 @@ impl Params {
         let b = &self.bit;
         check("bit.radius_m", b.radius_m, Positive)?;
         if b.cutters == 0 {
-            return Err(ParamError { field: "bit.cutters", value: 0.0, expected: "an integer >= 1" });
+            return Err(ParamError {
+                field: "bit.cutters",
+                value: 0.0,
+                expected: "an integer >= 1",
+            });
         }
         check("bit.cutter_diameter_m", b.cutter_diameter_m, Positive)?;
         check("bit.backrake_deg", b.backrake_deg, Within(0.0, 90.0))?;
         check("bit.siderake_deg", b.siderake_deg, Within(0.0, 90.0))?;
-        check("bit.fixed_depth_of_cut_m", b.fixed_depth_of_cut_m, NonNegative)?;
+        check(
+            "bit.fixed_depth_of_cut_m",
+            b.fixed_depth_of_cut_m,
+            NonNegative,
+        )?;
 
         let r = &self.bit_rock;
         check("bit_rock.mu_e", r.mu_e, NonNegative)?;
@@ -445,8 +499,16 @@ impl Params {
         check("smoothing.tau_s_per_rad", m.tau_s_per_rad, NonNegative)?;
         check("smoothing.eta_m", m.eta_m, Positive)?;
 
-        check("damping.c_a_n_s_per_m", self.damping.c_a_n_s_per_m, NonNegative)?;
-        check("damping.c_t_n_m_s_per_rad", self.damping.c_t_n_m_s_per_rad, NonNegative)?;
+        check(
+            "damping.c_a_n_s_per_m",
+            self.damping.c_a_n_s_per_m,
+            NonNegative,
+        )?;
+        check(
+            "damping.c_t_n_m_s_per_rad",
+            self.damping.c_t_n_m_s_per_rad,
+            NonNegative,
+        )?;
         check("rop.c1", self.rop.c1, Finite)?;
         check("rop.c2_m_per_s", self.rop.c2_m_per_s, Finite)?;
         Ok(())
@@ -476,7 +538,10 @@ mod tests {
         p.string.pipe_inner_diameter_m = p.string.pipe_outer_diameter_m;
         let e = p.validate().unwrap_err();
         assert_eq!(e.field, "string.pipe_inner_diameter_m");
-        assert!(e.to_string().contains("less than string.pipe_outer_diameter_m"));
+        assert!(
+            e.to_string()
+                .contains("less than string.pipe_outer_diameter_m")
+        );
 
         let mut p = Params::default();
         p.operating.depth_m = 150.0;

@@ -53,7 +53,10 @@ pub struct Window {
 
 impl Default for Window {
     fn default() -> Self {
-        Self { duration_s: 200.0, transient_s: 150.0 }
+        Self {
+            duration_s: 200.0,
+            transient_s: 150.0,
+        }
     }
 }
 
@@ -167,9 +170,10 @@ pub fn initial_state(p: &Params, start: &InitialState) -> (State, f64) {
             let twist = -(tob + sys.c_t * w) / sys.props.k_t_n_m_per_rad;
             (State::new(x_s, 0.0, twist, w), 0.0)
         }
-        InitialState::Given(s) => {
-            (State::new(s.x_m, s.v_m_s, s.twist_rad, s.phi_dot_rad_s), s.phi_mr_rad)
-        }
+        InitialState::Given(s) => (
+            State::new(s.x_m, s.v_m_s, s.twist_rad, s.phi_dot_rad_s),
+            s.phi_mr_rad,
+        ),
     }
 }
 
@@ -190,7 +194,9 @@ fn check_case(case: &Case) -> Result<(), SimError> {
         return Err(SimError::Window("duration_s must be a finite number > 0"));
     }
     if !(w.transient_s.is_finite() && w.transient_s >= 0.0 && w.transient_s < w.duration_s) {
-        return Err(SimError::Window("transient_s must be >= 0 and less than duration_s"));
+        return Err(SimError::Window(
+            "transient_s must be >= 0 and less than duration_s",
+        ));
     }
     let s = &case.solver;
     if !(s.rtol.is_finite() && s.rtol > 0.0 && s.rtol < 1.0) {
@@ -198,7 +204,9 @@ fn check_case(case: &Case) -> Result<(), SimError> {
     }
     let atol = [s.atol_x_m, s.atol_v_m_s, s.atol_twist_rad, s.atol_w_rad_s];
     if atol.iter().any(|a| !(a.is_finite() && *a > 0.0)) {
-        return Err(SimError::Solver("absolute tolerances must be finite and > 0"));
+        return Err(SimError::Solver(
+            "absolute tolerances must be finite and > 0",
+        ));
     }
     if !(s.max_step_period_fraction.is_finite() && s.max_step_period_fraction > 0.0) {
         return Err(SimError::Solver("max_step_period_fraction must be > 0"));
@@ -222,8 +230,26 @@ pub fn simulate(case: &Case, recorder: Option<&mut Recorder>) -> Result<Summary,
     let mut obs = SummaryObserver::new(w.transient_s, &case.criteria, p.rop.c1, p.rop.c2_m_per_s);
     let mut stats = SolverStats::default();
     let y_end = match recorder {
-        Some(rec) => integrate(&sys, &case.solver, h_max, 0.0, y0, w.duration_s, &mut (&mut obs, rec), &mut stats)?,
-        None => integrate(&sys, &case.solver, h_max, 0.0, y0, w.duration_s, &mut obs, &mut stats)?,
+        Some(rec) => integrate(
+            &sys,
+            &case.solver,
+            h_max,
+            0.0,
+            y0,
+            w.duration_s,
+            &mut (&mut obs, rec),
+            &mut stats,
+        )?,
+        None => integrate(
+            &sys,
+            &case.solver,
+            h_max,
+            0.0,
+            y0,
+            w.duration_s,
+            &mut obs,
+            &mut stats,
+        )?,
     };
     Ok(summarise(&sys, p, &obs, stats, y_end, w.duration_s))
 }

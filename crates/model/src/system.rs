@@ -156,15 +156,36 @@ impl DrillString {
         let (k, e) = (self.k_c, self.eta);
         if g >= e {
             let w = k * g;
-            Weights { wob: w, dwob: k, wf: w, dwf: k, wc: w, dwc: k }
+            Weights {
+                wob: w,
+                dwob: k,
+                wf: w,
+                dwf: k,
+                wc: w,
+                dwc: k,
+            }
         } else if g <= -e {
-            Weights { wob: 0.0, dwob: 0.0, wf: 0.0, dwf: 0.0, wc: 0.0, dwc: 0.0 }
+            Weights {
+                wob: 0.0,
+                dwob: 0.0,
+                wf: 0.0,
+                dwf: 0.0,
+                wc: 0.0,
+                dwc: 0.0,
+            }
         } else {
             match self.contact {
                 ContactBand::C1Blend => {
                     let w = k * (g + e) * (g + e) / (4.0 * e);
                     let dw = k * (g + e) / (2.0 * e);
-                    Weights { wob: w, dwob: dw, wf: w, dwf: dw, wc: w, dwc: dw }
+                    Weights {
+                        wob: w,
+                        dwob: dw,
+                        wf: w,
+                        dwf: dw,
+                        wc: w,
+                        dwc: dw,
+                    }
                 }
                 ContactBand::Printed => Weights {
                     wob: k * (g + e),
@@ -197,7 +218,11 @@ impl DrillString {
         let g = self.gap(t, y);
         let wt = self.weights(g);
         let (mu, _, c, _) = self.speed_terms(y[3]);
-        BitForces { gap_m: g, wob_n: wt.wob, tob_n_m: wt.wf * self.r_f * mu + wt.wc * self.r_cut * c }
+        BitForces {
+            gap_m: g,
+            wob_n: wt.wob,
+            tob_n_m: wt.wf * self.r_f * mu + wt.wc * self.r_cut * c,
+        }
     }
 
     /// The right-hand side y' = f(t, y).
@@ -292,7 +317,10 @@ mod tests {
         let h = 1e-6;
         let fdt = (s.rhs(t + h, &y) - s.rhs(t - h, &y)) / (2.0 * h);
         for r in 0..4 {
-            assert!((fdt[r] - ft[r]).abs() < 1e-4 * ft[r].abs().max(1e-6), "ft[{r}]");
+            assert!(
+                (fdt[r] - ft[r]).abs() < 1e-4 * ft[r].abs().max(1e-6),
+                "ft[{r}]"
+            );
         }
     }
 

@@ -118,7 +118,11 @@ mod tests {
         // 1 kkgf = 9.80665 kN (the Volve README)
         assert!(close(kkgf_to_n(1.0), 9806.65, 1e-12));
         // 100 ft/h = 30.48 m/h
-        assert!(close(m_per_s_to_m_per_h(ft_per_h_to_m_per_s(100.0)), 30.48, 1e-12));
+        assert!(close(
+            m_per_s_to_m_per_h(ft_per_h_to_m_per_s(100.0)),
+            30.48,
+            1e-12
+        ));
         // 1000 ft lbf = 1355.818 N m
         assert!(close(ft_lbf_to_n_m(1000.0), 1355.817_948, 1e-9));
         // 12.25 in = 311.15 mm, Table 1

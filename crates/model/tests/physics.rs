@@ -72,14 +72,34 @@ fn without_contact_both_modes_match_their_analytic_solutions() {
         let th_eq = -sys.c_t * sys.omega / pr.k_t_n_m_per_rad;
         assert_eq!(rec.samples.len(), 46);
         for s in &rec.samples {
-            assert!(s.wob_n == 0.0 && s.tob_n_m == 0.0, "contact at t = {}", s.t_s);
+            assert!(
+                s.wob_n == 0.0 && s.tob_n_m == 0.0,
+                "contact at t = {}",
+                s.t_s
+            );
             let x = x_eq + damped(pr.m_a_kg, sys.c_a, pr.k_a_n_per_m, x0 - x_eq, 0.0, s.t_s);
             // x within 1e-8 m (amplitude 0.34 m: a relative 3e-8).
-            assert!((s.x_m - x).abs() < 1e-8, "{method:?} x at {}: {} vs {x}", s.t_s, s.x_m);
+            assert!(
+                (s.x_m - x).abs() < 1e-8,
+                "{method:?} x at {}: {} vs {x}",
+                s.t_s,
+                s.x_m
+            );
             let th = th_eq
-                + damped(pr.i_t_kg_m2, sys.c_t, pr.k_t_n_m_per_rad, th0 - th_eq, w0 - sys.omega, s.t_s);
+                + damped(
+                    pr.i_t_kg_m2,
+                    sys.c_t,
+                    pr.k_t_n_m_per_rad,
+                    th0 - th_eq,
+                    w0 - sys.omega,
+                    s.t_s,
+                );
             let th_num = s.phi_rad - s.phi_mr_rad;
-            assert!((th_num - th).abs() < 1e-7, "{method:?} twist at {}: {th_num} vs {th}", s.t_s);
+            assert!(
+                (th_num - th).abs() < 1e-7,
+                "{method:?} twist at {}: {th_num} vs {th}",
+                s.t_s
+            );
         }
     }
 }
@@ -119,12 +139,28 @@ fn energy_balance_closes_over_a_smooth_run() {
         let p = PAPER_POINTS[0].apply(&Params::default());
         let (y0, _) = initial_state(&p, &InitialState::Rest);
         let sys = DrillString::new(&p, 0.0);
-        let mut opts = SolverOptions { method, ..SolverOptions::default() };
+        let mut opts = SolverOptions {
+            method,
+            ..SolverOptions::default()
+        };
         opts.rtol = 1e-8;
-        let mut bal = PowerBalance { work_in_j: 0.0, dissipated_j: 0.0, scale_j: 0.0 };
+        let mut bal = PowerBalance {
+            work_in_j: 0.0,
+            dissipated_j: 0.0,
+            scale_j: 0.0,
+        };
         let mut stats = SolverStats::default();
-        let y1 = integrate(&sys, &opts, max_step_s(&sys, 0.25), 0.0, y0, 30.0, &mut bal, &mut stats)
-            .unwrap();
+        let y1 = integrate(
+            &sys,
+            &opts,
+            max_step_s(&sys, 0.25),
+            0.0,
+            y0,
+            30.0,
+            &mut bal,
+            &mut stats,
+        )
+        .unwrap();
         let de = sys.energy_j(&y1) - sys.energy_j(&y0);
         let residual = bal.work_in_j - de - bal.dissipated_j;
         assert!(
@@ -182,7 +218,12 @@ fn stick_slip_reference_agrees_across_integrators() {
     assert!((a.stick_fraction - b.stick_fraction).abs() < 0.01);
     assert!((a.ssi - b.ssi).abs() < 0.01);
     // The stiff method needs fewer steps through the stick phases.
-    assert!(a.stats.steps < b.stats.steps, "{:?} vs {:?}", a.stats, b.stats);
+    assert!(
+        a.stats.steps < b.stats.steps,
+        "{:?} vs {:?}",
+        a.stats,
+        b.stats
+    );
 }
 
 #[test]
@@ -197,7 +238,10 @@ fn friction_and_cutting_torque_resist_rotation() {
         }
     }
     // At rest the torque on bit vanishes (the cutting term is regularised).
-    assert_eq!(sys.forces(0.3, &State::new(x_s, 0.0, 0.0, 0.0)).tob_n_m, 0.0);
+    assert_eq!(
+        sys.forces(0.3, &State::new(x_s, 0.0, 0.0, 0.0)).tob_n_m,
+        0.0
+    );
 }
 
 #[test]
@@ -213,7 +257,11 @@ fn stuck_bit_never_turns_backwards() {
     let mut rec = Recorder::new(10.0, 1e-3);
     let s = simulate(&case, Some(&mut rec)).unwrap();
     assert!(s.stick && s.stick_events >= 3, "{s:?}");
-    let min_w = rec.samples.iter().map(|s| s.phi_dot_rad_s).fold(f64::INFINITY, f64::min);
+    let min_w = rec
+        .samples
+        .iter()
+        .map(|s| s.phi_dot_rad_s)
+        .fold(f64::INFINITY, f64::min);
     assert!(min_w > -1e-4, "min bit speed {min_w}");
     assert!(s.bit_speed_min_rad_s > -1e-4);
 
@@ -224,7 +272,11 @@ fn stuck_bit_never_turns_backwards() {
     case.params.bit_rock.zeta = 10.0;
     case.window.transient_s = 0.0;
     let s = simulate(&case, None).unwrap();
-    assert!(s.bit_speed_min_rad_s < -1e-3, "printed cutting torque: {}", s.bit_speed_min_rad_s);
+    assert!(
+        s.bit_speed_min_rad_s < -1e-3,
+        "printed cutting torque: {}",
+        s.bit_speed_min_rad_s
+    );
 }
 
 #[test]
@@ -242,13 +294,21 @@ fn located_maxima_coincide_with_maxima_of_a_dense_recording() {
         let s = simulate(&case, Some(&mut rec)).unwrap();
         assert!(s.x_max_m.len() > 5);
         let xs: Vec<f64> = rec.samples.iter().map(|s| s.x_m).collect();
-        let dense: Vec<usize> = (1..xs.len() - 1).filter(|&i| xs[i] > xs[i - 1] && xs[i] >= xs[i + 1]).collect();
+        let dense: Vec<usize> = (1..xs.len() - 1)
+            .filter(|&i| xs[i] > xs[i - 1] && xs[i] >= xs[i + 1])
+            .collect();
         assert_eq!(dense.len(), s.x_max_m.len(), "{method:?}: count of maxima");
         for (&t, &x) in s.x_max_t_s.iter().zip(&s.x_max_m) {
             let near = rec.samples.iter().filter(|r| (r.t_s - t).abs() <= 1e-3);
             let best = near.map(|r| r.x_m).fold(f64::NEG_INFINITY, f64::max);
-            assert!(x >= best - 1e-11, "{method:?}: located {x} below recorded {best}");
-            assert!(x - best < 1e-10, "{method:?}: located {x} vs recorded {best} at {t}");
+            assert!(
+                x >= best - 1e-11,
+                "{method:?}: located {x} below recorded {best}"
+            );
+            assert!(
+                x - best < 1e-10,
+                "{method:?}: located {x} vs recorded {best} at {t}"
+            );
         }
     }
 }
@@ -274,7 +334,14 @@ fn continuation_from_a_final_state_is_seamless() {
     let p = PAPER_POINTS[0].apply(&Params::default());
     let one = run(&p, InitialState::Rest, Method::Rodas4, 1e-9, 40.0, 0.0);
     let first = run(&p, InitialState::Rest, Method::Rodas4, 1e-9, 20.0, 0.0);
-    let second = run(&p, InitialState::Given(first.final_state), Method::Rodas4, 1e-9, 20.0, 0.0);
+    let second = run(
+        &p,
+        InitialState::Given(first.final_state),
+        Method::Rodas4,
+        1e-9,
+        20.0,
+        0.0,
+    );
     let (a, b) = (one.final_state, second.final_state);
     assert!((a.x_m - b.x_m).abs() < 1e-6 * a.x_m.abs());
     assert!((a.twist_rad - b.twist_rad).abs() < 1e-6 * a.twist_rad.abs());

@@ -281,7 +281,12 @@ fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
     if let Some(w) = a.omega_rad_s {
         p.operating.omega_mr_rad_s = w;
     }
-    if let Some(w) = a.wob_klbf.map(klbf_to_n).or(a.wob_n).or(a.wob_kkgf.map(kkgf_to_n)) {
+    if let Some(w) = a
+        .wob_klbf
+        .map(klbf_to_n)
+        .or(a.wob_n)
+        .or(a.wob_kkgf.map(kkgf_to_n))
+    {
         p.operating.f_b_n = w;
     }
     if let Some(k) = a.kc_n_per_m {
@@ -289,13 +294,23 @@ fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
     }
     p.validate()?;
     let mut case = Case::new(p, a.sim.start.initial());
-    case.window = Window { duration_s: a.sim.duration_s, transient_s: a.sim.transient_s };
+    case.window = Window {
+        duration_s: a.sim.duration_s,
+        transient_s: a.sim.transient_s,
+    };
     apply_solver(&mut case, &a.sim);
     let want_record = a.trajectory.is_some() || !a.no_plot;
     if !(a.record_dt_s.is_finite() && a.record_dt_s > 0.0) {
         bail!("--record-dt-s {}: expected a number > 0", a.record_dt_s);
     }
-    let mut rec = Recorder::new(if a.trajectory.is_some() { 0.0 } else { case.window.transient_s }, a.record_dt_s);
+    let mut rec = Recorder::new(
+        if a.trajectory.is_some() {
+            0.0
+        } else {
+            case.window.transient_s
+        },
+        a.record_dt_s,
+    );
     let t = std::time::Instant::now();
     let s = simulate(&case, want_record.then_some(&mut rec))?;
     let wall_ms = t.elapsed().as_secs_f64() * 1e3;
@@ -303,7 +318,10 @@ fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
         crate::plot::write_trajectory(f, &rec.samples)?;
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&summary_json(&case, &s, wall_ms))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary_json(&case, &s, wall_ms))?
+        );
     } else {
         print_summary(&case, &s, wall_ms);
     }
@@ -311,8 +329,19 @@ fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
         std::fs::create_dir_all(&a.plot_dir)
             .with_context(|| format!("cannot create {}", a.plot_dir.display()))?;
         let from = case.window.transient_s;
-        let steady: Vec<_> = rec.samples.iter().filter(|x| x.t_s >= from).copied().collect();
-        report_plots(crate::plot::single_case(&a.plot_dir, &case, &s, &steady, a.units));
+        let steady: Vec<_> = rec
+            .samples
+            .iter()
+            .filter(|x| x.t_s >= from)
+            .copied()
+            .collect();
+        report_plots(crate::plot::single_case(
+            &a.plot_dir,
+            &case,
+            &s,
+            &steady,
+            a.units,
+        ));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -359,15 +388,29 @@ fn print_summary(case: &Case, s: &Summary, wall_ms: f64) {
         p.formation.lithology
     );
     println!("regime            {}", s.regime.as_str());
-    println!("stick fraction    {:.4}  ({} stick events)", s.stick_fraction, s.stick_events);
-    println!("bounce fraction   {:.4}  ({} contact losses)", s.bounce_fraction, s.contact_losses);
+    println!(
+        "stick fraction    {:.4}  ({} stick events)",
+        s.stick_fraction, s.stick_events
+    );
+    println!(
+        "bounce fraction   {:.4}  ({} contact losses)",
+        s.bounce_fraction, s.contact_losses
+    );
     println!("severity (ssi)    {:.4}", s.ssi);
     println!(
         "bit speed         {:.4} to {:.4} rad/s (table {:.4})",
         s.bit_speed_min_rad_s, s.bit_speed_max_rad_s, p.operating.omega_mr_rad_s
     );
-    println!("x maxima          {} from {:.6e} to {:.6e} m", s.x_max_m.len(), xm(f64::min), xm(f64::max));
-    println!("mean WOB, TOB     {:.1} N, {:.1} N m", s.wob_mean_n, s.tob_mean_n_m);
+    println!(
+        "x maxima          {} from {:.6e} to {:.6e} m",
+        s.x_max_m.len(),
+        xm(f64::min),
+        xm(f64::max)
+    );
+    println!(
+        "mean WOB, TOB     {:.1} N, {:.1} N m",
+        s.wob_mean_n, s.tob_mean_n_m
+    );
     println!(
         "ROP               {:.3} m/h (eq. 8 at nominal: {:.3} m/h)",
         s.rop_m_per_h, s.rop_nominal_m_per_h
@@ -378,7 +421,12 @@ fn print_summary(case: &Case, s: &Summary, wall_ms: f64) {
     }
     println!(
         "solver            {:?}: {} steps, {} rejected, {} rhs, {} jac, {:.1} ms",
-        case.solver.method, s.stats.steps, s.stats.rejected, s.stats.rhs_evals, s.stats.jac_evals, wall_ms
+        case.solver.method,
+        s.stats.steps,
+        s.stats.rejected,
+        s.stats.rhs_evals,
+        s.stats.jac_evals,
+        wall_ms
     );
 }
 
@@ -391,7 +439,11 @@ fn shard_of(flag: &Option<String>) -> Result<Shard> {
 
 fn default_out(name: &str, shard: Shard) -> PathBuf {
     let base = Path::new("results").join(name);
-    if shard.count > 1 { base.join(format!("shard-{}-of-{}", shard.index, shard.count)) } else { base }
+    if shard.count > 1 {
+        base.join(format!("shard-{}-of-{}", shard.index, shard.count))
+    } else {
+        base
+    }
 }
 
 fn execute(spec: &SweepSpec, sets: &[String], exec: &ExecFlags) -> Result<ExitCode> {
@@ -399,7 +451,10 @@ fn execute(spec: &SweepSpec, sets: &[String], exec: &ExecFlags) -> Result<ExitCo
         .with_context(|| format!("sweep `{}`: parameters", spec.name))?;
     let plan = Plan::new(spec, params.clone())?;
     let shard = shard_of(&exec.shard)?;
-    let out = exec.out.clone().unwrap_or_else(|| default_out(&spec.name, shard));
+    let out = exec
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(&spec.name, shard));
     if let Some(log) = plan.well.as_ref().and_then(|w| w.log()) {
         eprintln!("log {}: {}", log.path.display(), log.report);
     }
@@ -443,7 +498,9 @@ fn parse_axis(name: &str, s: &str) -> Result<AxisSpec> {
         spacing: Spacing::Linear,
     };
     let num = |t: &str| -> Result<f64> {
-        t.trim().parse::<f64>().with_context(|| format!("axis {name}: {t:?} is not a number"))
+        t.trim()
+            .parse::<f64>()
+            .with_context(|| format!("axis {name}: {t:?} is not a number"))
     };
     let parts: Vec<&str> = s.split(':').collect();
     match parts.as_slice() {
@@ -451,7 +508,11 @@ fn parse_axis(name: &str, s: &str) -> Result<AxisSpec> {
         [a, b, n] => {
             ax.start = Some(num(a)?);
             ax.stop = Some(num(b)?);
-            ax.count = Some(n.trim().parse().with_context(|| format!("axis {name}: count {n:?} is not a whole number"))?);
+            ax.count = Some(
+                n.trim()
+                    .parse()
+                    .with_context(|| format!("axis {name}: count {n:?} is not a whole number"))?,
+            );
         }
         _ => bail!("axis {name}: {s:?}: expected a value, a comma list, or start:stop:count"),
     }
@@ -474,7 +535,9 @@ fn grid_cmd(a: GridArgs) -> Result<ExitCode> {
         }
     }
     for s in &a.axes {
-        let (k, v) = s.split_once('=').with_context(|| format!("--axis {s:?}: expected PARAM=VALUES"))?;
+        let (k, v) = s
+            .split_once('=')
+            .with_context(|| format!("--axis {s:?}: expected PARAM=VALUES"))?;
         axes.push(parse_axis(&crate::params_io::resolve_key(k.trim())?, v)?);
     }
     if axes.is_empty() {
@@ -499,7 +562,12 @@ fn grid_cmd(a: GridArgs) -> Result<ExitCode> {
         solver,
         criteria: Default::default(),
         depth: None,
-        grid: Some(GridSpec { start: a.sim.start, max_cases: a.max_cases, chunk_cases: 16, axis: axes }),
+        grid: Some(GridSpec {
+            start: a.sim.start,
+            max_cases: a.max_cases,
+            chunk_cases: 16,
+            axis: axes,
+        }),
     };
     spec.check()?;
     let _ = Params::default();

@@ -14,7 +14,9 @@ use rayon::prelude::*;
 use serde_json::{Value, json};
 
 use crate::plan::{CaseInput, Plan, UnitKind};
-use crate::table::{CaseRow, cases_frame, concat_parquet, maxima_frame, maxima_rows, read_parquet, write_parquet};
+use crate::table::{
+    CaseRow, cases_frame, concat_parquet, maxima_frame, maxima_rows, read_parquet, write_parquet,
+};
 
 /// A shard: this process runs the units with `index % count == index_k`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -31,9 +33,17 @@ impl Shard {
 
     /// Parses `K/N` (0-based K).
     pub fn parse(s: &str) -> Result<Self> {
-        let (k, n) = s.split_once('/').with_context(|| format!("--shard {s:?}: expected K/N, for example 0/4"))?;
-        let k: usize = k.trim().parse().with_context(|| format!("--shard {s:?}: K is not a whole number"))?;
-        let n: usize = n.trim().parse().with_context(|| format!("--shard {s:?}: N is not a whole number"))?;
+        let (k, n) = s
+            .split_once('/')
+            .with_context(|| format!("--shard {s:?}: expected K/N, for example 0/4"))?;
+        let k: usize = k
+            .trim()
+            .parse()
+            .with_context(|| format!("--shard {s:?}: K is not a whole number"))?;
+        let n: usize = n
+            .trim()
+            .parse()
+            .with_context(|| format!("--shard {s:?}: N is not a whole number"))?;
         if n == 0 || k >= n {
             bail!("--shard {s:?}: expected 0 <= K < N");
         }
@@ -46,9 +56,12 @@ impl Shard {
     pub fn from_env() -> Result<Option<Self>> {
         let get = |k: &str| std::env::var(k).ok().filter(|v| !v.is_empty());
         let num = |k: &str, v: String| -> Result<usize> {
-            v.trim().parse().with_context(|| format!("environment {k}={v:?}: not a whole number"))
+            v.trim()
+                .parse()
+                .with_context(|| format!("environment {k}={v:?}: not a whole number"))
         };
-        if let (Some(id), Some(count)) = (get("SLURM_ARRAY_TASK_ID"), get("SLURM_ARRAY_TASK_COUNT")) {
+        if let (Some(id), Some(count)) = (get("SLURM_ARRAY_TASK_ID"), get("SLURM_ARRAY_TASK_COUNT"))
+        {
             let min = match get("SLURM_ARRAY_TASK_MIN") {
                 Some(m) => num("SLURM_ARRAY_TASK_MIN", m)?,
                 None => 0,
@@ -58,8 +71,9 @@ impl Shard {
             return Self::parse(&format!("{}/{count}", id.saturating_sub(min))).map(Some);
         }
         if let Some(id) = get("JOB_COMPLETION_INDEX") {
-            let count = get("DRILLSWEEP_SHARD_COUNT")
-                .context("JOB_COMPLETION_INDEX is set: set DRILLSWEEP_SHARD_COUNT to the Job's completions")?;
+            let count = get("DRILLSWEEP_SHARD_COUNT").context(
+                "JOB_COMPLETION_INDEX is set: set DRILLSWEEP_SHARD_COUNT to the Job's completions",
+            )?;
             return Self::parse(&format!("{id}/{count}")).map(Some);
         }
         Ok(None)
@@ -110,7 +124,11 @@ pub fn run_case(plan: &Plan, input: CaseInput, start: InitialState, continued: b
             let case = Case {
                 params: input.params.clone(),
                 start,
-                window: if continued { plan.window.continued() } else { plan.window.first() },
+                window: if continued {
+                    plan.window.continued()
+                } else {
+                    plan.window.first()
+                },
                 solver: plan.solver.clone(),
                 criteria: plan.criteria.clone(),
             };
@@ -121,22 +139,36 @@ pub fn run_case(plan: &Plan, input: CaseInput, start: InitialState, continued: b
             }
         }
     };
-    CaseRow { input, result, wall_ms: t.elapsed().as_secs_f64() * 1e3 }
+    CaseRow {
+        input,
+        result,
+        wall_ms: t.elapsed().as_secs_f64() * 1e3,
+    }
 }
 
 /// Runs one unit of work.
 pub fn run_unit(plan: &Plan, unit: &UnitKind) -> Vec<CaseRow> {
     let first = plan.start.initial();
     match unit {
-        UnitKind::Cases(a, b) => (*a..*b).map(|id| run_case(plan, plan.case(id), first, false)).collect(),
-        UnitKind::Chain { direction, warmup, depths } => {
+        UnitKind::Cases(a, b) => (*a..*b)
+            .map(|id| run_case(plan, plan.case(id), first, false))
+            .collect(),
+        UnitKind::Chain {
+            direction,
+            warmup,
+            depths,
+        } => {
             let mut state: Option<InitialState> = None;
             let mut rows = Vec::with_capacity(depths.len());
             for (k, &i) in warmup.iter().chain(depths).enumerate() {
                 let input = plan.case(plan.depth_case_id(*direction, i));
                 let row = run_case(plan, input, state.unwrap_or(first), state.is_some());
                 // A failed case restarts the chain from the initial state.
-                state = row.result.as_ref().ok().map(|s| InitialState::Given(s.final_state));
+                state = row
+                    .result
+                    .as_ref()
+                    .ok()
+                    .map(|s| InitialState::Given(s.final_state));
                 if k >= warmup.len() {
                     rows.push(row);
                 }
@@ -165,7 +197,12 @@ pub fn iso_time(t: SystemTime) -> String {
     let d = doy - (153 * mp + 2) / 5 + 1;
     let m = if mp < 10 { mp + 3 } else { mp - 9 };
     let y = yoe + era * 400 + i64::from(m <= 2);
-    format!("{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z", rem / 3600, rem % 3600 / 60, rem % 60)
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    )
 }
 
 /// Writes JSON atomically.
@@ -190,7 +227,8 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
     let out = &opts.out;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let chunks = out.join(".chunks");
-    let fingerprint = json!({ "spec": resolved_spec, "shard": [opts.shard.index, opts.shard.count] });
+    let fingerprint =
+        json!({ "spec": resolved_spec, "shard": [opts.shard.index, opts.shard.count] });
     let plan_file = chunks.join("plan.json");
     let cases_file = out.join("cases.parquet");
     let maxima_file = out.join("maxima.parquet");
@@ -200,10 +238,14 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
         }
     } else if chunks.exists() {
         if !opts.resume {
-            bail!("{} holds an unfinished run: pass --resume to continue it, or --force to start over", out.display());
+            bail!(
+                "{} holds an unfinished run: pass --resume to continue it, or --force to start over",
+                out.display()
+            );
         }
-        let old: Value = serde_json::from_str(&std::fs::read_to_string(&plan_file).unwrap_or_default())
-            .unwrap_or(Value::Null);
+        let old: Value =
+            serde_json::from_str(&std::fs::read_to_string(&plan_file).unwrap_or_default())
+                .unwrap_or(Value::Null);
         if old != fingerprint {
             bail!(
                 "{}: --resume with a different spec, parameters or shard than the interrupted run; use --force to start over",
@@ -211,7 +253,10 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
             );
         }
     } else if cases_file.exists() && !opts.resume {
-        bail!("{} already holds results: pass --force to replace them", out.display());
+        bail!(
+            "{} already holds results: pass --force to replace them",
+            out.display()
+        );
     } else if cases_file.exists() {
         eprintln!("{}: already complete, nothing to resume", out.display());
     }
@@ -226,14 +271,25 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
         "started_at": iso_time(started),
     });
     if let Some(log) = plan.well.as_ref().and_then(|w| w.log()) {
-        manifest["log_import"] = json!({ "file": log.path.display().to_string(), "report": log.report });
+        manifest["log_import"] =
+            json!({ "file": log.path.display().to_string(), "report": log.report });
     }
     write_json(&out.join("manifest.json"), &manifest)?;
 
-    let mine: Vec<usize> = (0..plan.units.len()).filter(|i| i % opts.shard.count == opts.shard.index).collect();
+    let mine: Vec<usize> = (0..plan.units.len())
+        .filter(|i| i % opts.shard.count == opts.shard.index)
+        .collect();
     let planned: u64 = mine.iter().map(|&i| unit_cases(&plan.units[i])).sum();
-    let pending: Vec<usize> = mine.iter().copied().filter(|&i| !chunk_path(&chunks, "cases", i).exists()).collect();
-    let already: u64 = planned - pending.iter().map(|&i| unit_cases(&plan.units[i])).sum::<u64>();
+    let pending: Vec<usize> = mine
+        .iter()
+        .copied()
+        .filter(|&i| !chunk_path(&chunks, "cases", i).exists())
+        .collect();
+    let already: u64 = planned
+        - pending
+            .iter()
+            .map(|&i| unit_cases(&plan.units[i]))
+            .sum::<u64>();
 
     let bar = if opts.quiet || !std::io::stderr().is_terminal() {
         ProgressBar::hidden()
@@ -273,12 +329,27 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
     })?;
     bar.finish_and_clear();
 
-    let case_chunks: Vec<PathBuf> = mine.iter().map(|&i| chunk_path(&chunks, "cases", i)).collect();
-    let max_chunks: Vec<PathBuf> = mine.iter().map(|&i| chunk_path(&chunks, "maxima", i)).collect();
-    let done = concat_parquet(&case_chunks, &cases_file, cases_frame(&[], extra, plan.is_depth)?)? as u64;
+    let case_chunks: Vec<PathBuf> = mine
+        .iter()
+        .map(|&i| chunk_path(&chunks, "cases", i))
+        .collect();
+    let max_chunks: Vec<PathBuf> = mine
+        .iter()
+        .map(|&i| chunk_path(&chunks, "maxima", i))
+        .collect();
+    let done = concat_parquet(
+        &case_chunks,
+        &cases_file,
+        cases_frame(&[], extra, plan.is_depth)?,
+    )? as u64;
     concat_parquet(&max_chunks, &maxima_file, maxima_frame(&[])?)?;
     let status = read_parquet(&cases_file)?;
-    let failed = status.column("status")?.str()?.iter().filter(|s| *s == Some("error")).count() as u64;
+    let failed = status
+        .column("status")?
+        .str()?
+        .iter()
+        .filter(|s| *s == Some("error"))
+        .count() as u64;
     manifest["status"] = json!("complete");
     manifest["cases"] = json!({ "planned": planned, "done": done, "failed": failed, "total_in_sweep": plan.total_cases });
     manifest["finished_at"] = json!(iso_time(SystemTime::now()));
@@ -286,7 +357,11 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
     manifest["threads"] = json!(pool.current_num_threads());
     write_json(&out.join("manifest.json"), &manifest)?;
     std::fs::remove_dir_all(&chunks).ok();
-    Ok(Outcome { planned, done, failed })
+    Ok(Outcome {
+        planned,
+        done,
+        failed,
+    })
 }
 
 #[cfg(test)]

@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use drillsweep_model::units::{
-    ft_lbf_to_n_m, ft_per_h_to_m_per_s, ft_to_m, kkgf_to_n, klbf_to_n, m_per_s_to_m_per_h,
-    POUND_FORCE_N, rpm_to_rad_s,
+    POUND_FORCE_N, ft_lbf_to_n_m, ft_per_h_to_m_per_s, ft_to_m, kkgf_to_n, klbf_to_n,
+    m_per_s_to_m_per_h, rpm_to_rad_s,
 };
 use serde::{Deserialize, Serialize};
 
@@ -195,7 +195,12 @@ impl RawTable {
         })
     }
 
-    fn numbers(&self, path: &Path, field: &str, name: &str) -> Result<(Vec<Option<f64>>, Option<String>)> {
+    fn numbers(
+        &self,
+        path: &Path,
+        field: &str,
+        name: &str,
+    ) -> Result<(Vec<Option<f64>>, Option<String>)> {
         let i = self.find(path, field, name)?;
         match &self.columns[i] {
             Raw::Num(v) => Ok((v.clone(), self.units[i].clone())),
@@ -205,7 +210,11 @@ impl RawTable {
                     out.push(match s.as_deref().map(str::trim) {
                         None | Some("") => None,
                         Some(s) => Some(s.parse::<f64>().with_context(|| {
-                            format!("{}: row {}, column `{name}`: {s:?} is not a number", path.display(), row + 1)
+                            format!(
+                                "{}: row {}, column `{name}`: {s:?} is not a number",
+                                path.display(),
+                                row + 1
+                            )
                         })?),
                     });
                 }
@@ -225,7 +234,10 @@ impl RawTable {
 
 /// Converts `v` in `unit` to SI for the quantity `field`.
 fn to_si(path: &Path, field: &str, unit: &str) -> Result<fn(f64) -> f64> {
-    let u = unit.trim().to_ascii_lowercase().replace([' ', '-', '*', '·'], ".");
+    let u = unit
+        .trim()
+        .to_ascii_lowercase()
+        .replace([' ', '-', '*', '·'], ".");
     let f: fn(f64) -> f64 = match (field, u.as_str()) {
         ("depth", "m") => |v| v,
         ("depth", "ft" | "f" | "feet") => ft_to_m,
@@ -264,11 +276,19 @@ impl LogData {
         let path = &spec.path;
         let format = match spec.format {
             Some(f) => f,
-            None => match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+            None => match path
+                .extension()
+                .and_then(|e| e.to_str())
+                .map(str::to_ascii_lowercase)
+                .as_deref()
+            {
                 Some("csv") => LogFormat::Csv,
                 Some("las") => LogFormat::Las,
                 Some("parquet") => LogFormat::Parquet,
-                _ => bail!("{}: cannot tell the log format from the extension; set `format`", path.display()),
+                _ => bail!(
+                    "{}: cannot tell the log format from the extension; set `format`",
+                    path.display()
+                ),
             },
         };
         let mut null = spec.null_value;
@@ -282,19 +302,26 @@ impl LogData {
             LogFormat::Parquet => read_parquet(path)?,
         };
         let c = &spec.columns;
-        let unit_of = |field: &str, given: &Option<String>, file: Option<String>| -> Result<fn(f64) -> f64> {
-            match given.clone().or(file.filter(|u| !u.is_empty())) {
-                Some(u) => to_si(path, field, &u),
-                None => bail!("{}: no unit for `columns.{field}`: set `units.{field}`", path.display()),
-            }
-        };
+        let unit_of =
+            |field: &str, given: &Option<String>, file: Option<String>| -> Result<fn(f64) -> f64> {
+                match given.clone().or(file.filter(|u| !u.is_empty())) {
+                    Some(u) => to_si(path, field, &u),
+                    None => bail!(
+                        "{}: no unit for `columns.{field}`: set `units.{field}`",
+                        path.display()
+                    ),
+                }
+            };
         let (depth, du) = raw.numbers(path, "depth", &c.depth)?;
         let (wob, wu) = raw.numbers(path, "wob", &c.wob)?;
         let (rpm, ru) = raw.numbers(path, "rotary_speed", &c.rotary_speed)?;
         let fd = unit_of("depth", &spec.units.depth, du)?;
         let fw = unit_of("wob", &spec.units.wob, wu)?;
         let fr = unit_of("rotary_speed", &spec.units.rotary_speed, ru)?;
-        let opt_col = |field: &str, name: &Option<String>, unit: &Option<String>| -> Result<Option<(Vec<Option<f64>>, fn(f64) -> f64)>> {
+        let opt_col = |field: &str,
+                       name: &Option<String>,
+                       unit: &Option<String>|
+         -> Result<Option<(Vec<Option<f64>>, fn(f64) -> f64)>> {
             match name {
                 None => Ok(None),
                 Some(n) => {
@@ -310,11 +337,15 @@ impl LogData {
             None => None,
         };
         let clean = |v: Option<f64>| v.filter(|x| x.is_finite() && Some(*x) != null);
-        let mut report = ImportReport { rows: raw.rows, ..ImportReport::default() };
+        let mut report = ImportReport {
+            rows: raw.rows,
+            ..ImportReport::default()
+        };
         let mut samples = Vec::new();
         let mut deepest = f64::NEG_INFINITY;
         for i in 0..raw.rows {
-            let (Some(d), Some(w), Some(r)) = (clean(depth[i]), clean(wob[i]), clean(rpm[i])) else {
+            let (Some(d), Some(w), Some(r)) = (clean(depth[i]), clean(wob[i]), clean(rpm[i]))
+            else {
                 report.null_rows += 1;
                 continue;
             };
@@ -337,19 +368,29 @@ impl LogData {
                 omega_rad_s: r,
                 rop_m_per_h: rop.as_ref().and_then(|(v, f)| clean(v[i]).map(f)),
                 torque_n_m: torque.as_ref().and_then(|(v, f)| clean(v[i]).map(f)),
-                lithology: lith.as_ref().and_then(|v| v[i].clone()).filter(|s| !s.is_empty()),
+                lithology: lith
+                    .as_ref()
+                    .and_then(|v| v[i].clone())
+                    .filter(|s| !s.is_empty()),
             });
         }
         report.used_rows = samples.len();
         if samples.is_empty() {
             bail!("{}: no usable rows ({report})", path.display());
         }
-        Ok(Self { path: path.clone(), samples, report })
+        Ok(Self {
+            path: path.clone(),
+            samples,
+            report,
+        })
     }
 
     /// Depth range of the used rows, m.
     pub fn depth_range_m(&self) -> (f64, f64) {
-        (self.samples[0].depth_m, self.samples[self.samples.len() - 1].depth_m)
+        (
+            self.samples[0].depth_m,
+            self.samples[self.samples.len() - 1].depth_m,
+        )
     }
 
     /// Medians over `[from, to)`; None without samples.
@@ -382,7 +423,11 @@ impl LogData {
 pub fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     let n = v.len();
-    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
 }
 
 fn mode<'a>(sorted: &[&'a str]) -> Option<&'a str> {
@@ -404,11 +449,21 @@ fn read_csv(path: &Path) -> Result<RawTable> {
     let mut cols: Vec<Vec<Option<String>>> = vec![Vec::with_capacity(rows.len()); n];
     for (i, r) in rows.iter().enumerate() {
         if r.len() != n {
-            bail!("{}: row {} has {} fields, the header {n}", path.display(), i + 2, r.len());
+            bail!(
+                "{}: row {} has {} fields, the header {n}",
+                path.display(),
+                i + 2,
+                r.len()
+            );
         }
         for (c, v) in r.iter().enumerate() {
             let v = v.trim();
-            cols[c].push((!v.is_empty() && !v.eq_ignore_ascii_case("nan") && !v.eq_ignore_ascii_case("null")).then(|| v.to_owned()));
+            cols[c].push(
+                (!v.is_empty()
+                    && !v.eq_ignore_ascii_case("nan")
+                    && !v.eq_ignore_ascii_case("null"))
+                .then(|| v.to_owned()),
+            );
         }
     }
     Ok(RawTable {
@@ -441,13 +496,20 @@ fn read_las(path: &Path) -> Result<(RawTable, Option<f64>)> {
             let (mnem, rest) = t.split_once('.')?;
             let (unit, rest) = rest.split_once(char::is_whitespace).unwrap_or((rest, ""));
             let data = rest.split_once(':').map_or(rest, |x| x.0).trim();
-            Some((mnem.trim().to_owned(), unit.trim().to_owned(), data.to_owned()))
+            Some((
+                mnem.trim().to_owned(),
+                unit.trim().to_owned(),
+                data.to_owned(),
+            ))
         };
         match section {
             'V' => {
                 if let Some((m, _, d)) = header_line() {
                     if m.eq_ignore_ascii_case("WRAP") && d.eq_ignore_ascii_case("YES") {
-                        bail!("{}: wrapped LAS (WRAP YES) is not supported", path.display());
+                        bail!(
+                            "{}: wrapped LAS (WRAP YES) is not supported",
+                            path.display()
+                        );
                     }
                     if m.eq_ignore_ascii_case("VERS") && !d.starts_with('2') {
                         bail!("{}: LAS version {d}: expected 2.0", path.display());
@@ -462,15 +524,20 @@ fn read_las(path: &Path) -> Result<(RawTable, Option<f64>)> {
                 }
             }
             'C' => {
-                let (m, u, _) = header_line()
-                    .with_context(|| format!("{}: line {}: malformed curve line", path.display(), ln + 1))?;
+                let (m, u, _) = header_line().with_context(|| {
+                    format!("{}: line {}: malformed curve line", path.display(), ln + 1)
+                })?;
                 names.push(m);
                 units.push(Some(u));
             }
             'A' => {
                 for tok in t.split_whitespace() {
                     values.push(tok.parse::<f64>().with_context(|| {
-                        format!("{}: line {}: {tok:?} is not a number", path.display(), ln + 1)
+                        format!(
+                            "{}: line {}: {tok:?} is not a number",
+                            path.display(),
+                            ln + 1
+                        )
                     })?);
                 }
             }
@@ -482,21 +549,35 @@ fn read_las(path: &Path) -> Result<(RawTable, Option<f64>)> {
         bail!("{}: no curves in a ~C section", path.display());
     }
     if values.len() % n != 0 {
-        bail!("{}: ~A holds {} values, not a multiple of the {n} curves", path.display(), values.len());
+        bail!(
+            "{}: ~A holds {} values, not a multiple of the {n} curves",
+            path.display(),
+            values.len()
+        );
     }
     let rows = values.len() / n;
     let columns = (0..n)
         .map(|c| Raw::Num((0..rows).map(|r| Some(values[r * n + c])).collect()))
         .collect();
-    Ok((RawTable { names, units, columns, rows }, null))
+    Ok((
+        RawTable {
+            names,
+            units,
+            columns,
+            rows,
+        },
+        null,
+    ))
 }
 
 fn read_parquet(path: &Path) -> Result<RawTable> {
     use polars::prelude::*;
-    let file = std::fs::File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
+    let file =
+        std::fs::File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
     let df = ParquetReader::new(file)
         .finish()
-        .map_err(anyhow::Error::from).with_context(|| format!("{}: not a readable Parquet file", path.display()))?;
+        .map_err(anyhow::Error::from)
+        .with_context(|| format!("{}: not a readable Parquet file", path.display()))?;
     let mut names = Vec::new();
     let mut columns = Vec::new();
     for col in df.columns() {
@@ -506,12 +587,19 @@ fn read_parquet(path: &Path) -> Result<RawTable> {
             let f = s.cast(&DataType::Float64)?;
             columns.push(Raw::Num(f.f64()?.iter().collect()));
         } else if s.dtype() == &DataType::String {
-            columns.push(Raw::Text(s.str()?.iter().map(|v| v.map(str::to_owned)).collect()));
+            columns.push(Raw::Text(
+                s.str()?.iter().map(|v| v.map(str::to_owned)).collect(),
+            ));
         } else {
             columns.push(Raw::Text(vec![None; s.len()]));
         }
     }
-    Ok(RawTable { units: vec![None; names.len()], names, columns, rows: df.height() })
+    Ok(RawTable {
+        units: vec![None; names.len()],
+        names,
+        columns,
+        rows: df.height(),
+    })
 }
 
 #[cfg(test)]
@@ -534,8 +622,14 @@ mod tests {
         assert!((to_si(p, "torque", "kN.m").unwrap()(2.5) - 2500.0).abs() < 1e-12);
         assert!((to_si(p, "torque", "ft.lbf").unwrap()(1.0) - 1.355_817_948_3).abs() < 1e-9);
         assert!((to_si(p, "rop", "ft/h").unwrap()(100.0) - 30.48).abs() < 1e-12);
-        assert!((to_si(p, "rotary_speed", "rpm").unwrap()(60.0) - 2.0 * std::f64::consts::PI).abs() < 1e-12);
+        assert!(
+            (to_si(p, "rotary_speed", "rpm").unwrap()(60.0) - 2.0 * std::f64::consts::PI).abs()
+                < 1e-12
+        );
         let e = to_si(p, "wob", "stone").err().unwrap().to_string();
-        assert!(e.contains("x.csv") && e.contains("units.wob") && e.contains("stone"), "{e}");
+        assert!(
+            e.contains("x.csv") && e.contains("units.wob") && e.contains("stone"),
+            "{e}"
+        );
     }
 }

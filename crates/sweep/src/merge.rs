@@ -28,16 +28,25 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
     for d in dirs {
         let mpath = d.join("manifest.json");
         let m: Value = serde_json::from_str(
-            &std::fs::read_to_string(&mpath).with_context(|| format!("cannot read {}", mpath.display()))?,
+            &std::fs::read_to_string(&mpath)
+                .with_context(|| format!("cannot read {}", mpath.display()))?,
         )
         .with_context(|| format!("{}: not valid JSON", mpath.display()))?;
         if m["status"] != "complete" {
-            bail!("{}: the shard is not complete (status {}); resume it first", d.display(), m["status"]);
+            bail!(
+                "{}: the shard is not complete (status {}); resume it first",
+                d.display(),
+                m["status"]
+            );
         }
         match &spec {
             None => spec = Some(m["spec"].clone()),
             Some(s) if *s != m["spec"] => {
-                bail!("{}: comes from a different spec or parameters than {}", d.display(), dirs[0].display())
+                bail!(
+                    "{}: comes from a different spec or parameters than {}",
+                    d.display(),
+                    dirs[0].display()
+                )
             }
             _ => {}
         }
@@ -49,7 +58,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
         match cases.as_mut() {
             None => cases = Some(c),
             Some(a) => {
-                a.vstack_mut(&c).map_err(anyhow::Error::from).with_context(|| format!("{}: cases.parquet has other columns", d.display()))?;
+                a.vstack_mut(&c)
+                    .map_err(anyhow::Error::from)
+                    .with_context(|| format!("{}: cases.parquet has other columns", d.display()))?;
             }
         }
         match maxima.as_mut() {
@@ -61,11 +72,20 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
     }
     let mut cases = sorted_by_case(cases.context("no shard folders")?)?;
     let mut maxima = sorted_by_case(maxima.context("no shard folders")?)?;
-    let ids: Vec<u64> = cases.column("case_id")?.u64()?.into_no_null_iter().collect();
+    let ids: Vec<u64> = cases
+        .column("case_id")?
+        .u64()?
+        .into_no_null_iter()
+        .collect();
     if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
         bail!("case {} appears in more than one shard", w[0]);
     }
-    let failed = cases.column("status")?.str()?.iter().filter(|s| *s == Some("error")).count();
+    let failed = cases
+        .column("status")?
+        .str()?
+        .iter()
+        .filter(|s| *s == Some("error"))
+        .count();
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     write_parquet(&out.join("cases.parquet"), &mut cases)?;
     write_parquet(&out.join("maxima.parquet"), &mut maxima)?;
@@ -82,8 +102,16 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
         }),
     )?;
     if (ids.len() as u64) < total {
-        eprintln!("merge: warning: {} of {total} cases present; some shards are missing", ids.len());
+        eprintln!(
+            "merge: warning: {} of {total} cases present; some shards are missing",
+            ids.len()
+        );
     }
-    eprintln!("merged {} shards: {} cases ({failed} failed) into {}", dirs.len(), ids.len(), out.display());
+    eprintln!(
+        "merged {} shards: {} cases ({failed} failed) into {}",
+        dirs.len(),
+        ids.len(),
+        out.display()
+    );
     Ok(())
 }

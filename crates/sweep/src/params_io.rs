@@ -2,37 +2,54 @@
 //!
 //! A parameter file is TOML with the structure of
 //! [`drillsweep_model::Params`] (`[bit_rock] mu_e = 0.8`); unknown keys are
-//! rejected. An override `key=value` names a field by its dotted path
-//! (`bit_rock.mu_e`) or by its last part when that is unique (`mu_e`).
+//! rejected and a wrong type names its field. An override `key=value` names
+//! a field by its dotted path (`bit_rock.mu_e`) or by its last part when
+//! that is unique (`mu_e`). Merging happens on TOML values, which (unlike
+//! JSON) hold NaN and infinities, so that `validate()` can name them.
 
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use drillsweep_model::Params;
-use serde_json::Value;
+use serde::Deserialize;
+use toml::{Table, Value};
+
+/// The default parameters as a TOML table.
+pub fn default_table() -> Table {
+    Table::try_from(Params::default()).expect("params serialise to TOML")
+}
+
+/// Deserialises parameters from a TOML table, naming the field on error.
+pub fn from_table(t: Table) -> Result<Params> {
+    let v = Value::Table(t);
+    serde_path_to_error::deserialize(v).map_err(|e| {
+        let path = e.path().to_string();
+        anyhow::anyhow!("`{path}`: {}", e.into_inner())
+    })
+}
 
 /// Deep-merges `over` into `base` (tables merge, values replace).
-fn merge(base: &mut Value, over: Value) {
-    match (base, over) {
-        (Value::Object(b), Value::Object(o)) => {
-            for (k, v) in o {
-                match b.get_mut(&k) {
-                    Some(slot) => merge(slot, v),
-                    None => {
-                        b.insert(k, v);
-                    }
-                }
+pub fn merge(base: &mut Table, over: Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(Value::Table(b)), Value::Table(o)) => merge(b, o),
+            (_, v) => {
+                base.insert(k, v);
             }
         }
-        (slot, v) => *slot = v,
     }
 }
 
-fn leaf_paths(v: &Value, prefix: &str, out: &mut Vec<String>) {
-    if let Value::Object(m) = v {
-        for (k, v) in m {
-            let p = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
-            if v.is_object() { leaf_paths(v, &p, out) } else { out.push(p) }
+fn leaf_paths(t: &Table, prefix: &str, out: &mut Vec<String>) {
+    for (k, v) in t {
+        let p = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match v {
+            Value::Table(t) => leaf_paths(t, &p, out),
+            _ => out.push(p),
         }
     }
 }
@@ -40,8 +57,18 @@ fn leaf_paths(v: &Value, prefix: &str, out: &mut Vec<String>) {
 /// All settable parameter paths (`bit_rock.mu_e`, ...).
 pub fn parameter_paths() -> Vec<String> {
     let mut out = Vec::new();
-    leaf_paths(&serde_json::to_value(Params::default()).expect("params serialise"), "", &mut out);
+    leaf_paths(&default_table(), "", &mut out);
     out
+}
+
+/// The default value at a dotted path.
+pub fn default_at(path: &str) -> Option<Value> {
+    let t = default_table();
+    let mut cur = &Value::Table(t);
+    for k in path.split('.') {
+        cur = cur.as_table()?.get(k)?;
+    }
+    Some(cur.clone())
 }
 
 /// Resolves a key (full path or unique last part) to a full path.
@@ -50,71 +77,91 @@ pub fn resolve_key(key: &str) -> Result<String> {
     if paths.iter().any(|p| p == key) {
         return Ok(key.to_owned());
     }
-    let hits: Vec<&String> = paths.iter().filter(|p| p.rsplit('.').next() == Some(key)).collect();
+    let hits: Vec<&String> = paths
+        .iter()
+        .filter(|p| p.rsplit('.').next() == Some(key))
+        .collect();
     match hits.as_slice() {
         [one] => Ok((*one).clone()),
         [] => bail!("unknown parameter `{key}` (known: {})", paths.join(", ")),
         many => bail!(
             "parameter `{key}` is ambiguous: {}",
-            many.iter().map(|s| s.as_str()).collect::<Vec<_>>().join(", ")
+            many.iter()
+                .map(|s| s.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
     }
 }
 
-/// Sets `path` in a JSON tree of parameters.
-pub fn set_path(root: &mut Value, path: &str, value: Value) {
-    let mut cur = root;
+/// Sets `path` in a table of parameters.
+pub fn set_path(root: &mut Table, path: &str, value: Value) {
     let parts: Vec<&str> = path.split('.').collect();
+    let mut cur = root;
     for p in &parts[..parts.len() - 1] {
-        cur = cur
-            .as_object_mut()
-            .expect("parameter tables are objects")
+        let entry = cur
             .entry((*p).to_owned())
-            .or_insert_with(|| Value::Object(Default::default()));
+            .or_insert_with(|| Value::Table(Table::new()));
+        if !entry.is_table() {
+            *entry = Value::Table(Table::new());
+        }
+        cur = entry.as_table_mut().expect("just made a table");
     }
-    cur.as_object_mut().expect("parameter tables are objects").insert(parts[parts.len() - 1].to_owned(), value);
+    cur.insert(parts[parts.len() - 1].to_owned(), value);
 }
 
-/// Parses the value of a `--set`: a TOML value (number, boolean, string),
-/// or a bare word taken as a string (`laws.friction=printed`).
-fn parse_value(s: &str) -> Value {
-    match toml::from_str::<toml::Table>(&format!("v = {s}")) {
-        Ok(t) => serde_json::to_value(&t["v"]).unwrap_or(Value::String(s.to_owned())),
+/// Parses the value of a `--set`: a TOML value (number, boolean, string,
+/// `nan`), or a bare word taken as a string (`laws.friction=printed`). An
+/// integer given for a float parameter is taken as a float.
+fn parse_value(path: &str, s: &str) -> Value {
+    let v = match toml::from_str::<Table>(&format!("v = {s}")) {
+        Ok(mut t) => t.remove("v").unwrap_or(Value::String(s.to_owned())),
         Err(_) => Value::String(s.to_owned()),
+    };
+    match (default_at(path), v) {
+        (Some(Value::Float(_)), Value::Integer(i)) => Value::Float(i as f64),
+        (_, v) => v,
     }
 }
 
 /// Builds a parameter set: defaults, then the file, then the table, then
 /// the overrides. The result is validated.
-pub fn build_params(file: Option<&Path>, table: &toml::Table, sets: &[String]) -> Result<Params> {
-    let mut v = serde_json::to_value(Params::default())?;
+pub fn build_params(file: Option<&Path>, table: &Table, sets: &[String]) -> Result<Params> {
+    let mut t = default_table();
     if let Some(f) = file {
         let text = std::fs::read_to_string(f)
             .with_context(|| format!("cannot read parameter file {}", f.display()))?;
-        let t: toml::Table = toml::from_str(&text)
+        let over: Table = toml::from_str(&text)
             .map_err(|e| anyhow::anyhow!("{}: {}", f.display(), e.to_string().trim_end()))?;
-        // Check the file alone first, so that its own mistakes name it.
-        let mut alone = serde_json::to_value(Params::default())?;
-        merge(&mut alone, serde_json::to_value(&t)?);
-        serde_json::from_value::<Params>(alone)
-            .map_err(|e| anyhow::anyhow!("{}: {e}", f.display()))?;
-        merge(&mut v, serde_json::to_value(t)?);
+        merge(&mut t, over);
+        from_table(t.clone()).with_context(|| format!("parameter file {}", f.display()))?;
     }
     if !table.is_empty() {
-        merge(&mut v, serde_json::to_value(table)?);
-        serde_json::from_value::<Params>(v.clone()).map_err(|e| anyhow::anyhow!("[params]: {e}"))?;
+        merge(&mut t, table.clone());
+        from_table(t.clone()).context("[params]")?;
     }
     for s in sets {
         let (k, val) = s
             .split_once('=')
             .with_context(|| format!("--set {s:?}: expected KEY=VALUE, for example mu_e=0.8"))?;
         let path = resolve_key(k.trim()).with_context(|| format!("--set {s:?}"))?;
-        set_path(&mut v, &path, parse_value(val.trim()));
-        serde_json::from_value::<Params>(v.clone()).map_err(|e| anyhow::anyhow!("--set {s:?}: {e}"))?;
+        let v = parse_value(&path, val.trim());
+        set_path(&mut t, &path, v);
+        from_table(t.clone()).with_context(|| format!("--set {s:?}"))?;
     }
-    let p: Params = serde_json::from_value(v)?;
+    let p = from_table(t)?;
     p.validate()?;
     Ok(p)
+}
+
+/// Parameters from a table that is known to be well-formed apart from the
+/// swept values: used by grid axes over named parameters.
+pub fn params_with(base: &Table, sets: &[(&str, f64)]) -> Result<Params> {
+    let mut t = base.clone();
+    for (p, v) in sets {
+        set_path(&mut t, p, Value::Float(*v));
+    }
+    Params::deserialize(Value::Table(t)).map_err(|e| anyhow::anyhow!("{e}"))
 }
 
 #[cfg(test)]
@@ -123,12 +170,30 @@ mod tests {
 
     #[test]
     fn overrides_by_full_and_short_name() {
-        let p = build_params(None, &toml::Table::new(), &["mu_e=0.9".into(), "laws.friction=printed".into()])
-            .unwrap();
+        let p = build_params(
+            None,
+            &Table::new(),
+            &["mu_e=0.9".into(), "laws.friction=printed".into()],
+        )
+        .unwrap();
         assert_eq!(p.bit_rock.mu_e, 0.9);
-        assert_eq!(p.laws.friction, drillsweep_model::params::FrictionLaw::Printed);
-        assert!(build_params(None, &toml::Table::new(), &["nonsense=1".into()]).is_err());
-        let e = build_params(None, &toml::Table::new(), &["mu_d=2".into()]).unwrap_err();
+        assert_eq!(
+            p.laws.friction,
+            drillsweep_model::params::FrictionLaw::Printed
+        );
+        assert!(build_params(None, &Table::new(), &["nonsense=1".into()]).is_err());
+        let e = build_params(None, &Table::new(), &["mu_d=2".into()]).unwrap_err();
         assert!(format!("{e:#}").contains("bit_rock.mu_d"), "{e:#}");
+        let e = build_params(None, &Table::new(), &["mu_e=nan".into()]).unwrap_err();
+        assert!(format!("{e:#}").contains("bit_rock.mu_e"), "{e:#}");
+        let p = build_params(None, &Table::new(), &["depth_m=1600".into()]).unwrap();
+        assert_eq!(p.operating.depth_m, 1600.0);
+    }
+
+    #[test]
+    fn wrong_types_name_the_field() {
+        let t: Table = toml::from_str("[bit_rock]\nmu_e = \"high\"").unwrap();
+        let e = build_params(None, &t, &[]).unwrap_err();
+        assert!(format!("{e:#}").contains("bit_rock.mu_e"), "{e:#}");
     }
 }

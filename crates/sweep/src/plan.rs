@@ -7,9 +7,8 @@ use anyhow::{Result, bail};
 use drillsweep_model::bitrock::estimate_k_c;
 use drillsweep_model::units::{ft_to_m, kkgf_to_n, klbf_to_n, kn_to_n, rpm_to_rad_s};
 use drillsweep_model::{Criteria, Params, SolverOptions};
-use serde_json::Value;
 
-use crate::params_io::{parameter_paths, set_path};
+use crate::params_io::{default_at, parameter_paths, params_with};
 use crate::spec::{Continuation, StartSpec, SweepSpec, WindowSpec, depth_steps};
 use crate::well::{Well, WellPoint};
 
@@ -59,9 +58,7 @@ impl AxisKind {
                         paths.join(", ")
                     );
                 }
-                let d = serde_json::to_value(Params::default())?;
-                let leaf = p.split('.').fold(&d, |v, k| &v[k]);
-                if !leaf.is_number() {
+                if !matches!(default_at(p), Some(toml::Value::Float(_))) {
                     bail!("grid axis `{p}`: not a numeric parameter");
                 }
                 Self::Param(p.to_owned())
@@ -141,8 +138,14 @@ pub struct CaseInput {
 }
 
 enum Kind {
-    Grid { axes: Vec<(AxisKind, Vec<f64>)> },
-    Depth { depths: Vec<f64>, points: Vec<WellPoint>, dirs: Vec<Direction> },
+    Grid {
+        axes: Vec<(AxisKind, Vec<f64>)>,
+    },
+    Depth {
+        depths: Vec<f64>,
+        points: Vec<WellPoint>,
+        dirs: Vec<Direction>,
+    },
 }
 
 /// The plan of a sweep.
@@ -151,7 +154,7 @@ pub struct Plan {
     pub name: String,
     /// Base parameters (defaults, file, spec table, `--set`).
     pub base: Params,
-    base_json: Value,
+    base_table: toml::Table,
     /// Window.
     pub window: WindowSpec,
     /// Solver.
@@ -176,11 +179,11 @@ pub struct Plan {
 impl Plan {
     /// Builds the plan of a checked spec with its base parameters.
     pub fn new(spec: &SweepSpec, base: Params) -> Result<Self> {
-        let base_json = serde_json::to_value(&base)?;
+        let base_table = toml::Table::try_from(&base)?;
         let mut plan = Plan {
             name: spec.name.clone(),
             base,
-            base_json,
+            base_table,
             window: spec.window,
             solver: spec.solver.clone(),
             criteria: spec.criteria.clone(),
@@ -216,7 +219,8 @@ impl Plan {
             let mut points: Vec<WellPoint> = depths.iter().map(|&z| well.at(z, half)).collect();
             if well.estimates_k_c() {
                 for p in &mut points {
-                    p.k_c_n_per_m = estimate_k_c(&plan.base, p.f_b_n, p.omega_rad_s).map(|e| e.k_c_n_per_m);
+                    p.k_c_n_per_m =
+                        estimate_k_c(&plan.base, p.f_b_n, p.omega_rad_s).map(|e| e.k_c_n_per_m);
                 }
             }
             let n = depths.len();
@@ -226,14 +230,21 @@ impl Plan {
                 Continuation::Both => vec![Direction::Forward, Direction::Backward],
                 Continuation::Independent => vec![Direction::None],
             };
-            let seg = if d.segment_cases == 0 { n } else { d.segment_cases };
+            let seg = if d.segment_cases == 0 {
+                n
+            } else {
+                d.segment_cases
+            };
             for (di, dir) in dirs.iter().enumerate() {
                 let off = (di * n) as u64;
                 match dir {
                     Direction::None => {
                         let chunk = 16u64;
                         for i in 0..(n as u64).div_ceil(chunk) {
-                            plan.units.push(UnitKind::Cases(off + i * chunk, off + ((i + 1) * chunk).min(n as u64)));
+                            plan.units.push(UnitKind::Cases(
+                                off + i * chunk,
+                                off + ((i + 1) * chunk).min(n as u64),
+                            ));
                         }
                     }
                     Direction::Forward => {
@@ -265,7 +276,11 @@ impl Plan {
             plan.start = d.start;
             plan.is_depth = true;
             plan.well = Some(well);
-            plan.kind = Kind::Depth { depths, points, dirs };
+            plan.kind = Kind::Depth {
+                depths,
+                points,
+                dirs,
+            };
         }
         Ok(plan)
     }
@@ -282,7 +297,10 @@ impl Plan {
     pub fn depth_case_id(&self, dir: Direction, i: usize) -> u64 {
         match &self.kind {
             Kind::Depth { depths, dirs, .. } => {
-                let di = dirs.iter().position(|d| *d == dir).expect("direction of the plan");
+                let di = dirs
+                    .iter()
+                    .position(|d| *d == dir)
+                    .expect("direction of the plan");
                 (di * depths.len() + i) as u64
             }
             Kind::Grid { .. } => unreachable!("grid plans have no depth ids"),
@@ -300,21 +318,23 @@ impl Plan {
                     idx[k] = (rem % n) as usize;
                     rem /= n;
                 }
-                // Named parameters first (through their JSON tree), typed axes on top.
+                // Named parameters first (through their TOML table), typed axes on top.
                 let mut problem = None;
-                let mut p = if axes.iter().any(|a| matches!(a.0, AxisKind::Param(_))) {
-                    let mut j = self.base_json.clone();
-                    for (k, (kind, vals)) in axes.iter().enumerate() {
-                        if let AxisKind::Param(path) = kind {
-                            set_path(&mut j, path, Value::from(vals[idx[k]]));
-                        }
-                    }
-                    serde_json::from_value::<Params>(j).unwrap_or_else(|e| {
+                let named: Vec<(&str, f64)> = axes
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(k, (kind, vals))| match kind {
+                        AxisKind::Param(path) => Some((path.as_str(), vals[idx[k]])),
+                        _ => None,
+                    })
+                    .collect();
+                let mut p = if named.is_empty() {
+                    self.base.clone()
+                } else {
+                    params_with(&self.base_table, &named).unwrap_or_else(|e| {
                         problem = Some(format!("axis value: {e}"));
                         self.base.clone()
                     })
-                } else {
-                    self.base.clone()
                 };
                 let mut extra = Vec::new();
                 for (k, (kind, vals)) in axes.iter().enumerate() {
@@ -335,9 +355,20 @@ impl Plan {
                         extra.push(v);
                     }
                 }
-                CaseInput { id, direction: Direction::None, params: p, extra, well: None, problem }
+                CaseInput {
+                    id,
+                    direction: Direction::None,
+                    params: p,
+                    extra,
+                    well: None,
+                    problem,
+                }
             }
-            Kind::Depth { depths, points, dirs } => {
+            Kind::Depth {
+                depths,
+                points,
+                dirs,
+            } => {
                 let n = depths.len() as u64;
                 let dir = dirs[(id / n) as usize];
                 let i = (id % n) as usize;
@@ -350,7 +381,14 @@ impl Plan {
                     p.formation.k_c_n_per_m = k;
                 }
                 p.formation.lithology = pt.lithology.clone();
-                CaseInput { id, direction: dir, params: p, extra: Vec::new(), well: Some(pt.clone()), problem: pt.problem.clone() }
+                CaseInput {
+                    id,
+                    direction: dir,
+                    params: p,
+                    extra: Vec::new(),
+                    well: Some(pt.clone()),
+                    problem: pt.problem.clone(),
+                }
             }
         }
     }

@@ -76,7 +76,10 @@ impl Default for WindowSpec {
 impl WindowSpec {
     /// The window of a case started from the sweep's initial state.
     pub fn first(&self) -> Window {
-        Window { duration_s: self.duration_s, transient_s: self.transient_s }
+        Window {
+            duration_s: self.duration_s,
+            transient_s: self.transient_s,
+        }
     }
 
     /// The window of a case continued from the previous depth.
@@ -258,7 +261,9 @@ pub fn range(a: f64, b: f64, n: usize, spacing: Spacing) -> Result<Vec<f64>> {
         if n == 1 {
             vec![a]
         } else {
-            (0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect()
+            (0..n)
+                .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
+                .collect()
         }
     };
     Ok(match spacing {
@@ -267,7 +272,10 @@ pub fn range(a: f64, b: f64, n: usize, spacing: Spacing) -> Result<Vec<f64>> {
             if a <= 0.0 || b <= 0.0 {
                 bail!("log spacing needs positive bounds");
             }
-            lin(a.log10(), b.log10()).into_iter().map(|e| 10f64.powf(e)).collect()
+            lin(a.log10(), b.log10())
+                .into_iter()
+                .map(|e| 10f64.powf(e))
+                .collect()
         }
     })
 }
@@ -293,7 +301,8 @@ impl SweepSpec {
             .map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.to_string().trim_end()))?;
         let base = path.parent().unwrap_or(Path::new("."));
         spec.resolve_paths(base);
-        spec.check().with_context(|| format!("{}", path.display()))?;
+        spec.check()
+            .with_context(|| format!("{}", path.display()))?;
         Ok(spec)
     }
 
@@ -309,7 +318,10 @@ impl SweepSpec {
     /// Structural checks that serde cannot express.
     pub fn check(&self) -> Result<()> {
         if self.name.trim().is_empty() || self.name.contains(['/', '\\']) {
-            bail!("name = {:?}: expected a non-empty name without slashes", self.name);
+            bail!(
+                "name = {:?}: expected a non-empty name without slashes",
+                self.name
+            );
         }
         match (&self.depth, &self.grid) {
             (Some(_), Some(_)) => bail!("a spec has either a [depth] or a [grid] table, not both"),
@@ -319,7 +331,11 @@ impl SweepSpec {
         let w = &self.window;
         for (name, dur, tr) in [
             ("window", w.duration_s, w.transient_s),
-            ("window (continued)", w.continued().duration_s, w.continued().transient_s),
+            (
+                "window (continued)",
+                w.continued().duration_s,
+                w.continued().transient_s,
+            ),
         ] {
             if !(dur.is_finite() && dur > 0.0) {
                 bail!("{name}: duration_s = {dur}: expected a finite number > 0");

@@ -59,10 +59,21 @@ pub fn cases_frame(rows: &[CaseRow], extra: &[String], well: bool) -> Result<Dat
     };
     let p = |f: &dyn Fn(&CaseRow) -> f64| -> Vec<f64> { rows.iter().map(f).collect() };
     let mut cols = vec![
-        col("case_id", rows.iter().map(|r| r.input.id).collect::<Vec<u64>>()),
+        col(
+            "case_id",
+            rows.iter().map(|r| r.input.id).collect::<Vec<u64>>(),
+        ),
         col("depth_m", p(&|r| r.input.params.operating.depth_m)),
-        col("lithology", rows.iter().map(|r| r.input.params.formation.lithology.clone()).collect::<Vec<String>>()),
-        col("omega_mr_rpm", p(&|r| rad_s_to_rpm(r.input.params.operating.omega_mr_rad_s))),
+        col(
+            "lithology",
+            rows.iter()
+                .map(|r| r.input.params.formation.lithology.clone())
+                .collect::<Vec<String>>(),
+        ),
+        col(
+            "omega_mr_rpm",
+            p(&|r| rad_s_to_rpm(r.input.params.operating.omega_mr_rad_s)),
+        ),
         col("f_b_n", p(&|r| r.input.params.operating.f_b_n)),
         col("k_c_n_per_m", p(&|r| r.input.params.formation.k_c_n_per_m)),
     ];
@@ -71,28 +82,50 @@ pub fn cases_frame(rows: &[CaseRow], extra: &[String], well: bool) -> Result<Dat
     }
     if well {
         let w = |f: &dyn Fn(&crate::well::WellPoint) -> Option<f64>| -> Vec<Option<f64>> {
-            rows.iter().map(|r| r.input.well.as_ref().and_then(f)).collect()
+            rows.iter()
+                .map(|r| r.input.well.as_ref().and_then(f))
+                .collect()
         };
         cols.push(col("measured_rop_m_per_h", w(&|p| p.measured_rop_m_per_h)));
         cols.push(col("measured_torque_n_m", w(&|p| p.measured_torque_n_m)));
         cols.push(col(
             "log_samples",
-            rows.iter().map(|r| r.input.well.as_ref().and_then(|p| p.log_samples)).collect::<Vec<Option<u32>>>(),
+            rows.iter()
+                .map(|r| r.input.well.as_ref().and_then(|p| p.log_samples))
+                .collect::<Vec<Option<u32>>>(),
         ));
         cols.push(col(
             "label",
             rows.iter()
-                .map(|r| r.input.well.as_ref().and_then(|p| p.label).map(|l| l.as_str().to_owned()))
+                .map(|r| {
+                    r.input
+                        .well
+                        .as_ref()
+                        .and_then(|p| p.label)
+                        .map(|l| l.as_str().to_owned())
+                })
                 .collect::<Vec<Option<String>>>(),
         ));
     }
     cols.extend([
-        col("direction", rows.iter().map(|r| r.input.direction.as_str().to_owned()).collect::<Vec<String>>()),
+        col(
+            "direction",
+            rows.iter()
+                .map(|r| r.input.direction.as_str().to_owned())
+                .collect::<Vec<String>>(),
+        ),
         col(
             "status",
-            rows.iter().map(|r| if r.result.is_ok() { "ok" } else { "error" }.to_owned()).collect::<Vec<String>>(),
+            rows.iter()
+                .map(|r| if r.result.is_ok() { "ok" } else { "error" }.to_owned())
+                .collect::<Vec<String>>(),
         ),
-        col("error", rows.iter().map(|r| r.result.as_ref().err().cloned()).collect::<Vec<Option<String>>>()),
+        col(
+            "error",
+            rows.iter()
+                .map(|r| r.result.as_ref().err().cloned())
+                .collect::<Vec<Option<String>>>(),
+        ),
         col(
             "regime",
             rows.iter()
@@ -110,13 +143,23 @@ pub fn cases_frame(rows: &[CaseRow], extra: &[String], well: bool) -> Result<Dat
         col(
             "x_max_min_m",
             rows.iter()
-                .map(|r| r.result.as_ref().ok().and_then(|s| s.x_max_m.iter().copied().reduce(f64::min)))
+                .map(|r| {
+                    r.result
+                        .as_ref()
+                        .ok()
+                        .and_then(|s| s.x_max_m.iter().copied().reduce(f64::min))
+                })
                 .collect::<Vec<Option<f64>>>(),
         ),
         col(
             "x_max_max_m",
             rows.iter()
-                .map(|r| r.result.as_ref().ok().and_then(|s| s.x_max_m.iter().copied().reduce(f64::max)))
+                .map(|r| {
+                    r.result
+                        .as_ref()
+                        .ok()
+                        .and_then(|s| s.x_max_m.iter().copied().reduce(f64::max))
+                })
                 .collect::<Vec<Option<f64>>>(),
         ),
         col(
@@ -132,7 +175,9 @@ pub fn cases_frame(rows: &[CaseRow], extra: &[String], well: bool) -> Result<Dat
         col("rop_nominal_m_per_h", ok(&|s| s.rop_nominal_m_per_h)),
         col(
             "mse_pa",
-            rows.iter().map(|r| r.result.as_ref().ok().and_then(|s| s.mse_pa)).collect::<Vec<Option<f64>>>(),
+            rows.iter()
+                .map(|r| r.result.as_ref().ok().and_then(|s| s.mse_pa))
+                .collect::<Vec<Option<f64>>>(),
         ),
         col("stick_events", oku(&|s| s.stick_events)),
         col("contact_losses", oku(&|s| s.contact_losses)),
@@ -174,10 +219,24 @@ pub fn maxima_frame(rows: &[MaxRow]) -> Result<DataFrame> {
     Ok(DataFrame::new(
         rows.len(),
         vec![
-            col("case_id", rows.iter().map(|r| r.case_id).collect::<Vec<u64>>()),
-            col("depth_m", rows.iter().map(|r| r.depth_m).collect::<Vec<f64>>()),
-            col("direction", rows.iter().map(|r| r.direction.to_owned()).collect::<Vec<String>>()),
-            col("x_max_m", rows.iter().map(|r| r.x_max_m).collect::<Vec<f64>>()),
+            col(
+                "case_id",
+                rows.iter().map(|r| r.case_id).collect::<Vec<u64>>(),
+            ),
+            col(
+                "depth_m",
+                rows.iter().map(|r| r.depth_m).collect::<Vec<f64>>(),
+            ),
+            col(
+                "direction",
+                rows.iter()
+                    .map(|r| r.direction.to_owned())
+                    .collect::<Vec<String>>(),
+            ),
+            col(
+                "x_max_m",
+                rows.iter().map(|r| r.x_max_m).collect::<Vec<f64>>(),
+            ),
             col("t_s", rows.iter().map(|r| r.t_s).collect::<Vec<f64>>()),
         ],
     )?)
@@ -198,7 +257,10 @@ fn writer(file: File) -> ParquetWriter<File> {
 pub fn write_parquet(path: &Path, df: &mut DataFrame) -> Result<()> {
     let tmp = tmp_path(path);
     let f = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    writer(f.try_clone()?).finish(df).map_err(anyhow::Error::from).with_context(|| format!("cannot write {}", tmp.display()))?;
+    writer(f.try_clone()?)
+        .finish(df)
+        .map_err(anyhow::Error::from)
+        .with_context(|| format!("cannot write {}", tmp.display()))?;
     f.sync_all()?;
     std::fs::rename(&tmp, path).with_context(|| format!("cannot rename to {}", path.display()))?;
     Ok(())
@@ -207,7 +269,10 @@ pub fn write_parquet(path: &Path, df: &mut DataFrame) -> Result<()> {
 /// Reads a Parquet file.
 pub fn read_parquet(path: &Path) -> Result<DataFrame> {
     let f = File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
-    ParquetReader::new(f).finish().map_err(anyhow::Error::from).with_context(|| format!("{}: not a readable Parquet file", path.display()))
+    ParquetReader::new(f)
+        .finish()
+        .map_err(anyhow::Error::from)
+        .with_context(|| format!("{}: not a readable Parquet file", path.display()))
 }
 
 /// Concatenates Parquet files (same schema, in order) into `out`, one

@@ -163,7 +163,10 @@ pub struct Well {
 
 impl WellSpec {
     pub(crate) fn resolve_paths(&mut self, base: &Path) {
-        for p in [&mut self.intervals_file, &mut self.labels_file].into_iter().flatten() {
+        for p in [&mut self.intervals_file, &mut self.labels_file]
+            .into_iter()
+            .flatten()
+        {
             *p = base.join(&*p);
         }
         if let Some(l) = &mut self.log {
@@ -187,7 +190,10 @@ impl WellSpec {
             }
             let (w, o) = (iv.wob().with_context(ctx)?, iv.omega().with_context(ctx)?);
             if self.log.is_none() && (w.is_none() || o.is_none()) {
-                bail!("{}: without a log, each interval needs a WOB (wob_klbf, ...) and a speed (rpm or omega_rad_s)", ctx());
+                bail!(
+                    "{}: without a log, each interval needs a WOB (wob_klbf, ...) and a speed (rpm or omega_rad_s)",
+                    ctx()
+                );
             }
         }
         let mut labels = Vec::new();
@@ -211,7 +217,12 @@ impl WellSpec {
         if log.is_none() && intervals.is_empty() {
             bail!("well: give a `log` or `intervals`");
         }
-        Ok(Well { intervals, labels, log, k_c_source: self.k_c_source })
+        Ok(Well {
+            intervals,
+            labels,
+            log,
+            k_c_source: self.k_c_source,
+        })
     }
 }
 
@@ -252,7 +263,9 @@ impl Well {
                     pt.f_b_n = iv.wob().ok().flatten().unwrap_or(f64::NAN);
                     pt.omega_rad_s = iv.omega().ok().flatten().unwrap_or(f64::NAN);
                 }
-                None => pt.problem = Some(format!("depth {depth_m} m is outside every well interval")),
+                None => {
+                    pt.problem = Some(format!("depth {depth_m} m is outside every well interval"))
+                }
             },
             Some(log) => match log.bin(depth_m - half_bin_m, depth_m + half_bin_m) {
                 Some(b) => {
@@ -293,10 +306,24 @@ impl Well {
 pub fn read_csv_table(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>)> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut lines = text.lines().filter(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let header = lines.next().with_context(|| format!("{}: empty file", path.display()))?;
-    let header: Vec<String> = split_csv_line(header).into_iter().map(|s| s.trim().to_owned()).collect();
-    let rows = lines.map(|l| split_csv_line(l).into_iter().map(|s| s.trim().to_owned()).collect()).collect();
+    let mut lines = text
+        .lines()
+        .filter(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let header = lines
+        .next()
+        .with_context(|| format!("{}: empty file", path.display()))?;
+    let header: Vec<String> = split_csv_line(header)
+        .into_iter()
+        .map(|s| s.trim().to_owned())
+        .collect();
+    let rows = lines
+        .map(|l| {
+            split_csv_line(l)
+                .into_iter()
+                .map(|s| s.trim().to_owned())
+                .collect()
+        })
+        .collect();
     Ok((header, rows))
 }
 
@@ -323,13 +350,21 @@ pub fn split_csv_line(line: &str) -> Vec<String> {
 
 fn column(path: &Path, header: &[String], name: &str) -> Result<usize> {
     header.iter().position(|h| h == name).with_context(|| {
-        format!("{}: missing column `{name}` (columns: {})", path.display(), header.join(", "))
+        format!(
+            "{}: missing column `{name}` (columns: {})",
+            path.display(),
+            header.join(", ")
+        )
     })
 }
 
 fn parse_f64(path: &Path, line: usize, col: &str, s: &str) -> Result<f64> {
-    s.parse::<f64>()
-        .with_context(|| format!("{}: row {line}, column `{col}`: {s:?} is not a number", path.display()))
+    s.parse::<f64>().with_context(|| {
+        format!(
+            "{}: row {line}, column `{col}`: {s:?} is not a number",
+            path.display()
+        )
+    })
 }
 
 fn read_interval_csv(path: &Path) -> Result<Vec<IntervalSpec>> {
@@ -371,7 +406,11 @@ fn read_interval_csv(path: &Path) -> Result<Vec<IntervalSpec>> {
 
 fn read_label_csv(path: &Path) -> Result<Vec<LabelSpec>> {
     let (h, rows) = read_csv_table(path)?;
-    let (a, b, r) = (column(path, &h, "from_m")?, column(path, &h, "to_m")?, column(path, &h, "regime")?);
+    let (a, b, r) = (
+        column(path, &h, "from_m")?,
+        column(path, &h, "to_m")?,
+        column(path, &h, "regime")?,
+    );
     rows.iter()
         .enumerate()
         .map(|(i, row)| {

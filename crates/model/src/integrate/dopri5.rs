@@ -1,6 +1,8 @@
 //! Dormand-Prince 5(4), coefficients of Hairer's `dopri5.f`.
 
-use super::{Control, SolveError, SolverOptions, SolverStats, Step, StepObserver, error_norm, finite};
+use super::{
+    Control, SolveError, SolverOptions, SolverStats, Step, StepObserver, error_norm, finite,
+};
 use crate::system::{DrillString, State};
 
 const C2: f64 = 1.0 / 5.0;
@@ -66,8 +68,14 @@ pub(super) fn integrate(
         let k2 = sys.rhs(t + C2 * h, &(y + k1 * (h * A21)));
         let k3 = sys.rhs(t + C3 * h, &(y + (k1 * A31 + k2 * A32) * h));
         let k4 = sys.rhs(t + C4 * h, &(y + (k1 * A41 + k2 * A42 + k3 * A43) * h));
-        let k5 = sys.rhs(t + C5 * h, &(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h));
-        let k6 = sys.rhs(t + h, &(y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h));
+        let k5 = sys.rhs(
+            t + C5 * h,
+            &(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h),
+        );
+        let k6 = sys.rhs(
+            t + h,
+            &(y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h),
+        );
         let y1 = y + (k1 * A71 + k3 * A73 + k4 * A74 + k5 * A75 + k6 * A76) * h;
         let k7 = sys.rhs(t + h, &y1);
         stats.rhs_evals += 6;
@@ -86,7 +94,18 @@ pub(super) fn integrate(
         if err <= 1.0 {
             let t1 = if last { t_end } else { t + h };
             let q = (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * h;
-            obs.step(sys, &Step { t0: t, t1, y0: y, y1, f0: k1, f1: k7, q });
+            obs.step(
+                sys,
+                &Step {
+                    t0: t,
+                    t1,
+                    y0: y,
+                    y1,
+                    f0: k1,
+                    f1: k7,
+                    q,
+                },
+            );
             stats.steps += 1;
             t = t1;
             y = y1;

@@ -77,7 +77,12 @@ impl Default for SolverOptions {
 
 impl SolverOptions {
     fn atol(&self) -> State {
-        State::new(self.atol_x_m, self.atol_v_m_s, self.atol_twist_rad, self.atol_w_rad_s)
+        State::new(
+            self.atol_x_m,
+            self.atol_v_m_s,
+            self.atol_twist_rad,
+            self.atol_w_rad_s,
+        )
     }
 }
 
@@ -249,14 +254,21 @@ impl Control {
     /// Factor by which to scale the step after an error of norm `err`.
     #[inline]
     fn factor(&self, err: f64, rejected_last: bool) -> f64 {
-        let fac = if err == 0.0 { 5.0 } else { 0.9 * err.powf(-self.exponent) };
+        let fac = if err == 0.0 {
+            5.0
+        } else {
+            0.9 * err.powf(-self.exponent)
+        };
         let hi = if rejected_last { 1.0 } else { 5.0 };
         fac.clamp(0.2, hi)
     }
 
     fn guard(&self, t: f64, h: f64, stats: &SolverStats) -> Result<(), SolveError> {
         if stats.steps + stats.rejected >= self.max_steps {
-            return Err(SolveError::TooManySteps { t_s: t, steps: stats.steps + stats.rejected });
+            return Err(SolveError::TooManySteps {
+                t_s: t,
+                steps: stats.steps + stats.rejected,
+            });
         }
         if h.abs() <= 8.0 * f64::EPSILON * t.abs().max(1.0) {
             return Err(SolveError::StepSizeTooSmall { t_s: t, h_s: h });

@@ -5,7 +5,9 @@
 
 use nalgebra::Matrix4;
 
-use super::{Control, SolveError, SolverOptions, SolverStats, Step, StepObserver, error_norm, finite};
+use super::{
+    Control, SolveError, SolverOptions, SolverStats, Step, StepObserver, error_norm, finite,
+};
 use crate::system::{DrillString, State};
 
 const GAMMA: f64 = 0.25;
@@ -74,7 +76,8 @@ pub(super) fn integrate(
             return Err(SolveError::Singular { t_s: t });
         };
         let f = sys.rhs(t + C2 * h, &(y + k1 * A21));
-        let k2 = solve(f + ft * (h * D2) + k1 * (C21 * inv_h)).ok_or(SolveError::Singular { t_s: t })?;
+        let k2 =
+            solve(f + ft * (h * D2) + k1 * (C21 * inv_h)).ok_or(SolveError::Singular { t_s: t })?;
         let f = sys.rhs(t + C3 * h, &(y + k1 * A31 + k2 * A32));
         let k3 = solve(f + ft * (h * D3) + (k1 * C31 + k2 * C32) * inv_h)
             .ok_or(SolveError::Singular { t_s: t })?;
@@ -106,7 +109,18 @@ pub(super) fn integrate(
             if !finite(&f1) {
                 return Err(SolveError::NonFinite { t_s: t1 });
             }
-            obs.step(sys, &Step { t0: t, t1, y0: y, y1, f0, f1, q: State::zeros() });
+            obs.step(
+                sys,
+                &Step {
+                    t0: t,
+                    t1,
+                    y0: y,
+                    y1,
+                    f0,
+                    f1,
+                    q: State::zeros(),
+                },
+            );
             stats.steps += 1;
             t = t1;
             y = y1;

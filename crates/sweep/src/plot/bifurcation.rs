@@ -36,8 +36,14 @@ fn lith_color(name: &str) -> RGBColor {
         "limestone" => RGBColor(170, 200, 230),
         "unknown" => RGBColor(240, 240, 240),
         other => {
-            let h = other.bytes().fold(7u32, |a, b| a.wrapping_mul(31).wrapping_add(u32::from(b)));
-            RGBColor(100 + (h % 130) as u8, 100 + (h / 130 % 130) as u8, 100 + (h / 16_900 % 130) as u8)
+            let h = other
+                .bytes()
+                .fold(7u32, |a, b| a.wrapping_mul(31).wrapping_add(u32::from(b)));
+            RGBColor(
+                100 + (h % 130) as u8,
+                100 + (h / 130 % 130) as u8,
+                100 + (h / 16_900 % 130) as u8,
+            )
         }
     }
 }
@@ -46,9 +52,24 @@ fn load(dir: &Path, spec: &serde_json::Value, units: Units) -> Result<Data> {
     let c = read_parquet(&dir.join("cases.parquet"))?;
     let ids: Vec<u64> = c.column("case_id")?.u64()?.into_no_null_iter().collect();
     let depth: Vec<f64> = c.column("depth_m")?.f64()?.into_no_null_iter().collect();
-    let dir_col: Vec<String> = c.column("direction")?.str()?.iter().map(|s| s.unwrap_or("").to_owned()).collect();
-    let regime: Vec<Option<String>> = c.column("regime")?.str()?.iter().map(|s| s.map(str::to_owned)).collect();
-    let lith: Vec<String> = c.column("lithology")?.str()?.iter().map(|s| s.unwrap_or("").to_owned()).collect();
+    let dir_col: Vec<String> = c
+        .column("direction")?
+        .str()?
+        .iter()
+        .map(|s| s.unwrap_or("").to_owned())
+        .collect();
+    let regime: Vec<Option<String>> = c
+        .column("regime")?
+        .str()?
+        .iter()
+        .map(|s| s.map(str::to_owned))
+        .collect();
+    let lith: Vec<String> = c
+        .column("lithology")?
+        .str()?
+        .iter()
+        .map(|s| s.unwrap_or("").to_owned())
+        .collect();
     let label: Vec<Option<String>> = match c.column("label") {
         Ok(l) => l.str()?.iter().map(|s| s.map(str::to_owned)).collect(),
         Err(_) => vec![None; ids.len()],
@@ -77,13 +98,32 @@ fn load(dir: &Path, spec: &serde_json::Value, units: Units) -> Result<Data> {
     }
     // Thin the points to what can be told apart: one per case, direction and
     // 1/1000 of the y range (a diagram with 10^5 maxima would make a huge SVG).
-    let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let (lo, hi) = points
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.1), b.max(p.1))
+        });
     let res = ((hi - lo) / 1000.0).max(1e-12);
     let mut seen = std::collections::HashSet::new();
-    points.retain(|p| seen.insert((p.0.to_bits(), p.2.clone(), ((p.1 - lo) / res).round() as i64)));
+    points.retain(|p| {
+        seen.insert((
+            p.0.to_bits(),
+            p.2.clone(),
+            ((p.1 - lo) / res).round() as i64,
+        ))
+    });
     let step = spec["depth"]["step_m"].as_f64().unwrap_or(1.0);
-    let title = format!("Bifurcation diagram: {}", spec["name"].as_str().unwrap_or(""));
-    Ok(Data { cases, points, step, units, title })
+    let title = format!(
+        "Bifurcation diagram: {}",
+        spec["name"].as_str().unwrap_or("")
+    );
+    Ok(Data {
+        cases,
+        points,
+        step,
+        units,
+        title,
+    })
 }
 
 fn dconv(d: &Data, z_m: f64) -> f64 {
@@ -99,10 +139,15 @@ where
 {
     let (w, h) = root.dim_in_pixel();
     let strips: Vec<(&str, Box<dyn Fn(&CaseInfo) -> Option<RGBColor>>)> = {
-        let mut s: Vec<(&str, Box<dyn Fn(&CaseInfo) -> Option<RGBColor>>)> =
-            vec![("lithology", Box::new(|c: &CaseInfo| Some(lith_color(&c.lithology))))];
+        let mut s: Vec<(&str, Box<dyn Fn(&CaseInfo) -> Option<RGBColor>>)> = vec![(
+            "lithology",
+            Box::new(|c: &CaseInfo| Some(lith_color(&c.lithology))),
+        )];
         if d.cases.iter().any(|c| c.label.is_some()) {
-            s.push(("rig", Box::new(|c: &CaseInfo| c.label.as_deref().map(|l| regime_color(Some(l))))));
+            s.push((
+                "rig",
+                Box::new(|c: &CaseInfo| c.label.as_deref().map(|l| regime_color(Some(l)))),
+            ));
         }
         for dir in ["forward", "backward", "none"] {
             if d.cases.iter().any(|c| c.direction == dir) {
@@ -111,20 +156,37 @@ where
                     "backward" => "model bwd",
                     _ => "model",
                 };
-                s.push((name, Box::new(move |c: &CaseInfo| (c.direction == dir).then(|| regime_color(c.regime.as_deref())))));
+                s.push((
+                    name,
+                    Box::new(move |c: &CaseInfo| {
+                        (c.direction == dir).then(|| regime_color(c.regime.as_deref()))
+                    }),
+                ));
             }
         }
         s
     };
     let strip_h = 26 * strips.len() as u32 + 40;
     let (top, bottom) = root.split_vertically(h - strip_h);
-    let zmin = d.cases.iter().map(|c| c.depth_m).fold(f64::INFINITY, f64::min) - d.step / 2.0;
-    let zmax = d.cases.iter().map(|c| c.depth_m).fold(f64::NEG_INFINITY, f64::max) + d.step / 2.0;
+    let zmin = d
+        .cases
+        .iter()
+        .map(|c| c.depth_m)
+        .fold(f64::INFINITY, f64::min)
+        - d.step / 2.0;
+    let zmax = d
+        .cases
+        .iter()
+        .map(|c| c.depth_m)
+        .fold(f64::NEG_INFINITY, f64::max)
+        + d.step / 2.0;
     let (x0, x1) = (dconv(d, zmin), dconv(d, zmax));
     let (mut y0, mut y1) = d
         .points
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.1), b.max(p.1))
+        });
     if !y0.is_finite() {
         (y0, y1) = (0.0, 1.0);
     }
@@ -166,14 +228,20 @@ where
             .collect();
         if !fwd.is_empty() {
             chart
-                .draw_series(fwd.iter().map(|&(x, y)| Circle::new((x, y), 2, color.filled())))
+                .draw_series(
+                    fwd.iter()
+                        .map(|&(x, y)| Circle::new((x, y), 2, color.filled())),
+                )
                 .map_err(de)?
                 .label(regime_label(regime.unwrap_or("")))
                 .legend(move |(x, y)| Circle::new((x, y), 4, color.filled()));
         }
         if !bwd.is_empty() {
             let s = chart
-                .draw_series(bwd.iter().map(|&(x, y)| Circle::new((x, y), 4, color.stroke_width(1))))
+                .draw_series(
+                    bwd.iter()
+                        .map(|&(x, y)| Circle::new((x, y), 4, color.stroke_width(1))),
+                )
                 .map_err(de)?;
             if fwd.is_empty() {
                 s.label(regime_label(regime.unwrap_or("")))
@@ -231,7 +299,10 @@ where
             .draw_series(d.cases.iter().filter_map(|c| {
                 f(c).map(|col| {
                     Rectangle::new(
-                        [(dconv(d, c.depth_m - d.step / 2.0), yb), (dconv(d, c.depth_m + d.step / 2.0), yt)],
+                        [
+                            (dconv(d, c.depth_m - d.step / 2.0), yb),
+                            (dconv(d, c.depth_m + d.step / 2.0), yt),
+                        ],
                         col.filled(),
                     )
                 })
@@ -252,13 +323,19 @@ where
     for (name, a, b) in runs {
         let (xa, xb) = (dconv(d, a), dconv(d, b));
         if (xb - xa) / span * f64::from(w) > 8.0 * name.len() as f64 {
-            let style = TextStyle::from((SANS, 13).into_font()).pos(plotters::style::text_anchor::Pos::new(
-                plotters::style::text_anchor::HPos::Center,
-                plotters::style::text_anchor::VPos::Center,
-            ));
+            let style = TextStyle::from((SANS, 13).into_font()).pos(
+                plotters::style::text_anchor::Pos::new(
+                    plotters::style::text_anchor::HPos::Center,
+                    plotters::style::text_anchor::VPos::Center,
+                ),
+            );
             let color = if name == "basalt" { WHITE } else { BLACK };
             strip
-                .draw_series(std::iter::once(Text::new(name, (0.5 * (xa + xb), rows - 0.5), style.color(&color))))
+                .draw_series(std::iter::once(Text::new(
+                    name,
+                    (0.5 * (xa + xb), rows - 0.5),
+                    style.color(&color),
+                )))
                 .map_err(de)?;
         }
     }
@@ -277,5 +354,10 @@ where
 pub fn draw(dir: &Path, spec: &serde_json::Value, units: Units) -> Result<Vec<PathBuf>> {
     let d = load(dir, spec, units)?;
     let size = (1200, 760);
-    render(&dir.join("bifurcation"), size, |r| draw_on(r, &d), |r| draw_on(r, &d))
+    render(
+        &dir.join("bifurcation"),
+        size,
+        |r| draw_on(r, &d),
+        |r| draw_on(r, &d),
+    )
 }

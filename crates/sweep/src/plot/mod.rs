@@ -66,7 +66,12 @@ pub(crate) fn regime_label(regime: &str) -> &'static str {
 }
 
 /// The four regimes in legend order.
-pub(crate) const REGIMES: [&str; 4] = ["normal", "stick_slip", "bit_bounce", "stick_slip_and_bit_bounce"];
+pub(crate) const REGIMES: [&str; 4] = [
+    "normal",
+    "stick_slip",
+    "bit_bounce",
+    "stick_slip_and_bit_bounce",
+];
 
 /// Renders `draw` into `stem.png` and `stem.svg`.
 pub(crate) fn render(
@@ -98,7 +103,8 @@ pub(crate) fn render(
 pub fn plot_dir(dir: &Path, units: Units) -> Result<Vec<PathBuf>> {
     let mpath = dir.join("manifest.json");
     let manifest: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(&mpath).with_context(|| format!("cannot read {}", mpath.display()))?,
+        &std::fs::read_to_string(&mpath)
+            .with_context(|| format!("cannot read {}", mpath.display()))?,
     )
     .with_context(|| format!("{}: not valid JSON", mpath.display()))?;
     let spec = &manifest["spec"]["spec"];
@@ -107,6 +113,9 @@ pub fn plot_dir(dir: &Path, units: Units) -> Result<Vec<PathBuf>> {
     } else if spec["grid"].is_object() {
         regime_map::draw(dir, spec, units)
     } else {
-        Err(anyhow!("{}: neither a depth nor a grid sweep", mpath.display()))
+        Err(anyhow!(
+            "{}: neither a depth nor a grid sweep",
+            mpath.display()
+        ))
     }
 }

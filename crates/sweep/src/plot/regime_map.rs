@@ -39,7 +39,9 @@ fn column_of(name: &str, units: Units) -> (String, String, fn(f64) -> f64) {
     match (name, units) {
         ("omega_mr_rpm" | "rpm", _) => ("omega_mr_rpm".into(), "rotary speed (rpm)".into(), id),
         ("f_b_n" | "wob_n", Units::Si) => ("f_b_n".into(), "nominal WOB (kN)".into(), |v| v / 1e3),
-        ("f_b_n" | "wob_n", Units::Field) => ("f_b_n".into(), "nominal WOB (klbf)".into(), n_to_klbf),
+        ("f_b_n" | "wob_n", Units::Field) => {
+            ("f_b_n".into(), "nominal WOB (klbf)".into(), n_to_klbf)
+        }
         ("k_c_n_per_m", _) => ("k_c_n_per_m".into(), "rock stiffness k_c (N/m)".into(), id),
         ("depth_m", Units::Si) => ("depth_m".into(), "depth (m)".into(), id),
         ("depth_m", Units::Field) => ("depth_m".into(), "depth (ft)".into(), m_to_ft),
@@ -74,26 +76,53 @@ fn load(dir: &Path, spec: &serde_json::Value, units: Units) -> Result<Data> {
         u.sort_by(f64::total_cmp);
         u.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs().max(1e-300));
         if u.len() > 1 {
-            axes.push(Axis { label, scale, values: u });
+            axes.push(Axis {
+                label,
+                scale,
+                values: u,
+            });
             cols.push(v);
         }
     }
     if axes.is_empty() {
         bail!("the grid has no axis with more than one value: nothing to map");
     }
-    let regime: Vec<Option<String>> = df.column("regime")?.str()?.iter().map(|s| s.map(str::to_owned)).collect();
+    let regime: Vec<Option<String>> = df
+        .column("regime")?
+        .str()?
+        .iter()
+        .map(|s| s.map(str::to_owned))
+        .collect();
     let ssi: Vec<Option<f64>> = df.column("ssi")?.f64()?.iter().collect();
     let n = regime.len();
-    let get = |k: usize, i: usize| -> f64 { if k < axes.len() { (axes[k].scale)(cols[k][i]) } else { 0.0 } };
+    let get = |k: usize, i: usize| -> f64 {
+        if k < axes.len() {
+            (axes[k].scale)(cols[k][i])
+        } else {
+            0.0
+        }
+    };
     let cells = (0..n)
-        .map(|i| Cell { x: get(0, i), y: get(1, i), panel: get(2, i), regime: regime[i].clone(), ssi: ssi[i] })
+        .map(|i| Cell {
+            x: get(0, i),
+            y: get(1, i),
+            panel: get(2, i),
+            regime: regime[i].clone(),
+            ssi: ssi[i],
+        })
         .collect();
     let mut it = axes.into_iter();
     let x = it.next().expect("one axis");
     let y = it.next();
     let panel = it.next();
     let title = format!("Regime map: {}", spec["name"].as_str().unwrap_or(""));
-    Ok(Data { x, y, panel, cells, title })
+    Ok(Data {
+        x,
+        y,
+        panel,
+        cells,
+        title,
+    })
 }
 
 /// Cell edges halfway between neighbouring values.
@@ -119,39 +148,75 @@ fn find(v: &[f64], x: f64) -> usize {
 
 fn ssi_color(s: f64, max: f64) -> RGBColor {
     // White to dark red.
-    let t = if max > 0.0 { (s / max).clamp(0.0, 1.0) } else { 0.0 };
+    let t = if max > 0.0 {
+        (s / max).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let l = |a: f64, b: f64| (a + (b - a) * t) as u8;
     RGBColor(l(255.0, 140.0), l(255.0, 0.0), l(255.0, 20.0))
 }
 
-fn draw_on<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &Data, shade_ssi: bool) -> Result<()>
+fn draw_on<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    d: &Data,
+    shade_ssi: bool,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
     let panels: Vec<f64> = d.panel.as_ref().map_or(vec![0.0], |p| p.values.clone());
     let (w, _) = root.dim_in_pixel();
     let (head, body) = root.split_vertically(70);
-    let what = if shade_ssi { "stick-slip severity (max - min bit speed) / (2 omega_mr)" } else { "regime" };
-    head.draw(&Text::new(format!("{}: {what}", d.title), (20, 12), (SANS, 22).into_font())).map_err(de)?;
+    let what = if shade_ssi {
+        "stick-slip severity (max - min bit speed) / (2 omega_mr)"
+    } else {
+        "regime"
+    };
+    head.draw(&Text::new(
+        format!("{}: {what}", d.title),
+        (20, 12),
+        (SANS, 22).into_font(),
+    ))
+    .map_err(de)?;
     let max_ssi = d.cells.iter().filter_map(|c| c.ssi).fold(0.0, f64::max);
     // Legend line.
     let mut lx = 20;
     if shade_ssi {
         for k in 0..=5 {
             let s = max_ssi * k as f64 / 5.0;
-            head.draw(&Rectangle::new([(lx, 44), (lx + 16, 60)], ssi_color(s, max_ssi).filled())).map_err(de)?;
-            head.draw(&Text::new(format!("{s:.2}"), (lx + 20, 44), (SANS, 14).into_font())).map_err(de)?;
+            head.draw(&Rectangle::new(
+                [(lx, 44), (lx + 16, 60)],
+                ssi_color(s, max_ssi).filled(),
+            ))
+            .map_err(de)?;
+            head.draw(&Text::new(
+                format!("{s:.2}"),
+                (lx + 20, 44),
+                (SANS, 14).into_font(),
+            ))
+            .map_err(de)?;
             lx += 80;
         }
     } else {
         for r in REGIMES {
-            head.draw(&Rectangle::new([(lx, 44), (lx + 16, 60)], regime_color(Some(r)).filled())).map_err(de)?;
+            head.draw(&Rectangle::new(
+                [(lx, 44), (lx + 16, 60)],
+                regime_color(Some(r)).filled(),
+            ))
+            .map_err(de)?;
             let label = regime_label(r);
-            head.draw(&Text::new(label, (lx + 20, 44), (SANS, 14).into_font())).map_err(de)?;
+            head.draw(&Text::new(label, (lx + 20, 44), (SANS, 14).into_font()))
+                .map_err(de)?;
             lx += 30 + 8 * label.len() as i32;
         }
-        head.draw(&Rectangle::new([(lx, 44), (lx + 16, 60)], regime_color(None).filled())).map_err(de)?;
-        head.draw(&Text::new("failed", (lx + 20, 44), (SANS, 14).into_font())).map_err(de)?;
+        head.draw(&Rectangle::new(
+            [(lx, 44), (lx + 16, 60)],
+            regime_color(None).filled(),
+        ))
+        .map_err(de)?;
+        head.draw(&Text::new("failed", (lx + 20, 44), (SANS, 14).into_font()))
+            .map_err(de)?;
     }
     let areas = body.split_evenly((1, panels.len()));
     let xe = edges(&d.x.values);
@@ -182,16 +247,21 @@ where
         }
         mesh.draw().map_err(de)?;
         chart
-            .draw_series(d.cells.iter().filter(|c| d.panel.is_none() || find(&panels, c.panel) == pi).map(|c| {
-                let i = find(&d.x.values, c.x);
-                let j = find(&yv, c.y);
-                let color = if shade_ssi {
-                    c.ssi.map_or(regime_color(None), |s| ssi_color(s, max_ssi))
-                } else {
-                    regime_color(c.regime.as_deref())
-                };
-                Rectangle::new([(xe[i], ye[j]), (xe[i + 1], ye[j + 1])], color.filled())
-            }))
+            .draw_series(
+                d.cells
+                    .iter()
+                    .filter(|c| d.panel.is_none() || find(&panels, c.panel) == pi)
+                    .map(|c| {
+                        let i = find(&d.x.values, c.x);
+                        let j = find(&yv, c.y);
+                        let color = if shade_ssi {
+                            c.ssi.map_or(regime_color(None), |s| ssi_color(s, max_ssi))
+                        } else {
+                            regime_color(c.regime.as_deref())
+                        };
+                        Rectangle::new([(xe[i], ye[j]), (xe[i + 1], ye[j + 1])], color.filled())
+                    }),
+            )
             .map_err(de)?;
     }
     Ok(())
@@ -202,7 +272,17 @@ pub fn draw(dir: &Path, spec: &serde_json::Value, units: Units) -> Result<Vec<Pa
     let d = load(dir, spec, units)?;
     let panels = d.panel.as_ref().map_or(1, |p| p.values.len()) as u32;
     let size = ((420 * panels).clamp(900, 2400), 680);
-    let mut files = render(&dir.join("regime-map"), size, |r| draw_on(r, &d, false), |r| draw_on(r, &d, false))?;
-    files.extend(render(&dir.join("ssi-map"), size, |r| draw_on(r, &d, true), |r| draw_on(r, &d, true))?);
+    let mut files = render(
+        &dir.join("regime-map"),
+        size,
+        |r| draw_on(r, &d, false),
+        |r| draw_on(r, &d, false),
+    )?;
+    files.extend(render(
+        &dir.join("ssi-map"),
+        size,
+        |r| draw_on(r, &d, true),
+        |r| draw_on(r, &d, true),
+    )?);
     Ok(files)
 }

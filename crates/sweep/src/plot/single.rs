@@ -16,7 +16,9 @@ use super::{SANS, Units, de, regime_label, render};
 
 /// Writes a time history as Parquet.
 pub fn write_trajectory(path: &Path, s: &[Sample]) -> Result<()> {
-    let c = |n: &str, f: fn(&Sample) -> f64| Column::new(n.into(), s.iter().map(f).collect::<Vec<f64>>());
+    let c = |n: &str, f: fn(&Sample) -> f64| {
+        Column::new(n.into(), s.iter().map(f).collect::<Vec<f64>>())
+    };
     let mut df = DataFrame::new(
         s.len(),
         vec![
@@ -48,7 +50,9 @@ struct Panel<'a> {
 }
 
 fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (a, b) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+    let (a, b) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    });
     let pad = ((b - a) * 0.05).max(1e-9 * a.abs().max(1.0));
     (a - pad, b + pad)
 }
@@ -78,12 +82,26 @@ where
         .draw()
         .map_err(de)?;
     chart
-        .draw_series(p.shade.iter().map(|&(a, b)| Rectangle::new([(a, y0), (b, y1)], p.shade_color.mix(0.25).filled())))
+        .draw_series(
+            p.shade.iter().map(|&(a, b)| {
+                Rectangle::new([(a, y0), (b, y1)], p.shade_color.mix(0.25).filled())
+            }),
+        )
         .map_err(de)?;
     if !p.second.is_empty() {
-        chart.draw_series(LineSeries::new(p.second.iter().copied(), RGBColor(230, 120, 0).stroke_width(1))).map_err(de)?;
+        chart
+            .draw_series(LineSeries::new(
+                p.second.iter().copied(),
+                RGBColor(230, 120, 0).stroke_width(1),
+            ))
+            .map_err(de)?;
     }
-    chart.draw_series(LineSeries::new(p.pts.iter().copied(), RGBColor(20, 60, 160).stroke_width(1))).map_err(de)?;
+    chart
+        .draw_series(LineSeries::new(
+            p.pts.iter().copied(),
+            RGBColor(20, 60, 160).stroke_width(1),
+        ))
+        .map_err(de)?;
     Ok(())
 }
 
@@ -108,7 +126,13 @@ fn intervals(s: &[Sample], pred: impl Fn(&Sample) -> bool) -> Vec<(f64, f64)> {
 }
 
 /// Draws `case.png` and `case.svg` in `dir` from the steady-state samples.
-pub fn single_case(dir: &Path, case: &Case, s: &Summary, samples: &[Sample], units: Units) -> Result<Vec<PathBuf>> {
+pub fn single_case(
+    dir: &Path,
+    case: &Case,
+    s: &Summary,
+    samples: &[Sample],
+    units: Units,
+) -> Result<Vec<PathBuf>> {
     if samples.len() < 2 {
         bail!("too few recorded samples to draw");
     }
@@ -121,17 +145,27 @@ pub fn single_case(dir: &Path, case: &Case, s: &Summary, samples: &[Sample], uni
         Units::Si => "rad/s",
         Units::Field => "rpm",
     };
-    let stick = intervals(samples, |x| x.phi_dot_rad_s <= case.criteria.stick_speed_rad_s);
+    let stick = intervals(samples, |x| {
+        x.phi_dot_rad_s <= case.criteria.stick_speed_rad_s
+    });
     let n_b = f64::from(p.formation.n_b);
-    let off = intervals(samples, |x| x.x_m - p.formation.s0_m * (n_b * x.phi_rad).sin() <= case.criteria.bounce_gap_m);
+    let off = intervals(samples, |x| {
+        x.x_m - p.formation.s0_m * (n_b * x.phi_rad).sin() <= case.criteria.bounce_gap_m
+    });
     let t0 = samples[0].t_s;
-    let twist: Vec<(f64, f64)> = samples.iter().map(|x| (x.t_s, x.phi_mr_rad - x.phi_rad)).collect();
+    let twist: Vec<(f64, f64)> = samples
+        .iter()
+        .map(|x| (x.t_s, x.phi_mr_rad - x.phi_rad))
+        .collect();
     let panels = [
         Panel {
             title: "(a) axial phase portrait",
             xlab: "x (mm)".into(),
             ylab: "x' (mm/s)".into(),
-            pts: samples.iter().map(|x| (x.x_m * 1e3, x.v_m_s * 1e3)).collect(),
+            pts: samples
+                .iter()
+                .map(|x| (x.x_m * 1e3, x.v_m_s * 1e3))
+                .collect(),
             shade: vec![],
             shade_color: BLUE,
             second: vec![],
@@ -140,7 +174,10 @@ pub fn single_case(dir: &Path, case: &Case, s: &Summary, samples: &[Sample], uni
             title: "(b) torsional phase portrait",
             xlab: "phi_mr - phi (rad)".into(),
             ylab: format!("phi' ({sp_unit})"),
-            pts: samples.iter().map(|x| (x.phi_mr_rad - x.phi_rad, speed(x.phi_dot_rad_s))).collect(),
+            pts: samples
+                .iter()
+                .map(|x| (x.phi_mr_rad - x.phi_rad, speed(x.phi_dot_rad_s)))
+                .collect(),
             shade: vec![],
             shade_color: BLUE,
             second: vec![],
@@ -167,7 +204,10 @@ pub fn single_case(dir: &Path, case: &Case, s: &Summary, samples: &[Sample], uni
             title: "(e) bit speed (green: stick)",
             xlab: "t (s)".into(),
             ylab: format!("phi' ({sp_unit})"),
-            pts: samples.iter().map(|x| (x.t_s, speed(x.phi_dot_rad_s))).collect(),
+            pts: samples
+                .iter()
+                .map(|x| (x.t_s, speed(x.phi_dot_rad_s)))
+                .collect(),
             shade: stick,
             shade_color: RGBColor(0, 150, 60),
             second: vec![],
@@ -179,7 +219,10 @@ pub fn single_case(dir: &Path, case: &Case, s: &Summary, samples: &[Sample], uni
             pts: samples.iter().map(|x| (x.t_s, x.x_m * 1e3)).collect(),
             shade: off,
             shade_color: RGBColor(30, 90, 220),
-            second: samples.iter().map(|x| (x.t_s, p.formation.s0_m * (n_b * x.phi_rad).sin() * 1e3)).collect(),
+            second: samples
+                .iter()
+                .map(|x| (x.t_s, p.formation.s0_m * (n_b * x.phi_rad).sin() * 1e3))
+                .collect(),
         },
     ];
     let title = format!(
@@ -193,16 +236,30 @@ pub fn single_case(dir: &Path, case: &Case, s: &Summary, samples: &[Sample], uni
         s.stick_fraction,
         s.bounce_fraction
     );
-    fn draw_all<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, title: &str, panels: &[Panel]) -> Result<()>
+    fn draw_all<DB: DrawingBackend>(
+        root: &DrawingArea<DB, Shift>,
+        title: &str,
+        panels: &[Panel],
+    ) -> Result<()>
     where
         DB::ErrorType: 'static,
     {
         let (head, body) = root.split_vertically(40);
-        head.draw(&Text::new(title.to_owned(), (16, 10), (SANS, 18).into_font())).map_err(de)?;
+        head.draw(&Text::new(
+            title.to_owned(),
+            (16, 10),
+            (SANS, 18).into_font(),
+        ))
+        .map_err(de)?;
         for (a, p) in body.split_evenly((2, 3)).iter().zip(panels) {
             draw_panel(a, p)?;
         }
         Ok(())
     }
-    render(&dir.join("case"), (1500, 900), |r| draw_all(r, &title, &panels), |r| draw_all(r, &title, &panels))
+    render(
+        &dir.join("case"),
+        (1500, 900),
+        |r| draw_all(r, &title, &panels),
+        |r| draw_all(r, &title, &panels),
+    )
 }

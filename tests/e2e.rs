@@ -1,0 +1,671 @@
+//! End-to-end tests: the real `drillsweep` binary in temporary folders.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use polars::prelude::*;
+
+const BIN: &str = env!("CARGO_BIN_EXE_drillsweep");
+
+/// A fresh temporary folder for one test.
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("drillsweep-e2e-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(args: &[&str], cwd: &Path) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run drillsweep")
+}
+
+fn ok(args: &[&str], cwd: &Path) -> Output {
+    let o = run(args, cwd);
+    assert!(
+        o.status.success(),
+        "drillsweep {args:?} failed:\n{}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+fn read(p: &Path) -> DataFrame {
+    ParquetReader::new(std::fs::File::open(p).unwrap())
+        .finish()
+        .unwrap()
+}
+
+/// The table without its one non-deterministic column.
+fn without_wall(p: &Path) -> DataFrame {
+    read(p).drop("wall_ms").unwrap()
+}
+
+const DEPTH_SPEC: &str = r#"
+name = "small-depth"
+[window]
+duration_s = 30.0
+transient_s = 20.0
+continued_duration_s = 20.0
+continued_transient_s = 10.0
+[depth]
+from_m = 1500.0
+to_m = 1506.0
+step_m = 1.0
+continuation = "both"
+start = "rotating"
+segment_cases = 3
+overlap_cases = 1
+[[depth.well.intervals]]
+from_m = 1400.0
+to_m = 1600.0
+lithology = "shale"
+k_c_n_per_m = 6e6
+wob_klbf = 4.395
+rpm = 163.1
+"#;
+
+const GRID_SPEC: &str = r#"
+name = "small-grid"
+[window]
+duration_s = 20.0
+transient_s = 10.0
+[grid]
+chunk_cases = 2
+[[grid.axis]]
+name = "omega_mr_rpm"
+values = [60.0, 120.0, 180.0]
+[[grid.axis]]
+name = "f_b_klbf"
+start = 4.0
+stop = 12.0
+count = 3
+"#;
+
+fn write_spec(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn columns_and_types(df: &DataFrame) -> Vec<(String, DataType)> {
+    df.schema()
+        .iter()
+        .map(|(n, t)| (n.to_string(), t.clone()))
+        .collect()
+}
+
+#[test]
+fn depth_sweep_writes_three_files_with_documented_columns() {
+    let d = tmp("depth");
+    write_spec(&d, "s.toml", DEPTH_SPEC);
+    ok(
+        &["run", "s.toml", "--out", "out", "--quiet", "--no-plot"],
+        &d,
+    );
+    let cases = read(&d.join("out/cases.parquet"));
+    assert_eq!(cases.height(), 14, "7 depths in two directions");
+    let ids: Vec<u64> = cases
+        .column("case_id")
+        .unwrap()
+        .u64()
+        .unwrap()
+        .into_no_null_iter()
+        .collect();
+    assert_eq!(ids, (0..14).collect::<Vec<u64>>());
+    let cols = columns_and_types(&cases);
+    for (name, ty) in [
+        ("case_id", DataType::UInt64),
+        ("depth_m", DataType::Float64),
+        ("lithology", DataType::String),
+        ("omega_mr_rpm", DataType::Float64),
+        ("f_b_n", DataType::Float64),
+        ("k_c_n_per_m", DataType::Float64),
+        ("direction", DataType::String),
+        ("status", DataType::String),
+        ("error", DataType::String),
+        ("regime", DataType::String),
+        ("stick", DataType::Boolean),
+        ("bounce", DataType::Boolean),
+        ("stick_fraction", DataType::Float64),
+        ("bounce_fraction", DataType::Float64),
+        ("ssi", DataType::Float64),
+        ("bit_speed_min_rad_s", DataType::Float64),
+        ("bit_speed_max_rad_s", DataType::Float64),
+        ("x_max_min_m", DataType::Float64),
+        ("x_max_max_m", DataType::Float64),
+        ("n_x_max", DataType::UInt32),
+        ("rop_m_per_h", DataType::Float64),
+        ("mse_pa", DataType::Float64),
+        ("steps", DataType::UInt64),
+        ("rhs_evals", DataType::UInt64),
+        ("wall_ms", DataType::Float64),
+        ("measured_rop_m_per_h", DataType::Float64),
+        ("log_samples", DataType::UInt32),
+        ("label", DataType::String),
+    ] {
+        assert!(
+            cols.contains(&(name.to_owned(), ty.clone())),
+            "missing {name}: {ty:?} in {cols:?}"
+        );
+    }
+    let dirs: Vec<&str> = cases
+        .column("direction")
+        .unwrap()
+        .str()
+        .unwrap()
+        .iter()
+        .map(|s| s.unwrap())
+        .collect();
+    assert_eq!(dirs.iter().filter(|d| **d == "forward").count(), 7);
+    let maxima = read(&d.join("out/maxima.parquet"));
+    let mcols = columns_and_types(&maxima);
+    for (name, ty) in [
+        ("case_id", DataType::UInt64),
+        ("depth_m", DataType::Float64),
+        ("direction", DataType::String),
+        ("x_max_m", DataType::Float64),
+    ] {
+        assert!(mcols.contains(&(name.to_owned(), ty)), "maxima: {mcols:?}");
+    }
+    let n_max: u64 = cases
+        .column("n_x_max")
+        .unwrap()
+        .u32()
+        .unwrap()
+        .into_no_null_iter()
+        .map(u64::from)
+        .sum();
+    assert_eq!(maxima.height() as u64, n_max);
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("out/manifest.json")).unwrap())
+            .unwrap();
+    assert_eq!(manifest["status"], "complete");
+    assert_eq!(manifest["cases"]["planned"], 14);
+    assert_eq!(manifest["cases"]["failed"], 0);
+    assert!(manifest["version"]["git_commit"].is_string());
+    assert!(
+        !d.join("out/.chunks").exists(),
+        "chunks are removed after a complete run"
+    );
+}
+
+#[test]
+fn grid_writes_one_row_per_case_and_threads_do_not_change_it() {
+    let d = tmp("grid");
+    write_spec(&d, "g.toml", GRID_SPEC);
+    ok(
+        &[
+            "run",
+            "g.toml",
+            "--out",
+            "t1",
+            "--threads",
+            "1",
+            "--quiet",
+            "--no-plot",
+        ],
+        &d,
+    );
+    ok(
+        &[
+            "run",
+            "g.toml",
+            "--out",
+            "t2",
+            "--threads",
+            "2",
+            "--quiet",
+            "--no-plot",
+        ],
+        &d,
+    );
+    let a = without_wall(&d.join("t1/cases.parquet"));
+    let b = without_wall(&d.join("t2/cases.parquet"));
+    assert_eq!(a.height(), 9);
+    assert!(
+        a.column("f_b_klbf").is_ok(),
+        "the swept klbf axis is a column"
+    );
+    assert!(a.equals_missing(&b), "1 and 2 threads differ");
+    assert!(read(&d.join("t1/maxima.parquet")).equals_missing(&read(&d.join("t2/maxima.parquet"))));
+}
+
+#[test]
+fn three_shards_merged_equal_one_run() {
+    let d = tmp("shards");
+    write_spec(&d, "g.toml", GRID_SPEC);
+    ok(
+        &["run", "g.toml", "--out", "whole", "--quiet", "--no-plot"],
+        &d,
+    );
+    for k in 0..3 {
+        let shard = format!("{k}/3");
+        ok(
+            &[
+                "run",
+                "g.toml",
+                "--out",
+                &format!("s{k}"),
+                "--shard",
+                &shard,
+                "--quiet",
+                "--no-plot",
+            ],
+            &d,
+        );
+    }
+    // One shard through the Slurm environment instead of the flag.
+    let o = Command::new(BIN)
+        .args(["run", "g.toml", "--out", "slurm1", "--quiet", "--no-plot"])
+        .env("SLURM_ARRAY_TASK_ID", "1")
+        .env("SLURM_ARRAY_TASK_COUNT", "3")
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    assert!(
+        without_wall(&d.join("slurm1/cases.parquet"))
+            .equals_missing(&without_wall(&d.join("s1/cases.parquet")))
+    );
+    ok(
+        &["merge", "s0", "s1", "s2", "--out", "merged", "--no-plot"],
+        &d,
+    );
+    assert!(
+        without_wall(&d.join("merged/cases.parquet"))
+            .equals_missing(&without_wall(&d.join("whole/cases.parquet")))
+    );
+    assert!(
+        read(&d.join("merged/maxima.parquet"))
+            .equals_missing(&read(&d.join("whole/maxima.parquet")))
+    );
+    // Merging a shard twice is refused.
+    let o = run(&["merge", "s0", "s0", "--out", "bad", "--no-plot"], &d);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("more than one shard"));
+}
+
+#[test]
+fn a_killed_run_resumed_equals_an_uninterrupted_one() {
+    let d = tmp("resume");
+    let spec = GRID_SPEC
+        .replace(
+            "values = [60.0, 120.0, 180.0]",
+            "values = [40.0, 60.0, 90.0, 120.0, 150.0, 180.0]",
+        )
+        .replace("chunk_cases = 2", "chunk_cases = 1");
+    write_spec(&d, "g.toml", &spec);
+    ok(
+        &[
+            "run",
+            "g.toml",
+            "--out",
+            "whole",
+            "--quiet",
+            "--no-plot",
+            "--threads",
+            "2",
+        ],
+        &d,
+    );
+    let mut child = Command::new(BIN)
+        .args([
+            "run",
+            "g.toml",
+            "--out",
+            "cut",
+            "--quiet",
+            "--no-plot",
+            "--threads",
+            "1",
+        ])
+        .current_dir(&d)
+        .spawn()
+        .unwrap();
+    let chunks = d.join("cut/.chunks");
+    let t0 = std::time::Instant::now();
+    loop {
+        let n = std::fs::read_dir(&chunks)
+            .map(|r| {
+                r.filter_map(|e| e.ok())
+                    .filter(|e| e.file_name().to_string_lossy().starts_with("cases-"))
+                    .count()
+            })
+            .unwrap_or(0);
+        if n >= 3 || t0.elapsed().as_secs() > 60 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    assert!(
+        !d.join("cut/cases.parquet").exists(),
+        "the run was killed before it finished"
+    );
+    // Without --resume the folder is protected.
+    let o = run(
+        &["run", "g.toml", "--out", "cut", "--quiet", "--no-plot"],
+        &d,
+    );
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
+    ok(
+        &[
+            "run",
+            "g.toml",
+            "--out",
+            "cut",
+            "--quiet",
+            "--no-plot",
+            "--resume",
+        ],
+        &d,
+    );
+    let a = without_wall(&d.join("cut/cases.parquet"));
+    let b = without_wall(&d.join("whole/cases.parquet"));
+    let ids: Vec<u64> = a
+        .column("case_id")
+        .unwrap()
+        .u64()
+        .unwrap()
+        .into_no_null_iter()
+        .collect();
+    assert_eq!(
+        ids,
+        (0..18).collect::<Vec<u64>>(),
+        "no duplicated and no missing case_id"
+    );
+    assert!(a.equals_missing(&b));
+    assert!(
+        read(&d.join("cut/maxima.parquet")).equals_missing(&read(&d.join("whole/maxima.parquet")))
+    );
+}
+
+fn fails_with(d: &Path, spec: &str, needles: &[&str]) {
+    write_spec(d, "bad.toml", spec);
+    let o = run(
+        &["run", "bad.toml", "--out", "bad", "--quiet", "--no-plot"],
+        d,
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "accepted: {spec}");
+    assert!(
+        !err.contains("panicked") && !err.contains("RUST_BACKTRACE"),
+        "{err}"
+    );
+    for n in needles {
+        assert!(err.contains(n), "message {err:?} lacks {n:?}");
+    }
+}
+
+#[test]
+fn bad_specs_fail_with_a_clear_message() {
+    let d = tmp("bad");
+    fails_with(
+        &d,
+        &GRID_SPEC.replace("[grid]", "[grid]\nmax_case = 5"),
+        &["bad.toml", "unknown field", "max_case", "line"],
+    );
+    fails_with(
+        &d,
+        &GRID_SPEC.replace("duration_s = 20.0", "duration_s = \"long\""),
+        &["bad.toml", "duration_s"],
+    );
+    fails_with(
+        &d,
+        &DEPTH_SPEC.replace("step_m = 1.0", "step_m = -1.0"),
+        &["bad.toml", "step_m"],
+    );
+    fails_with(
+        &d,
+        &GRID_SPEC.replace("[grid]", "[grid]\nmax_cases = 5"),
+        &["9 cases exceed grid.max_cases = 5"],
+    );
+    fails_with(
+        &d,
+        &GRID_SPEC.replace("omega_mr_rpm", "omega_furlongs"),
+        &["omega_furlongs"],
+    );
+    fails_with(
+        &d,
+        &GRID_SPEC.replace("[window]", "[params.bit_rock]\nmu_e = \"high\"\n[window]"),
+        &["mu_e"],
+    );
+    let o = run(&["run", "missing.toml"], &d);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("missing.toml"));
+    let log_spec = DEPTH_SPEC.replace(
+        "[[depth.well.intervals]]",
+        "[depth.well.log]\npath = \"nolog.csv\"\ncolumns = { depth = \"d\", wob = \"w\", rotary_speed = \"r\" }\n[[depth.well.intervals]]",
+    );
+    fails_with(&d, &log_spec, &["nolog.csv"]);
+}
+
+#[test]
+fn simulate_rejects_bad_parameters_naming_the_field() {
+    let d = tmp("simbad");
+    for (set, field) in [
+        ("mu_e=nan", "bit_rock.mu_e"),
+        ("string.bha_length_m=-3", "string.bha_length_m"),
+        ("pipe_inner_diameter_m=0.2", "string.pipe_inner_diameter_m"),
+    ] {
+        let o = run(&["simulate", "--set", set, "--no-plot"], &d);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{set} accepted");
+        assert!(err.contains(field), "{set}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    let o = run(&["simulate", "--rpm=-5", "--no-plot"], &d);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("operating.omega_mr_rad_s"));
+}
+
+#[test]
+fn simulate_prints_json_and_writes_the_trajectory() {
+    let d = tmp("simjson");
+    let o = ok(
+        &[
+            "simulate",
+            "--depth-m",
+            "1500",
+            "--rpm",
+            "40",
+            "--wob-klbf",
+            "15",
+            "--duration-s",
+            "60",
+            "--transient-s",
+            "30",
+            "--json",
+            "--trajectory",
+            "traj.parquet",
+            "--plot-dir",
+            "plots",
+        ],
+        &d,
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["regime"], "stick_slip");
+    assert_eq!(v["stick"], true);
+    for k in [
+        "bounce",
+        "stick_fraction",
+        "bounce_fraction",
+        "ssi",
+        "x_max",
+        "rop_m_per_h",
+        "mse_pa",
+        "solver",
+        "params",
+    ] {
+        assert!(!v[k].is_null(), "{k} missing");
+    }
+    assert!(v["x_max"].as_array().unwrap().len() > 5);
+    let t = read(&d.join("traj.parquet"));
+    let cols: Vec<String> = t.get_column_names().iter().map(|s| s.to_string()).collect();
+    assert_eq!(
+        cols,
+        [
+            "t_s",
+            "x_m",
+            "v_m_s",
+            "phi_rad",
+            "phi_dot_rad_s",
+            "phi_mr_rad",
+            "wob_n",
+            "tob_n_m"
+        ]
+    );
+    // Every 5 ms over 60 s.
+    assert_eq!(t.height(), 12_001);
+    check_png(&d.join("plots/case.png"));
+    check_svg(&d.join("plots/case.svg"));
+}
+
+fn check_png(p: &Path) {
+    let b = std::fs::read(p).unwrap_or_else(|_| panic!("{} missing", p.display()));
+    assert_eq!(
+        &b[..8],
+        b"\x89PNG\r\n\x1a\n",
+        "{} is not a PNG",
+        p.display()
+    );
+    // Width and height from the IHDR chunk.
+    let w = u32::from_be_bytes(b[16..20].try_into().unwrap());
+    let h = u32::from_be_bytes(b[20..24].try_into().unwrap());
+    assert!(
+        (600..=3000).contains(&w) && (400..=2000).contains(&h),
+        "{}: {w}x{h}",
+        p.display()
+    );
+    assert!(
+        b.len() > 20_000 && b.len() < 5_000_000,
+        "{}: {} bytes",
+        p.display(),
+        b.len()
+    );
+}
+
+fn check_svg(p: &Path) {
+    let s = std::fs::read_to_string(p).unwrap_or_else(|_| panic!("{} missing", p.display()));
+    assert!(
+        s.starts_with("<svg") && s.trim_end().ends_with("</svg>"),
+        "{} is not an SVG",
+        p.display()
+    );
+    assert!(s.contains("<text"), "{}: no text drawn", p.display());
+    assert!(
+        s.len() > 3_000 && s.len() < 5_000_000,
+        "{}: {} bytes",
+        p.display(),
+        s.len()
+    );
+}
+
+#[test]
+fn every_plot_kind_renders() {
+    let d = tmp("plots");
+    write_spec(&d, "s.toml", DEPTH_SPEC);
+    write_spec(&d, "g.toml", GRID_SPEC);
+    ok(&["run", "s.toml", "--out", "depth", "--quiet"], &d);
+    ok(&["run", "g.toml", "--out", "grid", "--quiet"], &d);
+    for f in ["depth/bifurcation", "grid/regime-map", "grid/ssi-map"] {
+        check_png(&d.join(format!("{f}.png")));
+        check_svg(&d.join(format!("{f}.svg")));
+    }
+    // Field units on request.
+    ok(&["plot", "depth", "--units", "field"], &d);
+    assert!(
+        std::fs::read_to_string(d.join("depth/bifurcation.svg"))
+            .unwrap()
+            .contains("depth (ft)")
+    );
+}
+
+/// x_max_max_m per depth of one direction.
+fn xmax_by_depth(p: &Path, direction: &str) -> Vec<(f64, f64)> {
+    let df = read(p);
+    let dep: Vec<f64> = df
+        .column("depth_m")
+        .unwrap()
+        .f64()
+        .unwrap()
+        .into_no_null_iter()
+        .collect();
+    let dir: Vec<&str> = df
+        .column("direction")
+        .unwrap()
+        .str()
+        .unwrap()
+        .iter()
+        .map(|s| s.unwrap())
+        .collect();
+    let x: Vec<f64> = df
+        .column("x_max_max_m")
+        .unwrap()
+        .f64()
+        .unwrap()
+        .into_no_null_iter()
+        .collect();
+    let mut v: Vec<(f64, f64)> = (0..dep.len())
+        .filter(|&i| dir[i] == direction)
+        .map(|i| (dep[i], x[i]))
+        .collect();
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    v
+}
+
+#[test]
+fn continuation_agrees_across_directions_and_segments_on_a_smooth_stretch() {
+    // On a smooth stretch of shale (normal drilling, one attractor) the
+    // largest x maximum at each depth agrees between the forward and the
+    // backward sweep, and between the segmented parallel forward sweep and
+    // a single sequential one, to 1e-6 m (x is about 3.3e-3 m there; the
+    // residue is the slowly decaying transient of a lightly damped string).
+    let d = tmp("continuation");
+    let base = DEPTH_SPEC
+        .replace("to_m = 1506.0", "to_m = 1512.0")
+        .replace(
+            "duration_s = 30.0\ntransient_s = 20.0",
+            "duration_s = 150.0\ntransient_s = 100.0",
+        )
+        .replace(
+            "continued_duration_s = 20.0\ncontinued_transient_s = 10.0",
+            "continued_duration_s = 40.0\ncontinued_transient_s = 20.0",
+        );
+    write_spec(
+        &d,
+        "seg.toml",
+        &base
+            .replace("segment_cases = 3", "segment_cases = 4")
+            .replace("overlap_cases = 1", "overlap_cases = 2"),
+    );
+    write_spec(
+        &d,
+        "seq.toml",
+        &base.replace("segment_cases = 3", "segment_cases = 0"),
+    );
+    ok(
+        &["run", "seg.toml", "--out", "seg", "--quiet", "--no-plot"],
+        &d,
+    );
+    ok(
+        &["run", "seq.toml", "--out", "seq", "--quiet", "--no-plot"],
+        &d,
+    );
+    let fwd = xmax_by_depth(&d.join("seq/cases.parquet"), "forward");
+    let bwd = xmax_by_depth(&d.join("seq/cases.parquet"), "backward");
+    let seg = xmax_by_depth(&d.join("seg/cases.parquet"), "forward");
+    assert_eq!(fwd.len(), 13);
+    for ((a, b), c) in fwd.iter().zip(&bwd).zip(&seg) {
+        assert_eq!(a.0, b.0);
+        assert!((a.1 - b.1).abs() < 1e-6, "forward {a:?} backward {b:?}");
+        assert!((a.1 - c.1).abs() < 1e-6, "sequential {a:?} segmented {c:?}");
+    }
+}
