@@ -248,8 +248,8 @@ impl StepObserver for SummaryObserver {
             self.samples(sys, s.t1, &s.y1),
         ];
         let len = s.t1 - a;
-        for i in 0..4 {
-            self.integrals[i] += len / 6.0 * (q[0][i] + 4.0 * q[1][i] + q[2][i]);
+        for (i, acc) in self.integrals.iter_mut().enumerate() {
+            *acc += len / 6.0 * (q[0][i] + 4.0 * q[1][i] + q[2][i]);
         }
         self.turned_rad += len / 6.0 * (ya[3] + 4.0 * ym[3] + s.y1[3]);
         self.covered_s += len;

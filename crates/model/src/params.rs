@@ -23,7 +23,7 @@ pub struct ParamError {
 }
 
 /// Every parameter of one case of the model.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 pub struct Params {
     /// Drill-string geometry and steel.
@@ -332,22 +332,6 @@ impl Default for Laws {
             contact: ContactBand::C1Blend,
             cutting: CuttingTorque::Regularised,
             depth_of_cut: DepthOfCut::RopEq8,
-        }
-    }
-}
-
-impl Default for Params {
-    fn default() -> Self {
-        Self {
-            string: StringGeometry::default(),
-            operating: OperatingPoint::default(),
-            formation: Formation::default(),
-            bit: Bit::default(),
-            bit_rock: BitRock::default(),
-            smoothing: Smoothing::default(),
-            damping: Damping::default(),
-            rop: RopConstants::default(),
-            laws: Laws::default(),
         }
     }
 }

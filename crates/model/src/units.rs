@@ -124,7 +124,7 @@ mod tests {
             1e-12
         ));
         // 1000 ft lbf = 1355.818 N m
-        assert!(close(ft_lbf_to_n_m(1000.0), 1355.817_948, 1e-9));
+        assert!(close(ft_lbf_to_n_m(1000.0), 1_355.817_948, 1e-9));
         // 12.25 in = 311.15 mm, Table 1
         assert!(close(in_to_m(12.25), 0.311_15, 1e-12));
     }

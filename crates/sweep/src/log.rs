@@ -232,6 +232,9 @@ impl RawTable {
     }
 }
 
+/// A column of numbers and its conversion to SI.
+type Converted = (Vec<Option<f64>>, fn(f64) -> f64);
+
 /// Converts `v` in `unit` to SI for the quantity `field`.
 fn to_si(path: &Path, field: &str, unit: &str) -> Result<fn(f64) -> f64> {
     let u = unit
@@ -321,7 +324,7 @@ impl LogData {
         let opt_col = |field: &str,
                        name: &Option<String>,
                        unit: &Option<String>|
-         -> Result<Option<(Vec<Option<f64>>, fn(f64) -> f64)>> {
+         -> Result<Option<Converted>> {
             match name {
                 None => Ok(None),
                 Some(n) => {
@@ -617,7 +620,7 @@ mod tests {
     fn unit_conversions_are_right() {
         let p = Path::new("x.csv");
         assert!((to_si(p, "wob", "kkgf").unwrap()(1.0) - 9806.65).abs() < 1e-9);
-        assert!((to_si(p, "wob", "klbf").unwrap()(1.0) - 4448.221_615_260_5).abs() < 1e-9);
+        assert!((to_si(p, "wob", "klbf").unwrap()(1.0) - 4_448.221_615_260_5).abs() < 1e-9);
         assert!((to_si(p, "depth", "ft").unwrap()(1000.0) - 304.8).abs() < 1e-12);
         assert!((to_si(p, "torque", "kN.m").unwrap()(2.5) - 2500.0).abs() < 1e-12);
         assert!((to_si(p, "torque", "ft.lbf").unwrap()(1.0) - 1.355_817_948_3).abs() < 1e-9);

@@ -285,7 +285,7 @@ pub fn concat_parquet(inputs: &[PathBuf], out: &Path, empty: DataFrame) -> Resul
     for p in inputs {
         let df = read_parquet(p)?;
         if batched.is_none() {
-            batched = Some(writer(f.try_clone()?).batched(&df.schema())?);
+            batched = Some(writer(f.try_clone()?).batched(df.schema())?);
         }
         rows += df.height();
         if df.height() > 0 {

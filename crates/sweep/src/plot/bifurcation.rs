@@ -28,6 +28,9 @@ struct Data {
     title: String,
 }
 
+/// A named strip along depth and the colour it gives each case.
+type Strip<'a> = (&'a str, Box<dyn Fn(&CaseInfo) -> Option<RGBColor> + 'a>);
+
 fn lith_color(name: &str) -> RGBColor {
     match name {
         "shale" => RGBColor(150, 150, 150),
@@ -138,8 +141,8 @@ where
     DB::ErrorType: 'static,
 {
     let (w, h) = root.dim_in_pixel();
-    let strips: Vec<(&str, Box<dyn Fn(&CaseInfo) -> Option<RGBColor>>)> = {
-        let mut s: Vec<(&str, Box<dyn Fn(&CaseInfo) -> Option<RGBColor>>)> = vec![(
+    let strips: Vec<Strip> = {
+        let mut s: Vec<Strip> = vec![(
             "lithology",
             Box::new(|c: &CaseInfo| Some(lith_color(&c.lithology))),
         )];
