@@ -669,3 +669,229 @@ fn continuation_agrees_across_directions_and_segments_on_a_smooth_stretch() {
         assert!((a.1 - c.1).abs() < 1e-6, "sequential {a:?} segmented {c:?}");
     }
 }
+
+fn data(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/data")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+fn log_spec(path: &str, columns: &str, units: &str, extra: &str) -> String {
+    format!(
+        r#"
+name = "log"
+[window]
+duration_s = 20.0
+transient_s = 10.0
+[depth]
+from_m = 1500.0
+to_m = 1508.0
+step_m = 1.0
+continuation = "independent"
+[depth.well]
+{extra}
+[[depth.well.intervals]]
+from_m = 1400.0
+to_m = 1600.0
+lithology = "shale"
+k_c_n_per_m = 6e6
+[depth.well.log]
+path = "{path}"
+columns = {columns}
+units = {units}
+"#
+    )
+}
+
+#[test]
+fn csv_and_las_logs_give_the_same_cases() {
+    let d = tmp("las");
+    let cols = r#"{ depth = "MD m", wob = "WOB klbf", rotary_speed = "RPM", rop = "ROP m/h", torque = "Torque kN.m" }"#;
+    let units =
+        r#"{ depth = "m", wob = "klbf", rotary_speed = "rpm", rop = "m/h", torque = "kN.m" }"#;
+    write_spec(&d, "csv.toml", &log_spec(&data("log.csv"), cols, units, ""));
+    // LAS: mnemonics mapped, units from the ~C section.
+    let las_cols =
+        r#"{ depth = "DEPT", wob = "WOB", rotary_speed = "RPM", rop = "ROP", torque = "TQ" }"#;
+    write_spec(
+        &d,
+        "las.toml",
+        &log_spec(&data("log.las"), las_cols, "{}", ""),
+    );
+    ok(
+        &["run", "csv.toml", "--out", "csv", "--quiet", "--no-plot"],
+        &d,
+    );
+    ok(
+        &["run", "las.toml", "--out", "las", "--quiet", "--no-plot"],
+        &d,
+    );
+    let a = without_wall(&d.join("csv/cases.parquet"));
+    let b = without_wall(&d.join("las/cases.parquet"));
+    assert_eq!(a.height(), 9);
+    assert!(a.equals_missing(&b), "CSV and LAS differ");
+    // Bin at 1500 m: samples 1499.5..1500.5 -> 1500, 1500.25 (2 rows); the
+    // median torque of 2.5 and 2.55 kN.m is 2525 N m.
+    let samples: Vec<u32> = a
+        .column("log_samples")
+        .unwrap()
+        .u32()
+        .unwrap()
+        .into_no_null_iter()
+        .collect();
+    assert_eq!(samples[0], 2);
+    assert_eq!(samples[1], 4);
+    let tq: Vec<f64> = a
+        .column("measured_torque_n_m")
+        .unwrap()
+        .f64()
+        .unwrap()
+        .into_no_null_iter()
+        .collect();
+    assert!((tq[0] - 2525.0).abs() < 1e-9, "{}", tq[0]);
+    // WOB median of 4.40 and 4.41 klbf, in N.
+    let wob: Vec<f64> = a
+        .column("f_b_n")
+        .unwrap()
+        .f64()
+        .unwrap()
+        .into_no_null_iter()
+        .collect();
+    assert!(
+        (wob[0] - 4.405 * 4_448.221_615_260_5).abs() < 1e-6,
+        "{}",
+        wob[0]
+    );
+}
+
+#[test]
+fn a_messy_log_imports_with_its_problems_counted() {
+    let d = tmp("messy");
+    let cols =
+        r#"{ depth = "depth_ft", wob = "wob_kkgf", rotary_speed = "rpm", rop = "rop_ft_h" }"#;
+    let units = r#"{ depth = "ft", wob = "kkgf", rotary_speed = "rpm", rop = "ft/h" }"#;
+    write_spec(&d, "m.toml", &log_spec(&data("messy.csv"), cols, units, ""));
+    let o = ok(&["run", "m.toml", "--out", "m", "--quiet", "--no-plot"], &d);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(
+            "42 rows: 32 used, 3 null, 4 off bottom, 3 with depth going back, 2 duplicated depths"
+        ),
+        "{err}"
+    );
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("m/manifest.json")).unwrap()).unwrap();
+    let r = &m["log_import"]["report"];
+    assert_eq!(
+        (
+            r["rows"].as_u64(),
+            r["null_rows"].as_u64(),
+            r["off_bottom_rows"].as_u64()
+        ),
+        (Some(42), Some(3), Some(4))
+    );
+    assert_eq!(
+        (
+            r["depth_not_increasing_rows"].as_u64(),
+            r["duplicated_depth_rows"].as_u64()
+        ),
+        (Some(3), Some(2))
+    );
+    // 2 kkgf = 19,613.3 N; 10 ft/h = 3.048 m/h.
+    let cases = read(&d.join("m/cases.parquet"));
+    let wob: Vec<f64> = cases
+        .column("f_b_n")
+        .unwrap()
+        .f64()
+        .unwrap()
+        .into_no_null_iter()
+        .collect();
+    assert!((wob[0] - 19_613.3).abs() < 1e-6);
+    let rop: Vec<Option<f64>> = cases
+        .column("measured_rop_m_per_h")
+        .unwrap()
+        .f64()
+        .unwrap()
+        .iter()
+        .collect();
+    assert!((rop[0].unwrap() - 3.048).abs() < 1e-12);
+
+    // Missing mapped column, unknown unit, no usable rows.
+    let bad_col = r#"{ depth = "depth_ft", wob = "weight", rotary_speed = "rpm" }"#;
+    fails_with(
+        &d,
+        &log_spec(&data("messy.csv"), bad_col, units, ""),
+        &["messy.csv", "weight", "columns.wob"],
+    );
+    let bad_unit = r#"{ depth = "ft", wob = "stone", rotary_speed = "rpm" }"#;
+    fails_with(
+        &d,
+        &log_spec(&data("messy.csv"), cols, bad_unit, ""),
+        &["messy.csv", "stone", "units.wob"],
+    );
+    let spec = log_spec(&data("messy.csv"), cols, units, "")
+        .replace("units = {", "off_bottom_below_n = 1e9\nunits = {");
+    fails_with(&d, &spec, &["messy.csv", "no usable rows"]);
+}
+
+#[test]
+fn volve_logs_import_and_sweep_where_the_data_is_present() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let shared = root.join("../shared/data/volve-usrop");
+    if !shared.join("usrop-A5-F5.csv").exists() {
+        eprintln!(
+            "skipped: {} not found (the Volve logs live outside the repository)",
+            shared.display()
+        );
+        return;
+    }
+    let d = tmp("volve");
+    for (spec, from, to) in [
+        ("sweeps/volve-f5.toml", "3000", "3010"),
+        ("sweeps/volve-f7.toml", "400", "410"),
+    ] {
+        let spec = root.join(spec).display().to_string();
+        let o = ok(
+            &[
+                "run",
+                &spec,
+                "--from-m",
+                from,
+                "--to-m",
+                to,
+                "--out",
+                "v",
+                "--force",
+                "--quiet",
+                "--no-plot",
+            ],
+            &d,
+        );
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("used"),
+            "import report printed"
+        );
+        let c = read(&d.join("v/cases.parquet"));
+        assert_eq!(c.height(), 11);
+        let status: Vec<&str> = c
+            .column("status")
+            .unwrap()
+            .str()
+            .unwrap()
+            .iter()
+            .map(|s| s.unwrap())
+            .collect();
+        assert!(status.iter().all(|s| *s == "ok"), "{spec}: {status:?}");
+        let rop = c
+            .column("measured_rop_m_per_h")
+            .unwrap()
+            .f64()
+            .unwrap()
+            .iter()
+            .flatten()
+            .count();
+        assert_eq!(rop, 11, "measured ROP carried into the table");
+    }
+}

@@ -7,7 +7,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
 use drillsweep_model::observe::Recorder;
 use drillsweep_model::units::{kkgf_to_n, klbf_to_n, rad_s_to_rpm, rpm_to_rad_s};
-use drillsweep_model::{Case, Method, Params, Summary, Window, simulate};
+use drillsweep_model::{Case, Method, Summary, Window, simulate};
 use serde_json::json;
 
 use crate::exec::{RunOptions, Shard};
@@ -41,6 +41,21 @@ enum Command {
     Merge(MergeArgs),
     /// Draw the plots of a result folder.
     Plot(PlotArgs),
+    /// Search the parameters the paper left blank so that labelled cases
+    /// come out with their labelled regime.
+    Calibrate(CalibrateArgs),
+}
+
+#[derive(Args, Debug)]
+struct CalibrateArgs {
+    /// The calibration spec (TOML), for example `sweeps/calibrate-paper.toml`.
+    spec: PathBuf,
+    /// Output folder (default `results/<name>`).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 /// Flags shared by `simulate` and `grid`: the simulation window and the
@@ -162,6 +177,15 @@ struct RunArgs {
     /// Override one parameter of the spec: `--set mu_e=0.8`. Repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
+    /// Depth sweeps: start at this depth instead of the spec's, m.
+    #[arg(long)]
+    from_m: Option<f64>,
+    /// Depth sweeps: stop at this depth instead of the spec's, m.
+    #[arg(long)]
+    to_m: Option<f64>,
+    /// Depth sweeps: use this step instead of the spec's, m.
+    #[arg(long)]
+    step_m: Option<f64>,
     #[command(flatten)]
     exec: ExecFlags,
 }
@@ -238,6 +262,11 @@ pub fn main() -> Result<ExitCode> {
             if !a.no_plot {
                 report_plots(crate::plot::plot_dir(&a.out, Units::Si));
             }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Calibrate(a) => {
+            let out = crate::calibrate::calibrate(&a.spec, a.out, a.threads)?;
+            eprintln!("calibration written to {}", out.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Plot(a) => {
@@ -483,7 +512,17 @@ fn execute(spec: &SweepSpec, sets: &[String], exec: &ExecFlags) -> Result<ExitCo
 }
 
 fn run_cmd(a: RunArgs) -> Result<ExitCode> {
-    let spec = SweepSpec::load(&a.spec)?;
+    let mut spec = SweepSpec::load(&a.spec)?;
+    if a.from_m.is_some() || a.to_m.is_some() || a.step_m.is_some() {
+        let d = spec
+            .depth
+            .as_mut()
+            .context("--from-m, --to-m and --step-m apply to depth sweeps only")?;
+        d.from_m = a.from_m.unwrap_or(d.from_m);
+        d.to_m = a.to_m.unwrap_or(d.to_m);
+        d.step_m = a.step_m.unwrap_or(d.step_m);
+        spec.check()?;
+    }
     execute(&spec, &a.sets, &a.exec)
 }
 
@@ -570,6 +609,5 @@ fn grid_cmd(a: GridArgs) -> Result<ExitCode> {
         }),
     };
     spec.check()?;
-    let _ = Params::default();
     execute(&spec, &a.sim.sets, &a.exec)
 }

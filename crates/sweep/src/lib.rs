@@ -5,6 +5,7 @@
 //! Parquet tables, plots and the `drillsweep` command line. All IO, threads
 //! and tables live here; the model crate stays pure.
 
+pub mod calibrate;
 pub mod cli;
 pub mod exec;
 pub mod log;
