@@ -15,7 +15,7 @@ use serde_json::{Value, json};
 
 use crate::plan::{CaseInput, Plan, UnitKind};
 use crate::table::{
-    CaseRow, cases_frame, concat_parquet, maxima_frame, maxima_rows, read_parquet, write_parquet,
+    CaseRow, cases_frame, concat_parquet, maxima_frame, maxima_rows, write_parquet,
 };
 
 /// A shard: this process runs the units with `index % count == index_k`.
@@ -337,19 +337,22 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
         .iter()
         .map(|&i| chunk_path(&chunks, "maxima", i))
         .collect();
+    let mut failed = 0u64;
     let done = concat_parquet(
         &case_chunks,
         &cases_file,
         cases_frame(&[], extra, plan.is_depth)?,
+        |df| {
+            failed += df
+                .column("status")?
+                .str()?
+                .iter()
+                .filter(|s| *s == Some("error"))
+                .count() as u64;
+            Ok(())
+        },
     )? as u64;
-    concat_parquet(&max_chunks, &maxima_file, maxima_frame(&[])?)?;
-    let status = read_parquet(&cases_file)?;
-    let failed = status
-        .column("status")?
-        .str()?
-        .iter()
-        .filter(|s| *s == Some("error"))
-        .count() as u64;
+    concat_parquet(&max_chunks, &maxima_file, maxima_frame(&[])?, |_| Ok(()))?;
     manifest["status"] = json!("complete");
     manifest["cases"] = json!({ "planned": planned, "done": done, "failed": failed, "total_in_sweep": plan.total_cases });
     manifest["finished_at"] = json!(iso_time(SystemTime::now()));

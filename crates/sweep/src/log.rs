@@ -400,6 +400,17 @@ impl LogData {
     pub fn bin(&self, from_m: f64, to_m: f64) -> Option<Bin> {
         let a = self.samples.partition_point(|s| s.depth_m < from_m);
         let b = self.samples.partition_point(|s| s.depth_m < to_m);
+        self.bin_of(a, b)
+    }
+
+    /// Medians over the samples at exactly `depth_m` (duplicated depths).
+    pub fn bin_exact(&self, depth_m: f64) -> Option<Bin> {
+        let a = self.samples.partition_point(|s| s.depth_m < depth_m);
+        let b = self.samples.partition_point(|s| s.depth_m <= depth_m);
+        self.bin_of(a, b)
+    }
+
+    fn bin_of(&self, a: usize, b: usize) -> Option<Bin> {
         let s = &self.samples[a..b];
         if s.is_empty() {
             return None;

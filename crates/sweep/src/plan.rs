@@ -3,7 +3,7 @@
 //! continuation chain) that are run in parallel, written together, resumed
 //! and sharded.
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use drillsweep_model::bitrock::estimate_k_c;
 use drillsweep_model::units::{ft_to_m, kkgf_to_n, klbf_to_n, kn_to_n, rpm_to_rad_s};
 use drillsweep_model::{Criteria, Params, SolverOptions};
@@ -214,9 +214,33 @@ impl Plan {
             plan.kind = Kind::Grid { axes };
         } else if let Some(d) = &spec.depth {
             let well = d.well.load()?;
-            let depths = depth_steps(d.from_m, d.to_m, d.step_m)?;
-            let half = d.step_m / 2.0;
-            let mut points: Vec<WellPoint> = depths.iter().map(|&z| well.at(z, half)).collect();
+            let (depths, mut points): (Vec<f64>, Vec<WellPoint>) = if d.at_log_samples {
+                let log = well
+                    .log()
+                    .context("depth.at_log_samples needs a [depth.well.log]")?;
+                let mut z: Vec<f64> = log
+                    .samples
+                    .iter()
+                    .map(|s| s.depth_m)
+                    .filter(|z| (d.from_m..=d.to_m).contains(z))
+                    .collect();
+                z.dedup();
+                if z.is_empty() {
+                    bail!(
+                        "depth.at_log_samples: no log samples between {} and {} m",
+                        d.from_m,
+                        d.to_m
+                    );
+                }
+                // Each depth's bin holds exactly its own samples.
+                let pts = z.iter().map(|&x| well.at(x, 0.0)).collect();
+                (z, pts)
+            } else {
+                let z = depth_steps(d.from_m, d.to_m, d.step_m)?;
+                let half = d.step_m / 2.0;
+                let pts = z.iter().map(|&x| well.at(x, half)).collect();
+                (z, pts)
+            };
             if well.estimates_k_c() {
                 for p in &mut points {
                     p.k_c_n_per_m =

@@ -134,8 +134,12 @@ pub struct DepthSpec {
     pub from_m: f64,
     /// Last depth, m (included when on the step grid).
     pub to_m: f64,
-    /// Depth step, m (> 0).
+    /// Depth step, m (> 0). Ignored with `at_log_samples`.
     pub step_m: f64,
+    /// One case at every distinct depth of the log between `from_m` and
+    /// `to_m` (no resampling), instead of a regular step.
+    #[serde(default)]
+    pub at_log_samples: bool,
     /// Continuation mode.
     #[serde(default = "default_continuation")]
     pub continuation: Continuation,

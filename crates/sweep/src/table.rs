@@ -250,7 +250,9 @@ pub fn tmp_path(path: &Path) -> PathBuf {
 }
 
 fn writer(file: File) -> ParquetWriter<File> {
-    ParquetWriter::new(file).with_compression(ParquetCompression::Zstd(None))
+    ParquetWriter::new(file)
+        .with_compression(ParquetCompression::Zstd(None))
+        .set_parallel(false)
 }
 
 /// Writes a frame to `path` atomically (temporary name, fsync, rename).
@@ -275,23 +277,50 @@ pub fn read_parquet(path: &Path) -> Result<DataFrame> {
         .with_context(|| format!("{}: not a readable Parquet file", path.display()))
 }
 
-/// Concatenates Parquet files (same schema, in order) into `out`, one
-/// file in memory at a time. Returns the rows written.
-pub fn concat_parquet(inputs: &[PathBuf], out: &Path, empty: DataFrame) -> Result<usize> {
+/// Rows gathered before a row group is written by [`concat_parquet`].
+const ROW_GROUP_ROWS: usize = 4_096;
+
+/// Concatenates Parquet files (same schema, in order) into `out`, holding
+/// at most about [`ROW_GROUP_ROWS`] rows (one row group) in memory. Returns
+/// the rows written; `inspect` sees every input frame.
+pub fn concat_parquet(
+    inputs: &[PathBuf],
+    out: &Path,
+    empty: DataFrame,
+    mut inspect: impl FnMut(&DataFrame) -> Result<()>,
+) -> Result<usize> {
     let tmp = tmp_path(out);
     let f = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
     let mut rows = 0;
     let mut batched: Option<polars::io::parquet::write::BatchedWriter<File>> = None;
+    let mut buf: Option<DataFrame> = None;
+    let flush = |buf: &mut Option<DataFrame>,
+                 batched: &mut Option<polars::io::parquet::write::BatchedWriter<File>>|
+     -> Result<()> {
+        if let Some(mut b) = buf.take() {
+            b.rechunk_mut();
+            if batched.is_none() {
+                *batched = Some(writer(f.try_clone()?).batched(b.schema())?);
+            }
+            batched.as_mut().expect("writer").write_batch(&b)?;
+        }
+        Ok(())
+    };
     for p in inputs {
         let df = read_parquet(p)?;
-        if batched.is_none() {
-            batched = Some(writer(f.try_clone()?).batched(df.schema())?);
-        }
+        inspect(&df)?;
         rows += df.height();
-        if df.height() > 0 {
-            batched.as_mut().expect("writer").write_batch(&df)?;
+        match buf.as_mut() {
+            None => buf = Some(df),
+            Some(b) => {
+                b.vstack_mut_owned(df)?;
+            }
+        }
+        if buf.as_ref().is_some_and(|b| b.height() >= ROW_GROUP_ROWS) {
+            flush(&mut buf, &mut batched)?;
         }
     }
+    flush(&mut buf, &mut batched)?;
     match batched {
         Some(b) => {
             b.finish()?;

@@ -267,7 +267,11 @@ impl Well {
                     pt.problem = Some(format!("depth {depth_m} m is outside every well interval"))
                 }
             },
-            Some(log) => match log.bin(depth_m - half_bin_m, depth_m + half_bin_m) {
+            Some(log) => match if half_bin_m > 0.0 {
+                log.bin(depth_m - half_bin_m, depth_m + half_bin_m)
+            } else {
+                log.bin_exact(depth_m)
+            } {
                 Some(b) => {
                     pt.f_b_n = b.wob_n;
                     pt.omega_rad_s = b.omega_rad_s;

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Creates (or reuses) the scripts' virtual environment from PyPI:
+#   scripts/.venv with polars, pyarrow-free reading, matplotlib, jupyter,
+#   nbconvert, numpy and scipy, pinned in scripts/requirements.txt.
+# Usage: scripts/setup-python.sh   (prints the venv's python path)
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+venv="${DRILLSWEEP_VENV:-$here/.venv}"
+if [ ! -x "$venv/bin/python" ]; then
+  python3 -m venv "$venv" >&2
+fi
+stamp="$venv/.requirements.sha"
+want="$(sha256sum "$here/requirements.txt" | cut -d' ' -f1)"
+if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
+  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --upgrade pip >&2
+  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$here/requirements.txt" >&2
+  echo "$want" > "$stamp"
+fi
+echo "$venv/bin/python"
