@@ -123,6 +123,8 @@ pub struct SummaryObserver {
     pub turned_rad: f64,
     rop_c1: f64,
     rop_c2: f64,
+    /// Samples and gap at the end of the last step (the next step's start).
+    last_end: Option<(f64, [f64; 4], f64)>,
 }
 
 impl SummaryObserver {
@@ -144,14 +146,20 @@ impl SummaryObserver {
             turned_rad: 0.0,
             rop_c1,
             rop_c2: rop_c2_m_per_s,
+            last_end: None,
         }
     }
 
-    fn samples(&self, sys: &DrillString, t: f64, y: &State) -> [f64; 4] {
+    /// WOB, TOB, bit power and eq. 8 ROP at (t, y), and the gap less the
+    /// bounce threshold: one force evaluation.
+    fn point(&self, sys: &DrillString, t: f64, y: &State) -> ([f64; 4], f64) {
         let f = sys.forces(t, y);
         let w = y[3];
         let rop = (self.rop_c1 * f.wob_n * w.max(0.0).sqrt() + self.rop_c2).max(0.0);
-        [f.wob_n, f.tob_n_m, f.tob_n_m * w, rop]
+        (
+            [f.wob_n, f.tob_n_m, f.tob_n_m * w, rop],
+            f.gap_m - self.bounce_g,
+        )
     }
 }
 
@@ -215,7 +223,14 @@ impl StepObserver for SummaryObserver {
         let ym = s.at(m);
         let pts = [(a, ya), (m, ym), (s.t1, s.y1)];
         let gap = |t: f64, y: &State| sys.gap(t, y) - self.bounce_g;
-        let gaps = [gap(a, &ya), gap(m, &ym), gap(s.t1, &s.y1)];
+        let start = match self.last_end {
+            Some((t, q, g)) if t == a => (q, g),
+            _ => self.point(sys, a, &ya),
+        };
+        let mid = self.point(sys, m, &ym);
+        let end = self.point(sys, s.t1, &s.y1);
+        self.last_end = Some((s.t1, end.0, end.1));
+        let gaps = [start.1, mid.1, end.1];
         for k in 0..2 {
             let (t0, y0) = pts[k];
             let (t1, y1) = pts[k + 1];
@@ -242,11 +257,7 @@ impl StepObserver for SummaryObserver {
         for g in gaps {
             self.min_gap_m = self.min_gap_m.min(g + self.bounce_g);
         }
-        let q = [
-            self.samples(sys, a, &ya),
-            self.samples(sys, m, &ym),
-            self.samples(sys, s.t1, &s.y1),
-        ];
+        let q = [start.0, mid.0, end.0];
         let len = s.t1 - a;
         for (i, acc) in self.integrals.iter_mut().enumerate() {
             *acc += len / 6.0 * (q[0][i] + 4.0 * q[1][i] + q[2][i]);

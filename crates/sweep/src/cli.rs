@@ -79,7 +79,8 @@ struct SimFlags {
     /// `--set laws.friction=printed`. Repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
-    /// Integrator: `rodas4` (stiff, default) or `dopri5` (explicit).
+    /// Integrator: `auto` (default: explicit Dormand-Prince, RODAS4 on stiff
+    /// steps), `rodas4` (stiff) or `dopri5` (explicit).
     #[arg(long, value_parser = parse_method)]
     method: Option<Method>,
     /// Relative tolerance of the integrator.
@@ -89,9 +90,10 @@ struct SimFlags {
 
 fn parse_method(s: &str) -> Result<Method, String> {
     match s {
+        "auto" => Ok(Method::Auto),
         "rodas4" => Ok(Method::Rodas4),
         "dopri5" => Ok(Method::Dopri5),
-        _ => Err(format!("{s:?}: expected rodas4 or dopri5")),
+        _ => Err(format!("{s:?}: expected auto, rodas4 or dopri5")),
     }
 }
 

@@ -1,8 +1,5 @@
 //! Dormand-Prince 5(4), coefficients of Hairer's `dopri5.f`.
 
-use super::{
-    Control, SolveError, SolverOptions, SolverStats, Step, StepObserver, error_norm, finite,
-};
 use crate::system::{DrillString, State};
 
 const C2: f64 = 1.0 / 5.0;
@@ -43,80 +40,34 @@ const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
-pub(super) fn integrate(
+/// One Dormand-Prince step from `(t, y)` with `k1 = f(t, y)` and step `h`.
+/// Returns `(y1, f(t + h, y1), error estimate, dense-output term)`.
+#[inline]
+pub(super) fn step(
     sys: &DrillString,
-    opts: &SolverOptions,
-    h_max: f64,
-    t0: f64,
-    y0: State,
-    t_end: f64,
-    obs: &mut impl StepObserver,
-    stats: &mut SolverStats,
-) -> Result<State, SolveError> {
-    let ctl = Control::new(opts, 4);
-    let (mut t, mut y) = (t0, y0);
-    let mut k1 = sys.rhs(t, &y);
-    stats.rhs_evals += 1;
-    let mut h = opts.initial_step_s.min(h_max);
-    let mut rejected_last = false;
-    while t < t_end {
-        let last = t + h >= t_end;
-        if last {
-            h = t_end - t;
-        }
-        ctl.guard(t, h, stats)?;
-        let k2 = sys.rhs(t + C2 * h, &(y + k1 * (h * A21)));
-        let k3 = sys.rhs(t + C3 * h, &(y + (k1 * A31 + k2 * A32) * h));
-        let k4 = sys.rhs(t + C4 * h, &(y + (k1 * A41 + k2 * A42 + k3 * A43) * h));
-        let k5 = sys.rhs(
-            t + C5 * h,
-            &(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h),
-        );
-        let k6 = sys.rhs(
-            t + h,
-            &(y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h),
-        );
-        let y1 = y + (k1 * A71 + k3 * A73 + k4 * A74 + k5 * A75 + k6 * A76) * h;
-        let k7 = sys.rhs(t + h, &y1);
-        stats.rhs_evals += 6;
-        let e = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * h;
-        let err = error_norm(&e, &y, &y1, ctl.rtol, &ctl.atol);
-        if !err.is_finite() || !finite(&y1) {
-            // Treat as a failed step; shrink hard.
-            stats.rejected += 1;
-            h *= 0.1;
-            rejected_last = true;
-            if !finite(&y) {
-                return Err(SolveError::NonFinite { t_s: t });
-            }
-            continue;
-        }
-        if err <= 1.0 {
-            let t1 = if last { t_end } else { t + h };
-            let q = (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * h;
-            obs.step(
-                sys,
-                &Step {
-                    t0: t,
-                    t1,
-                    y0: y,
-                    y1,
-                    f0: k1,
-                    f1: k7,
-                    q,
-                },
-            );
-            stats.steps += 1;
-            t = t1;
-            y = y1;
-            k1 = k7;
-            h = (h * ctl.factor(err, rejected_last)).min(h_max);
-            rejected_last = false;
-        } else {
-            stats.rejected += 1;
-            h *= ctl.factor(err, true);
-            rejected_last = true;
-        }
-    }
-    Ok(y)
+    t: f64,
+    y: &State,
+    k1: &State,
+    h: f64,
+) -> (State, State, State, State) {
+    let k1 = *k1;
+    let k2 = sys.rhs(t + C2 * h, &(y + k1 * (h * A21)));
+    let k3 = sys.rhs(t + C3 * h, &(y + (k1 * A31 + k2 * A32) * h));
+    let k4 = sys.rhs(t + C4 * h, &(y + (k1 * A41 + k2 * A42 + k3 * A43) * h));
+    let k5 = sys.rhs(
+        t + C5 * h,
+        &(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h),
+    );
+    let k6 = sys.rhs(
+        t + h,
+        &(y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h),
+    );
+    let y1 = y + (k1 * A71 + k3 * A73 + k4 * A74 + k5 * A75 + k6 * A76) * h;
+    let k7 = sys.rhs(t + h, &y1);
+    let e = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * h;
+    let q = (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * h;
+    (y1, k7, e, q)
 }
+
+/// Right-hand-side evaluations per step (k2 to k7).
+pub(super) const RHS_PER_STEP: u64 = 6;

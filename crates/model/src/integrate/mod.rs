@@ -27,9 +27,15 @@ use crate::system::{DrillString, State};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
-    /// Rosenbrock RODAS4 with analytic Jacobian (stiff). **Default.**
+    /// Per step: Dormand-Prince where it is stable at the step the error
+    /// control asks for, RODAS4 where the stick phase makes the problem stiff
+    /// (`h |df_w/dw| > 3`, the explicit method's stability limit on the
+    /// negative real axis). **Default** (see the crate docs for the
+    /// measurements).
+    Auto,
+    /// Rosenbrock RODAS4 with analytic Jacobian (stiff) on every step.
     Rodas4,
-    /// Dormand-Prince 5(4) (explicit).
+    /// Dormand-Prince 5(4) (explicit) on every step.
     Dopri5,
 }
 
@@ -62,7 +68,7 @@ pub struct SolverOptions {
 impl Default for SolverOptions {
     fn default() -> Self {
         Self {
-            method: Method::Rodas4,
+            method: Method::Auto,
             rtol: 1e-6,
             atol_x_m: 1e-10,
             atol_v_m_s: 1e-9,
@@ -216,6 +222,11 @@ fn error_norm(err: &State, y0: &State, y1: &State, rtol: f64, atol: &State) -> f
 
 /// Integrates `sys` from `(t0, y0)` to `t_end`, calling `obs` on every
 /// accepted step. `h_max` is the largest step, s. Returns the final state.
+///
+/// One driver serves all methods: each step is taken by Dormand-Prince or
+/// RODAS4 (as the method says, or for [`Method::Auto`] by the stiffness test
+/// on the current step), then accepted or rejected on its own embedded error
+/// estimate, and the next step size is proposed with that method's order.
 pub fn integrate(
     sys: &DrillString,
     opts: &SolverOptions,
@@ -226,10 +237,84 @@ pub fn integrate(
     obs: &mut impl StepObserver,
     stats: &mut SolverStats,
 ) -> Result<State, SolveError> {
-    match opts.method {
-        Method::Dopri5 => dopri5::integrate(sys, opts, h_max, t0, y0, t_end, obs, stats),
-        Method::Rodas4 => rodas4::integrate(sys, opts, h_max, t0, y0, t_end, obs, stats),
+    let ctl = Control::new(opts);
+    let (mut t, mut y) = (t0, y0);
+    let mut f0 = sys.rhs(t, &y);
+    stats.rhs_evals += 1;
+    let mut h = opts.initial_step_s.min(h_max);
+    let mut rejected_last = false;
+    while t < t_end {
+        let last = t + h >= t_end;
+        if last {
+            h = t_end - t;
+        }
+        ctl.guard(t, h, stats)?;
+        let stiff = match opts.method {
+            Method::Rodas4 => true,
+            Method::Dopri5 => false,
+            Method::Auto => h * sys.stiff_rate(t, &y) > 3.0,
+        };
+        let (y1, err_vec, q, f1, order) = if stiff {
+            let (f, jac, ft) = sys.rhs_jac(t, &y);
+            stats.jac_evals += 1;
+            stats.lu_decomps += 1;
+            stats.rhs_evals += rodas4::RHS_PER_STEP;
+            let Some((y1, e)) = rodas4::step(sys, t, &y, &f, &jac, &ft, h) else {
+                return Err(SolveError::Singular { t_s: t });
+            };
+            (y1, e, State::zeros(), None, 3)
+        } else {
+            stats.rhs_evals += dopri5::RHS_PER_STEP;
+            let (y1, k7, e, q) = dopri5::step(sys, t, &y, &f0, h);
+            (y1, e, q, Some(k7), 4)
+        };
+        let err = error_norm(&err_vec, &y, &y1, ctl.rtol, &ctl.atol);
+        if !err.is_finite() || !finite(&y1) {
+            stats.rejected += 1;
+            h *= 0.1;
+            rejected_last = true;
+            if !finite(&y) {
+                return Err(SolveError::NonFinite { t_s: t });
+            }
+            continue;
+        }
+        if err <= 1.0 {
+            let t1 = if last { t_end } else { t + h };
+            let f1 = match f1 {
+                Some(f) => f,
+                None => {
+                    stats.rhs_evals += 1;
+                    sys.rhs(t1, &y1)
+                }
+            };
+            if !finite(&f1) {
+                return Err(SolveError::NonFinite { t_s: t1 });
+            }
+            obs.step(
+                sys,
+                &Step {
+                    t0: t,
+                    t1,
+                    y0: y,
+                    y1,
+                    f0,
+                    f1,
+                    q,
+                },
+            );
+            stats.steps += 1;
+            t = t1;
+            y = y1;
+            f0 = f1;
+            h = (h * ctl.factor(err, rejected_last, order)).min(h_max);
+            rejected_last = false;
+        } else {
+            stats.rejected += 1;
+            h *= ctl.factor(err, true, order);
+            rejected_last = true;
+        }
     }
+    Ok(y)
 }
 
 /// Shared step-size bookkeeping: checks and the proposal of the next step.
@@ -237,27 +322,25 @@ struct Control {
     rtol: f64,
     atol: State,
     max_steps: u64,
-    /// Error exponent 1/(q+1), q the order of the embedded pair's lower member.
-    exponent: f64,
 }
 
 impl Control {
-    fn new(opts: &SolverOptions, order_low: u32) -> Self {
+    fn new(opts: &SolverOptions) -> Self {
         Self {
             rtol: opts.rtol,
             atol: opts.atol(),
             max_steps: opts.max_steps,
-            exponent: 1.0 / f64::from(order_low + 1),
         }
     }
 
-    /// Factor by which to scale the step after an error of norm `err`.
+    /// Factor by which to scale the step after an error of norm `err`, for
+    /// an embedded pair whose lower member has order `order_low`.
     #[inline]
-    fn factor(&self, err: f64, rejected_last: bool) -> f64 {
+    fn factor(&self, err: f64, rejected_last: bool, order_low: i32) -> f64 {
         let fac = if err == 0.0 {
             5.0
         } else {
-            0.9 * err.powf(-self.exponent)
+            0.9 * err.powf(-1.0 / f64::from(order_low + 1))
         };
         let hi = if rejected_last { 1.0 } else { 5.0 };
         fac.clamp(0.2, hi)

@@ -5,9 +5,6 @@
 
 use nalgebra::Matrix4;
 
-use super::{
-    Control, SolveError, SolverOptions, SolverStats, Step, StepObserver, error_norm, finite,
-};
 use crate::system::{DrillString, State};
 
 const GAMMA: f64 = 0.25;
@@ -44,96 +41,36 @@ const C63: f64 = -0.315_215_943_287_437_1e2;
 const C64: f64 = 0.163_193_054_312_313_6e2;
 const C65: f64 = -0.605_881_823_883_405_4e1;
 
-pub(super) fn integrate(
+/// One RODAS4 step from `(t, y)` with `f0 = f(t, y)`, the Jacobian `jac`
+/// and `ft = df/dt` there, and step `h`. Returns `(y1, error estimate)`, or
+/// `None` if the iteration matrix is singular.
+#[inline]
+pub(super) fn step(
     sys: &DrillString,
-    opts: &SolverOptions,
-    h_max: f64,
-    t0: f64,
-    y0: State,
-    t_end: f64,
-    obs: &mut impl StepObserver,
-    stats: &mut SolverStats,
-) -> Result<State, SolveError> {
-    let ctl = Control::new(opts, 3);
-    let (mut t, mut y) = (t0, y0);
-    let (mut f0, mut jac, mut ft) = sys.rhs_jac(t, &y);
-    stats.rhs_evals += 1;
-    stats.jac_evals += 1;
-    let mut h = opts.initial_step_s.min(h_max);
-    let mut rejected_last = false;
-    while t < t_end {
-        let last = t + h >= t_end;
-        if last {
-            h = t_end - t;
-        }
-        ctl.guard(t, h, stats)?;
-        let w = Matrix4::identity() * (1.0 / (GAMMA * h)) - jac;
-        stats.lu_decomps += 1;
-        let lu = w.lu();
-        let solve = |b: State| lu.solve(&b);
-        let inv_h = 1.0 / h;
-        let Some(k1) = solve(f0 + ft * (h * D1)) else {
-            return Err(SolveError::Singular { t_s: t });
-        };
-        let f = sys.rhs(t + C2 * h, &(y + k1 * A21));
-        let k2 =
-            solve(f + ft * (h * D2) + k1 * (C21 * inv_h)).ok_or(SolveError::Singular { t_s: t })?;
-        let f = sys.rhs(t + C3 * h, &(y + k1 * A31 + k2 * A32));
-        let k3 = solve(f + ft * (h * D3) + (k1 * C31 + k2 * C32) * inv_h)
-            .ok_or(SolveError::Singular { t_s: t })?;
-        let f = sys.rhs(t + C4 * h, &(y + k1 * A41 + k2 * A42 + k3 * A43));
-        let k4 = solve(f + ft * (h * D4) + (k1 * C41 + k2 * C42 + k3 * C43) * inv_h)
-            .ok_or(SolveError::Singular { t_s: t })?;
-        let y5 = y + k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54;
-        let f = sys.rhs(t + h, &y5);
-        let k5 = solve(f + (k1 * C51 + k2 * C52 + k3 * C53 + k4 * C54) * inv_h)
-            .ok_or(SolveError::Singular { t_s: t })?;
-        let y6 = y5 + k5;
-        let f = sys.rhs(t + h, &y6);
-        let k6 = solve(f + (k1 * C61 + k2 * C62 + k3 * C63 + k4 * C64 + k5 * C65) * inv_h)
-            .ok_or(SolveError::Singular { t_s: t })?;
-        stats.rhs_evals += 5;
-        let y1 = y6 + k6;
-        let err = error_norm(&k6, &y, &y1, ctl.rtol, &ctl.atol);
-        if !err.is_finite() || !finite(&y1) {
-            stats.rejected += 1;
-            h *= 0.1;
-            rejected_last = true;
-            continue;
-        }
-        if err <= 1.0 {
-            let t1 = if last { t_end } else { t + h };
-            let (f1, j1, ft1) = sys.rhs_jac(t1, &y1);
-            stats.rhs_evals += 1;
-            stats.jac_evals += 1;
-            if !finite(&f1) {
-                return Err(SolveError::NonFinite { t_s: t1 });
-            }
-            obs.step(
-                sys,
-                &Step {
-                    t0: t,
-                    t1,
-                    y0: y,
-                    y1,
-                    f0,
-                    f1,
-                    q: State::zeros(),
-                },
-            );
-            stats.steps += 1;
-            t = t1;
-            y = y1;
-            f0 = f1;
-            jac = j1;
-            ft = ft1;
-            h = (h * ctl.factor(err, rejected_last)).min(h_max);
-            rejected_last = false;
-        } else {
-            stats.rejected += 1;
-            h *= ctl.factor(err, true);
-            rejected_last = true;
-        }
-    }
-    Ok(y)
+    t: f64,
+    y: &State,
+    f0: &State,
+    jac: &Matrix4<f64>,
+    ft: &State,
+    h: f64,
+) -> Option<(State, State)> {
+    let lu = (Matrix4::identity() * (1.0 / (GAMMA * h)) - jac).lu();
+    let inv_h = 1.0 / h;
+    let k1 = lu.solve(&(f0 + ft * (h * D1)))?;
+    let f = sys.rhs(t + C2 * h, &(y + k1 * A21));
+    let k2 = lu.solve(&(f + ft * (h * D2) + k1 * (C21 * inv_h)))?;
+    let f = sys.rhs(t + C3 * h, &(y + k1 * A31 + k2 * A32));
+    let k3 = lu.solve(&(f + ft * (h * D3) + (k1 * C31 + k2 * C32) * inv_h))?;
+    let f = sys.rhs(t + C4 * h, &(y + k1 * A41 + k2 * A42 + k3 * A43));
+    let k4 = lu.solve(&(f + ft * (h * D4) + (k1 * C41 + k2 * C42 + k3 * C43) * inv_h))?;
+    let y5 = y + k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54;
+    let f = sys.rhs(t + h, &y5);
+    let k5 = lu.solve(&(f + (k1 * C51 + k2 * C52 + k3 * C53 + k4 * C54) * inv_h))?;
+    let y6 = y5 + k5;
+    let f = sys.rhs(t + h, &y6);
+    let k6 = lu.solve(&(f + (k1 * C61 + k2 * C62 + k3 * C63 + k4 * C64 + k5 * C65) * inv_h))?;
+    Some((y6 + k6, k6))
 }
+
+/// Right-hand-side evaluations per step (stages 2 to 6).
+pub(super) const RHS_PER_STEP: u64 = 5;
