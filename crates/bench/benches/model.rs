@@ -37,7 +37,7 @@ fn cases(c: &mut Criterion) {
         g.sample_size(20);
     }
     for pt in PAPER_POINTS {
-        for method in [Method::Rodas4, Method::Dopri5] {
+        for method in [Method::Auto, Method::Rodas4, Method::Dopri5] {
             let mut case = Case::new(pt.apply(&Params::default()), InitialState::Rest);
             case.solver.method = method;
             if short() {

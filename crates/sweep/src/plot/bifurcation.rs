@@ -345,7 +345,7 @@ where
     let (_, lh) = bottom.dim_in_pixel();
     bottom
         .draw(&Text::new(
-            "strips: lithology; regimes reported by the rig and predicted (grey normal, green stick-slip, blue bit-bounce, purple both)",
+            "strips: lithology; regimes reported by the rig and predicted (grey normal, green stick-slip, blue bit-bounce, purple both, red failed or no log data)",
             (92, lh as i32 - 18),
             (SANS, 13).into_font(),
         ))
