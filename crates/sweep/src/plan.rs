@@ -417,3 +417,16 @@ impl Plan {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    /// The plan and the model are shared by reference across rayon workers.
+    #[test]
+    fn shared_types_are_send_and_sync() {
+        fn assert_send_sync<T: Send + Sync>() {}
+        assert_send_sync::<super::Plan>();
+        assert_send_sync::<drillsweep_model::Params>();
+        assert_send_sync::<drillsweep_model::DrillString>();
+        assert_send_sync::<drillsweep_model::Case>();
+    }
+}
