@@ -74,12 +74,32 @@ pub const PAPER_POINTS: [PaperPoint; 4] = [
 impl PaperPoint {
     /// `base` with this point's depth, operating point and formation.
     pub fn apply(&self, base: &Params) -> Params {
-        let mut p = base.clone();
-        p.operating.depth_m = self.depth_m;
-        p.operating.omega_mr_rad_s = rpm_to_rad_s(self.omega_rpm);
-        p.operating.f_b_n = klbf_to_n(self.f_b_klbf);
-        p.formation.k_c_n_per_m = self.k_c_n_per_m;
-        p.formation.lithology = self.lithology.to_owned();
-        p
+        with_operating_point(
+            base,
+            self.depth_m,
+            self.omega_rpm,
+            self.f_b_klbf,
+            self.k_c_n_per_m,
+            self.lithology,
+        )
     }
+}
+
+/// `base` at a depth (m) and operating point in the paper's units (rpm,
+/// klbf), with rock stiffness k_c (N/m) and a lithology.
+pub fn with_operating_point(
+    base: &Params,
+    depth_m: f64,
+    omega_rpm: f64,
+    f_b_klbf: f64,
+    k_c_n_per_m: f64,
+    lithology: &str,
+) -> Params {
+    let mut p = base.clone();
+    p.operating.depth_m = depth_m;
+    p.operating.omega_mr_rad_s = rpm_to_rad_s(omega_rpm);
+    p.operating.f_b_n = klbf_to_n(f_b_klbf);
+    p.formation.k_c_n_per_m = k_c_n_per_m;
+    p.formation.lithology = lithology.to_owned();
+    p
 }

@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 use serde::{Deserialize, Serialize};
 
 use crate::bitrock::rop_eq8_m_per_s;
-use crate::integrate::{SolveError, SolverOptions, SolverStats, integrate};
+use crate::integrate::{SolveError, SolverOptions, SolverStats, StepObserver, integrate};
 use crate::observe::{Criteria, Recorder, Regime, SummaryObserver};
 use crate::params::{ParamError, Params};
 use crate::system::{DrillString, State};
@@ -229,29 +229,29 @@ pub fn simulate(case: &Case, recorder: Option<&mut Recorder>) -> Result<Summary,
     let w = case.window;
     let mut obs = SummaryObserver::new(w.transient_s, &case.criteria, p.rop.c1, p.rop.c2_m_per_s);
     let mut stats = SolverStats::default();
-    let y_end = match recorder {
-        Some(rec) => integrate(
-            &sys,
-            &case.solver,
-            h_max,
-            0.0,
-            y0,
-            w.duration_s,
-            &mut (&mut obs, rec),
-            &mut stats,
-        )?,
-        None => integrate(
-            &sys,
-            &case.solver,
-            h_max,
-            0.0,
-            y0,
-            w.duration_s,
-            &mut obs,
-            &mut stats,
-        )?,
-    };
+    let mut observers = (&mut obs, MaybeRecord(recorder));
+    let y_end = integrate(
+        &sys,
+        &case.solver,
+        h_max,
+        0.0,
+        y0,
+        w.duration_s,
+        &mut observers,
+        &mut stats,
+    )?;
     Ok(summarise(&sys, p, &obs, stats, y_end, w.duration_s))
+}
+
+/// A recorder when one was asked for.
+struct MaybeRecord<'a>(Option<&'a mut Recorder>);
+
+impl StepObserver for MaybeRecord<'_> {
+    fn step(&mut self, sys: &DrillString, step: &crate::integrate::Step) {
+        if let Some(r) = self.0.as_deref_mut() {
+            r.step(sys, step);
+        }
+    }
 }
 
 fn summarise(

@@ -15,8 +15,8 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use drillsweep_model::params::FrictionLaw;
-use drillsweep_model::reference::PAPER_POINTS;
-use drillsweep_model::units::{klbf_to_n, rad_s_to_rpm, rpm_to_rad_s};
+use drillsweep_model::reference::{PAPER_POINTS, with_operating_point};
+use drillsweep_model::units::{klbf_to_n, rpm_to_rad_s};
 use drillsweep_model::{Case, Criteria, Params, Regime, SolverOptions, Summary, simulate};
 use polars::prelude::*;
 use rayon::prelude::*;
@@ -171,15 +171,6 @@ impl Problem {
         }
     }
 
-    fn unit(&self, k: usize, v: f64) -> f64 {
-        let b = &self.spec.bound[k];
-        if b.log {
-            (v.log10() - b.min.log10()) / (b.max.log10() - b.min.log10())
-        } else {
-            (v - b.min) / (b.max - b.min)
-        }
-    }
-
     fn params(&self, law: FrictionLaw, u: &[f64]) -> Result<Params> {
         let mut t = self.base.clone();
         let mut ratio = None;
@@ -214,12 +205,14 @@ impl Problem {
             .labels
             .iter()
             .map(|(l, want)| {
-                let mut q = p.clone();
-                q.operating.depth_m = l.depth_m;
-                q.operating.omega_mr_rad_s = rpm_to_rad_s(l.rpm);
-                q.operating.f_b_n = klbf_to_n(l.wob_klbf);
-                q.formation.k_c_n_per_m = l.k_c_n_per_m;
-                q.formation.lithology = l.lithology.clone();
+                let q = with_operating_point(
+                    &p,
+                    l.depth_m,
+                    l.rpm,
+                    l.wob_klbf,
+                    l.k_c_n_per_m,
+                    &l.lithology,
+                );
                 let case = Case {
                     params: q,
                     start: self.spec.start.initial(),
@@ -628,7 +621,6 @@ pub fn calibrate(
             f["fraction"]
         );
     }
-    let _ = problem.unit(0, problem.value(0, 0.5));
     Ok(out)
 }
 
@@ -746,6 +738,5 @@ fn samples_frame(p: &Problem, rows: &[(usize, FrictionLaw, Vec<f64>, Eval)]) -> 
                 .collect::<Vec<_>>(),
         ));
     }
-    let _ = rad_s_to_rpm(0.0);
     Ok(DataFrame::new(rows.len(), cols)?)
 }
