@@ -902,18 +902,36 @@ fn the_calibrated_parameter_file_gives_the_documented_best_match() {
     // calibration found (docs/calibration.md) gives three of four, normal
     // there. This pins the documented best match.
     let d = tmp("calibrated");
-    let params = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/params/calibrated-paper.toml");
+    let params =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/params/calibrated-paper.toml");
     let params = params.display().to_string();
     for (depth, rpm, wob, kc, want) in [
         ("1500", "163.1", "4.395", "6e6", "normal"),
         ("1800", "171", "4.29", "1.09e7", "normal"),
         ("1600", "176.4", "4.96", "1.83e7", "bit_bounce"),
-        ("1580", "176.4", "4.96", "1.83e8", "stick_slip_and_bit_bounce"),
+        (
+            "1580",
+            "176.4",
+            "4.96",
+            "1.83e8",
+            "stick_slip_and_bit_bounce",
+        ),
     ] {
         let o = ok(
             &[
-                "simulate", "--params", &params, "--depth-m", depth, "--rpm", rpm, "--wob-klbf", wob, "--kc-n-per-m",
-                kc, "--json", "--no-plot",
+                "simulate",
+                "--params",
+                &params,
+                "--depth-m",
+                depth,
+                "--rpm",
+                rpm,
+                "--wob-klbf",
+                wob,
+                "--kc-n-per-m",
+                kc,
+                "--json",
+                "--no-plot",
             ],
             &d,
         );
@@ -929,16 +947,45 @@ fn a_parquet_log_gives_the_same_cases_as_the_csv() {
     let text = std::fs::read_to_string(data("log.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
-    let cols: Vec<Column> =
-        (0..header.len()).map(|k| Column::new(header[k].into(), rows.iter().map(|r| r[k]).collect::<Vec<f64>>())).collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let cols: Vec<Column> = (0..header.len())
+        .map(|k| {
+            Column::new(
+                header[k].into(),
+                rows.iter().map(|r| r[k]).collect::<Vec<f64>>(),
+            )
+        })
+        .collect();
     let mut df = DataFrame::new(rows.len(), cols).unwrap();
-    ParquetWriter::new(std::fs::File::create(d.join("log.parquet")).unwrap()).finish(&mut df).unwrap();
+    ParquetWriter::new(std::fs::File::create(d.join("log.parquet")).unwrap())
+        .finish(&mut df)
+        .unwrap();
     let cols = r#"{ depth = "MD m", wob = "WOB klbf", rotary_speed = "RPM", rop = "ROP m/h", torque = "Torque kN.m" }"#;
-    let units = r#"{ depth = "m", wob = "klbf", rotary_speed = "rpm", rop = "m/h", torque = "kN.m" }"#;
+    let units =
+        r#"{ depth = "m", wob = "klbf", rotary_speed = "rpm", rop = "m/h", torque = "kN.m" }"#;
     write_spec(&d, "csv.toml", &log_spec(&data("log.csv"), cols, units, ""));
-    write_spec(&d, "pq.toml", &log_spec(&d.join("log.parquet").display().to_string(), cols, units, ""));
-    ok(&["run", "csv.toml", "--out", "csv", "--quiet", "--no-plot"], &d);
-    ok(&["run", "pq.toml", "--out", "pq", "--quiet", "--no-plot"], &d);
-    assert!(without_wall(&d.join("csv/cases.parquet")).equals_missing(&without_wall(&d.join("pq/cases.parquet"))));
+    write_spec(
+        &d,
+        "pq.toml",
+        &log_spec(
+            &d.join("log.parquet").display().to_string(),
+            cols,
+            units,
+            "",
+        ),
+    );
+    ok(
+        &["run", "csv.toml", "--out", "csv", "--quiet", "--no-plot"],
+        &d,
+    );
+    ok(
+        &["run", "pq.toml", "--out", "pq", "--quiet", "--no-plot"],
+        &d,
+    );
+    assert!(
+        without_wall(&d.join("csv/cases.parquet"))
+            .equals_missing(&without_wall(&d.join("pq/cases.parquet")))
+    );
 }

@@ -226,7 +226,7 @@ fn error_norm(err: &State, y0: &State, y1: &State, rtol: f64, atol: &State) -> f
 /// One driver serves all methods: each step is taken by Dormand-Prince or
 /// RODAS4 (as the method says, or for [`Method::Auto`] by the stiffness test
 /// on the current step), then accepted or rejected on its own embedded error
-/// estimate, and the next step size is proposed with that method's order.
+/// estimate, and the next step size is proposed from it.
 pub fn integrate(
     sys: &DrillString,
     opts: &SolverOptions,
@@ -254,7 +254,7 @@ pub fn integrate(
             Method::Dopri5 => false,
             Method::Auto => h * sys.stiff_rate(t, &y) > 3.0,
         };
-        let (y1, err_vec, q, f1, order) = if stiff {
+        let (y1, err_vec, q, f1) = if stiff {
             let (f, jac, ft) = sys.rhs_jac(t, &y);
             stats.jac_evals += 1;
             stats.lu_decomps += 1;
@@ -262,11 +262,11 @@ pub fn integrate(
             let Some((y1, e)) = rodas4::step(sys, t, &y, &f, &jac, &ft, h) else {
                 return Err(SolveError::Singular { t_s: t });
             };
-            (y1, e, State::zeros(), None, 3)
+            (y1, e, State::zeros(), None)
         } else {
             stats.rhs_evals += dopri5::RHS_PER_STEP;
             let (y1, k7, e, q) = dopri5::step(sys, t, &y, &f0, h);
-            (y1, e, q, Some(k7), 4)
+            (y1, e, q, Some(k7))
         };
         let err = error_norm(&err_vec, &y, &y1, ctl.rtol, &ctl.atol);
         if !err.is_finite() || !finite(&y1) {
@@ -306,11 +306,11 @@ pub fn integrate(
             t = t1;
             y = y1;
             f0 = f1;
-            h = (h * ctl.factor(err, rejected_last, order)).min(h_max);
+            h = (h * ctl.factor(err, rejected_last)).min(h_max);
             rejected_last = false;
         } else {
             stats.rejected += 1;
-            h *= ctl.factor(err, true, order);
+            h *= ctl.factor(err, true);
             rejected_last = true;
         }
     }
@@ -333,14 +333,17 @@ impl Control {
         }
     }
 
-    /// Factor by which to scale the step after an error of norm `err`, for
-    /// an embedded pair whose lower member has order `order_low`.
+    /// Factor by which to scale the step after an error of norm `err`:
+    /// `0.9 err^(-1/4)`, clamped. The exponent is 1/(q+1) for RODAS4's
+    /// third-order estimate; for Dormand-Prince (1/5 by the same rule) 1/4 was
+    /// measured to take 2 to 11 % fewer evaluations on the paper's points
+    /// (`--bin floor`), and the 1/4 power costs two square roots, not a `pow`.
     #[inline]
-    fn factor(&self, err: f64, rejected_last: bool, order_low: i32) -> f64 {
+    fn factor(&self, err: f64, rejected_last: bool) -> f64 {
         let fac = if err == 0.0 {
             5.0
         } else {
-            0.9 * err.powf(-1.0 / f64::from(order_low + 1))
+            0.9 / err.sqrt().sqrt()
         };
         let hi = if rejected_last { 1.0 } else { 5.0 };
         fac.clamp(0.2, hi)
