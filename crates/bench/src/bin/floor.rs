@@ -36,12 +36,29 @@ fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len().max(1) as f64
 }
 
+/// Errors of a summary against the reference: mean x maximum (m), severity,
+/// stick and bounce fractions; infinite on a regime mismatch.
+fn errors(s: &Summary, r: &Summary) -> [f64; 4] {
+    if s.regime != r.regime || s.x_max_m.is_empty() != r.x_max_m.is_empty() {
+        return [f64::INFINITY; 4];
+    }
+    [
+        (mean(&s.x_max_m) - mean(&r.x_max_m)).abs(),
+        (s.ssi - r.ssi).abs(),
+        (s.stick_fraction - r.stick_fraction).abs(),
+        (s.bounce_fraction - r.bounce_fraction).abs(),
+    ]
+}
+
+/// The stated accuracy: same regime, 1e-7 m, 1e-3, 1e-3, 1e-3.
+const STATED: [f64; 4] = [1e-7, 1e-3, 1e-3, 1e-3];
+
+fn within(e: &[f64; 4], bound: &[f64; 4]) -> bool {
+    e.iter().zip(bound).all(|(a, b)| a <= b)
+}
+
 fn accurate(s: &Summary, r: &Summary) -> bool {
-    s.regime == r.regime
-        && (mean(&s.x_max_m) - mean(&r.x_max_m)).abs() < 1e-7
-        && (s.ssi - r.ssi).abs() < 1e-3
-        && (s.stick_fraction - r.stick_fraction).abs() < 1e-3
-        && (s.bounce_fraction - r.bounce_fraction).abs() < 1e-3
+    within(&errors(s, r), &STATED)
 }
 
 fn main() {
@@ -64,18 +81,27 @@ fn main() {
         "| case | fewest rhs (method, rtol) | floor (ms) | default Auto 1e-6 (ms, rhs) | default / floor | default accurate |"
     );
     println!("|---|---|---|---|---|---|");
+    let mut own_rows = Vec::new();
     let rtols = [
         1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 1e-8, 1e-9,
     ];
     for pt in PAPER_POINTS {
         let case = Case::new(pt.apply(&base), InitialState::Rest);
         let (reference, _) = run(&case, Method::Rodas4, 1e-10);
+        let (d, t_default) = run(&case, Method::Auto, 1e-6);
+        // The accuracy the default itself reaches (never tighter than 1e-12).
+        let own = errors(&d, &reference).map(|e| e.max(1e-12));
         let mut best: Option<(u64, Method, f64)> = None;
+        let mut best_own: Option<(u64, Method, f64)> = None;
         for method in [Method::Auto, Method::Rodas4, Method::Dopri5] {
             for &rtol in &rtols {
                 let (s, _) = run(&case, method, rtol);
-                if accurate(&s, &reference) && best.is_none_or(|b| s.stats.rhs_evals < b.0) {
+                let e = errors(&s, &reference);
+                if within(&e, &STATED) && best.is_none_or(|b| s.stats.rhs_evals < b.0) {
                     best = Some((s.stats.rhs_evals, method, rtol));
+                }
+                if within(&e, &own) && best_own.is_none_or(|b| s.stats.rhs_evals < b.0) {
+                    best_own = Some((s.stats.rhs_evals, method, rtol));
                 }
             }
         }
@@ -89,7 +115,16 @@ fn main() {
                 accurate(&s, &reference)
             );
         }
-        let (d, t_default) = run(&case, Method::Auto, 1e-6);
+        if let Some((evals, m, r)) = best_own {
+            let floor_ms = evals as f64 * ns_rhs * 1e-6;
+            own_rows.push(format!(
+                "| {} | {:.1e} m | {evals} ({m:?}, {r:e}) | {floor_ms:.2} | {:.2} | {:.1} |",
+                pt.name,
+                own[0],
+                t_default * 1e3,
+                t_default * 1e3 / floor_ms
+            ));
+        }
         match best {
             Some((evals, m, r)) => {
                 let floor_ms = evals as f64 * ns_rhs * 1e-6;
@@ -108,5 +143,17 @@ fn main() {
                 t_default * 1e3
             ),
         }
+    }
+    println!();
+    println!(
+        "At the accuracy the default itself reaches (each summary error at most the default's):"
+    );
+    println!();
+    println!(
+        "| case | default's mean x_max error | fewest rhs (method, rtol) | floor (ms) | default (ms) | default / floor |"
+    );
+    println!("|---|---|---|---|---|---|");
+    for r in own_rows {
+        println!("{r}");
     }
 }
