@@ -989,3 +989,65 @@ fn a_parquet_log_gives_the_same_cases_as_the_csv() {
             .equals_missing(&without_wall(&d.join("pq/cases.parquet")))
     );
 }
+
+#[test]
+fn calibrate_writes_its_outputs_from_well_labels() {
+    let d = tmp("calibrate");
+    let depth = DEPTH_SPEC.replace(
+        "[[depth.well.intervals]]",
+        "[[depth.well.labels]]\nfrom_m = 1500.0\nto_m = 1502.0\nregime = \"normal\"\n[[depth.well.intervals]]",
+    );
+    write_spec(&d, "depth.toml", &depth);
+    write_spec(
+        &d,
+        "cal.toml",
+        r#"
+name = "cal"
+samples = 4
+refine_best = 1
+refine_evaluations = 6
+friction_laws = ["stribeck_floor"]
+[labels_from_well]
+spec = "depth.toml"
+step_m = 1.0
+[window]
+duration_s = 20.0
+transient_s = 10.0
+[[bound]]
+param = "bit_rock.mu_e"
+min = 0.5
+max = 1.0
+[[bound]]
+param = "mu_d_ratio"
+min = 0.5
+max = 0.9
+"#,
+    );
+    let o = ok(&["calibrate", "cal.toml", "--out", "cal"], &d);
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("of 3 labels"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let labels = read(&d.join("cal/labels.parquet"));
+    assert_eq!(labels.height(), 3, "1500, 1501 and 1502 m");
+    assert_eq!(read(&d.join("cal/samples.parquet")).height(), 4);
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("cal/calibration.json")).unwrap())
+            .unwrap();
+    assert_eq!(report["one_at_a_time_ranges"].as_array().unwrap().len(), 2);
+    // The best set is a parameter file simulate accepts.
+    ok(
+        &[
+            "simulate",
+            "--params",
+            "cal/best-params.toml",
+            "--duration-s",
+            "10",
+            "--transient-s",
+            "5",
+            "--no-plot",
+        ],
+        &d,
+    );
+}

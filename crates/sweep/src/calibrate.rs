@@ -64,9 +64,14 @@ pub struct CalibrationSpec {
     pub params: toml::Table,
     /// The searched parameters and their plausible bounds.
     pub bound: Vec<Bound>,
-    /// Labelled cases (default: the paper's four operating points).
+    /// Labelled cases (default: the paper's four operating points, unless
+    /// `labels_from_well` gives others).
     #[serde(default)]
     pub label: Vec<Label>,
+    /// Labelled cases from the depth intervals of a depth sweep's well,
+    /// with the regime the rig reported there.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub labels_from_well: Option<WellLabels>,
 }
 
 fn default_seed() -> u64 {
@@ -102,6 +107,64 @@ pub struct Bound {
     /// Why these bounds are plausible.
     #[serde(default)]
     pub why: String,
+}
+
+/// Labels taken from a well: every `step_m` inside each labelled interval
+/// of the well of `spec` (a depth-sweep spec), with the operating point and
+/// formation the well gives there.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WellLabels {
+    /// A depth-sweep spec (relative to the calibration spec).
+    pub spec: PathBuf,
+    /// Spacing of the labelled depths inside each interval, m.
+    #[serde(default = "default_label_step")]
+    pub step_m: f64,
+}
+
+fn default_label_step() -> f64 {
+    5.0
+}
+
+/// Labelled cases from the label intervals of a depth sweep's well.
+fn well_labels(w: &WellLabels, base: &Path) -> Result<Vec<Label>> {
+    let path = base.join(&w.spec);
+    let spec = crate::spec::SweepSpec::load(&path)?;
+    let d = spec
+        .depth
+        .as_ref()
+        .with_context(|| format!("{}: not a depth sweep", path.display()))?;
+    if !(w.step_m.is_finite() && w.step_m > 0.0) {
+        bail!("labels_from_well.step_m = {}: expected > 0", w.step_m);
+    }
+    let well = d.well.load()?;
+    let mut out = Vec::new();
+    for (a, b, regime) in well.labels() {
+        let n = ((b - a) / w.step_m + 1e-9).floor() as usize;
+        for i in 0..=n {
+            let z = a + i as f64 * w.step_m;
+            let pt = well.at(z, d.step_m / 2.0);
+            if pt.problem.is_some() || pt.k_c_n_per_m.is_none() {
+                continue;
+            }
+            out.push(Label {
+                name: format!("{z:.1}m"),
+                depth_m: z,
+                rpm: drillsweep_model::units::rad_s_to_rpm(pt.omega_rad_s),
+                wob_klbf: drillsweep_model::units::n_to_klbf(pt.f_b_n),
+                k_c_n_per_m: pt.k_c_n_per_m.unwrap_or(f64::NAN),
+                lithology: pt.lithology.clone(),
+                regime: regime.as_str().to_owned(),
+            });
+        }
+    }
+    if out.is_empty() {
+        bail!(
+            "{}: the well has no labelled depths with data",
+            path.display()
+        );
+    }
+    Ok(out)
 }
 
 /// A labelled case.
@@ -414,6 +477,10 @@ pub fn calibrate(
         .with_context(|| format!("cannot read calibration spec {}", spec_path.display()))?;
     let mut spec: CalibrationSpec = toml::from_str(&text)
         .map_err(|e| anyhow::anyhow!("{}: {}", spec_path.display(), e.to_string().trim_end()))?;
+    if let Some(w) = &spec.labels_from_well {
+        let base = spec_path.parent().unwrap_or(Path::new("."));
+        spec.label.extend(well_labels(w, base)?);
+    }
     if spec.label.is_empty() {
         spec.label = paper_labels();
     }

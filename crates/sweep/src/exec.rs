@@ -258,7 +258,24 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
             out.display()
         );
     } else if cases_file.exists() {
-        eprintln!("{}: already complete, nothing to resume", out.display());
+        // --resume of a finished run: nothing to compute.
+        let m: Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join("manifest.json")).unwrap_or_default(),
+        )
+        .unwrap_or(Value::Null);
+        if m["status"] == "complete" && m["spec"] == *resolved_spec {
+            eprintln!("{}: already complete, nothing to resume", out.display());
+            let n = |k: &str| m["cases"][k].as_u64().unwrap_or(0);
+            return Ok(Outcome {
+                planned: n("planned"),
+                done: n("done"),
+                failed: n("failed"),
+            });
+        }
+        bail!(
+            "{} holds results of a different spec or parameters: use --force to replace them",
+            out.display()
+        );
     }
     std::fs::create_dir_all(&chunks)?;
     write_json(&plan_file, &fingerprint)?;
