@@ -213,6 +213,10 @@ fn time_below(a: f64, b: f64, ha: f64, hb: f64, h: impl Fn(f64) -> f64) -> (f64,
 }
 
 impl StepObserver for SummaryObserver {
+    fn needed_from_s(&self) -> f64 {
+        self.t_from
+    }
+
     fn step(&mut self, sys: &DrillString, s: &Step) {
         if s.t1 <= self.t_from {
             return;
@@ -326,6 +330,10 @@ impl Recorder {
 }
 
 impl StepObserver for Recorder {
+    fn needed_from_s(&self) -> f64 {
+        self.t_from
+    }
+
     fn step(&mut self, sys: &DrillString, s: &Step) {
         loop {
             // Sample times are built from an integer index, never by adding dt.

@@ -252,6 +252,12 @@ impl StepObserver for MaybeRecord<'_> {
             r.step(sys, step);
         }
     }
+
+    fn needed_from_s(&self) -> f64 {
+        self.0
+            .as_deref()
+            .map_or(f64::INFINITY, |r| r.needed_from_s())
+    }
 }
 
 fn summarise(

@@ -238,15 +238,17 @@ impl DrillString {
         )
     }
 
-    /// The stiffness rate `|d w' / d w|` at (t, y), 1/s: the torsional
-    /// row's diagonal of the Jacobian, which the friction's direction factor
-    /// makes about `1e4 1/s` in stick and small elsewhere. Cheaper than
-    /// [`DrillString::rhs_jac`].
+    /// An upper bound of the stiffness rate `|d w' / d w|` at (t, y), 1/s:
+    /// the torsional row's diagonal of the Jacobian, which the friction's
+    /// direction factor makes about `1e4 1/s` in stick and small elsewhere.
+    /// The contact weights are bounded with the gap's upper bound
+    /// `x + s0` (no sine), so it is cheaper than [`DrillString::rhs_jac`].
     #[inline]
-    pub fn stiff_rate(&self, t: f64, y: &State) -> f64 {
-        let wt = self.weights(self.gap(t, y));
+    pub fn stiff_rate(&self, _t: f64, y: &State) -> f64 {
+        let wt = self.weights(y[0] + self.s0);
         let (_, dmu, _, dc) = self.speed_terms(y[3]);
-        (self.c_t + wt.wf * self.r_f * dmu + wt.wc * self.r_cut * dc).abs() / self.props.i_t_kg_m2
+        (self.c_t + wt.wf * self.r_f * dmu.abs() + wt.wc * self.r_cut * dc.abs())
+            / self.props.i_t_kg_m2
     }
 
     /// The right-hand side together with its analytic Jacobian `df/dy` and

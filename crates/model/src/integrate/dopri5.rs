@@ -41,7 +41,8 @@ const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
 /// One Dormand-Prince step from `(t, y)` with `k1 = f(t, y)` and step `h`.
-/// Returns `(y1, f(t + h, y1), error estimate, dense-output term)`.
+/// Returns `(y1, f(t + h, y1), error estimate, dense-output term)`; the
+/// dense-output term only when `dense` (zero otherwise).
 #[inline]
 pub(super) fn step(
     sys: &DrillString,
@@ -49,6 +50,7 @@ pub(super) fn step(
     y: &State,
     k1: &State,
     h: f64,
+    dense: bool,
 ) -> (State, State, State, State) {
     let k1 = *k1;
     let k2 = sys.rhs(t + C2 * h, &(y + k1 * (h * A21)));
@@ -65,7 +67,11 @@ pub(super) fn step(
     let y1 = y + (k1 * A71 + k3 * A73 + k4 * A74 + k5 * A75 + k6 * A76) * h;
     let k7 = sys.rhs(t + h, &y1);
     let e = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * h;
-    let q = (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * h;
+    let q = if dense {
+        (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * h
+    } else {
+        State::zeros()
+    };
     (y1, k7, e, q)
 }
 

@@ -191,20 +191,38 @@ impl Step {
 
 /// Receives every accepted step, in order.
 pub trait StepObserver {
-    /// Called once per accepted step.
+    /// Called once per accepted step that ends at or after [`Self::needed_from_s`].
     fn step(&mut self, sys: &DrillString, step: &Step);
+
+    /// The observer needs no step that ends before this time, s: the
+    /// integrator skips their dense output and the call (the transient).
+    fn needed_from_s(&self) -> f64 {
+        f64::NEG_INFINITY
+    }
 }
 
 impl<A: StepObserver, B: StepObserver> StepObserver for (A, B) {
     fn step(&mut self, sys: &DrillString, step: &Step) {
-        self.0.step(sys, step);
-        self.1.step(sys, step);
+        if step.t1 >= self.0.needed_from_s() {
+            self.0.step(sys, step);
+        }
+        if step.t1 >= self.1.needed_from_s() {
+            self.1.step(sys, step);
+        }
+    }
+
+    fn needed_from_s(&self) -> f64 {
+        self.0.needed_from_s().min(self.1.needed_from_s())
     }
 }
 
 impl<O: StepObserver + ?Sized> StepObserver for &mut O {
     fn step(&mut self, sys: &DrillString, step: &Step) {
         (**self).step(sys, step);
+    }
+
+    fn needed_from_s(&self) -> f64 {
+        (**self).needed_from_s()
     }
 }
 
@@ -265,7 +283,8 @@ pub fn integrate(
             (y1, e, State::zeros(), None)
         } else {
             stats.rhs_evals += dopri5::RHS_PER_STEP;
-            let (y1, k7, e, q) = dopri5::step(sys, t, &y, &f0, h);
+            let dense = t + h >= obs.needed_from_s();
+            let (y1, k7, e, q) = dopri5::step(sys, t, &y, &f0, h, dense);
             (y1, e, q, Some(k7))
         };
         let err = error_norm(&err_vec, &y, &y1, ctl.rtol, &ctl.atol);
@@ -290,18 +309,20 @@ pub fn integrate(
             if !finite(&f1) {
                 return Err(SolveError::NonFinite { t_s: t1 });
             }
-            obs.step(
-                sys,
-                &Step {
-                    t0: t,
-                    t1,
-                    y0: y,
-                    y1,
-                    f0,
-                    f1,
-                    q,
-                },
-            );
+            if t1 >= obs.needed_from_s() {
+                obs.step(
+                    sys,
+                    &Step {
+                        t0: t,
+                        t1,
+                        y0: y,
+                        y1,
+                        f0,
+                        f1,
+                        q,
+                    },
+                );
+            }
             stats.steps += 1;
             t = t1;
             y = y1;
