@@ -34,6 +34,20 @@ fn ok(args: &[&str], cwd: &Path) -> Output {
     o
 }
 
+/// `drillsweep run SPEC --out OUT --quiet --no-plot EXTRA...` in `d`, which must succeed.
+fn sweep(d: &Path, spec: &str, out: &str, extra: &[&str]) -> Output {
+    let mut args = vec!["run", spec, "--out", out, "--quiet", "--no-plot"];
+    args.extend_from_slice(extra);
+    ok(&args, d)
+}
+
+/// The same, drawing the plots.
+fn sweep_with_plots(d: &Path, spec: &str, out: &str, extra: &[&str]) -> Output {
+    let mut args = vec!["run", spec, "--out", out, "--quiet"];
+    args.extend_from_slice(extra);
+    ok(&args, d)
+}
+
 fn read(p: &Path) -> DataFrame {
     ParquetReader::new(std::fs::File::open(p).unwrap())
         .finish()
@@ -103,10 +117,7 @@ fn columns_and_types(df: &DataFrame) -> Vec<(String, DataType)> {
 fn depth_sweep_writes_three_files_with_documented_columns() {
     let d = tmp("depth");
     write_spec(&d, "s.toml", DEPTH_SPEC);
-    ok(
-        &["run", "s.toml", "--out", "out", "--quiet", "--no-plot"],
-        &d,
-    );
+    sweep(&d, "s.toml", "out", &[]);
     let cases = read(&d.join("out/cases.parquet"));
     assert_eq!(cases.height(), 14, "7 depths in two directions");
     let ids: Vec<u64> = cases
@@ -198,32 +209,8 @@ fn depth_sweep_writes_three_files_with_documented_columns() {
 fn grid_writes_one_row_per_case_and_threads_do_not_change_it() {
     let d = tmp("grid");
     write_spec(&d, "g.toml", GRID_SPEC);
-    ok(
-        &[
-            "run",
-            "g.toml",
-            "--out",
-            "t1",
-            "--threads",
-            "1",
-            "--quiet",
-            "--no-plot",
-        ],
-        &d,
-    );
-    ok(
-        &[
-            "run",
-            "g.toml",
-            "--out",
-            "t2",
-            "--threads",
-            "2",
-            "--quiet",
-            "--no-plot",
-        ],
-        &d,
-    );
+    sweep(&d, "g.toml", "t1", &["--threads", "1"]);
+    sweep(&d, "g.toml", "t2", &["--threads", "2"]);
     let a = without_wall(&d.join("t1/cases.parquet"));
     let b = without_wall(&d.join("t2/cases.parquet"));
     assert_eq!(a.height(), 9);
@@ -239,10 +226,7 @@ fn grid_writes_one_row_per_case_and_threads_do_not_change_it() {
 fn three_shards_merged_equal_one_run() {
     let d = tmp("shards");
     write_spec(&d, "g.toml", GRID_SPEC);
-    ok(
-        &["run", "g.toml", "--out", "whole", "--quiet", "--no-plot"],
-        &d,
-    );
+    sweep(&d, "g.toml", "whole", &[]);
     for k in 0..3 {
         let shard = format!("{k}/3");
         ok(
@@ -300,19 +284,7 @@ fn a_killed_run_resumed_equals_an_uninterrupted_one() {
         )
         .replace("chunk_cases = 2", "chunk_cases = 1");
     write_spec(&d, "g.toml", &spec);
-    ok(
-        &[
-            "run",
-            "g.toml",
-            "--out",
-            "whole",
-            "--quiet",
-            "--no-plot",
-            "--threads",
-            "2",
-        ],
-        &d,
-    );
+    sweep(&d, "g.toml", "whole", &["--threads", "2"]);
     let mut child = Command::new(BIN)
         .args([
             "run",
@@ -355,18 +327,7 @@ fn a_killed_run_resumed_equals_an_uninterrupted_one() {
     );
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
-    ok(
-        &[
-            "run",
-            "g.toml",
-            "--out",
-            "cut",
-            "--quiet",
-            "--no-plot",
-            "--resume",
-        ],
-        &d,
-    );
+    sweep(&d, "g.toml", "cut", &["--resume"]);
     let a = without_wall(&d.join("cut/cases.parquet"));
     let b = without_wall(&d.join("whole/cases.parquet"));
     let ids: Vec<u64> = a
@@ -573,8 +534,8 @@ fn every_plot_kind_renders() {
     let d = tmp("plots");
     write_spec(&d, "s.toml", DEPTH_SPEC);
     write_spec(&d, "g.toml", GRID_SPEC);
-    ok(&["run", "s.toml", "--out", "depth", "--quiet"], &d);
-    ok(&["run", "g.toml", "--out", "grid", "--quiet"], &d);
+    sweep_with_plots(&d, "s.toml", "depth", &[]);
+    sweep_with_plots(&d, "g.toml", "grid", &[]);
     for f in ["depth/bifurcation", "grid/regime-map", "grid/ssi-map"] {
         check_png(&d.join(format!("{f}.png")));
         check_svg(&d.join(format!("{f}.svg")));
@@ -651,14 +612,8 @@ fn continuation_agrees_across_directions_and_segments_on_a_smooth_stretch() {
         "seq.toml",
         &base.replace("segment_cases = 3", "segment_cases = 0"),
     );
-    ok(
-        &["run", "seg.toml", "--out", "seg", "--quiet", "--no-plot"],
-        &d,
-    );
-    ok(
-        &["run", "seq.toml", "--out", "seq", "--quiet", "--no-plot"],
-        &d,
-    );
+    sweep(&d, "seg.toml", "seg", &[]);
+    sweep(&d, "seq.toml", "seq", &[]);
     let fwd = xmax_by_depth(&d.join("seq/cases.parquet"), "forward");
     let bwd = xmax_by_depth(&d.join("seq/cases.parquet"), "backward");
     let seg = xmax_by_depth(&d.join("seg/cases.parquet"), "forward");
@@ -720,14 +675,8 @@ fn csv_and_las_logs_give_the_same_cases() {
         "las.toml",
         &log_spec(&data("log.las"), las_cols, "{}", ""),
     );
-    ok(
-        &["run", "csv.toml", "--out", "csv", "--quiet", "--no-plot"],
-        &d,
-    );
-    ok(
-        &["run", "las.toml", "--out", "las", "--quiet", "--no-plot"],
-        &d,
-    );
+    sweep(&d, "csv.toml", "csv", &[]);
+    sweep(&d, "las.toml", "las", &[]);
     let a = without_wall(&d.join("csv/cases.parquet"));
     let b = without_wall(&d.join("las/cases.parquet"));
     assert_eq!(a.height(), 9);
@@ -773,7 +722,7 @@ fn a_messy_log_imports_with_its_problems_counted() {
         r#"{ depth = "depth_ft", wob = "wob_kkgf", rotary_speed = "rpm", rop = "rop_ft_h" }"#;
     let units = r#"{ depth = "ft", wob = "kkgf", rotary_speed = "rpm", rop = "ft/h" }"#;
     write_spec(&d, "m.toml", &log_spec(&data("messy.csv"), cols, units, ""));
-    let o = ok(&["run", "m.toml", "--out", "m", "--quiet", "--no-plot"], &d);
+    let o = sweep(&d, "m.toml", "m", &[]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         err.contains(
@@ -976,14 +925,8 @@ fn a_parquet_log_gives_the_same_cases_as_the_csv() {
             "",
         ),
     );
-    ok(
-        &["run", "csv.toml", "--out", "csv", "--quiet", "--no-plot"],
-        &d,
-    );
-    ok(
-        &["run", "pq.toml", "--out", "pq", "--quiet", "--no-plot"],
-        &d,
-    );
+    sweep(&d, "csv.toml", "csv", &[]);
+    sweep(&d, "pq.toml", "pq", &[]);
     assert!(
         without_wall(&d.join("csv/cases.parquet"))
             .equals_missing(&without_wall(&d.join("pq/cases.parquet")))

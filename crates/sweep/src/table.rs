@@ -242,6 +242,24 @@ pub fn maxima_frame(rows: &[MaxRow]) -> Result<DataFrame> {
     )?)
 }
 
+/// A text column as owned strings (None for null).
+pub fn strings(df: &DataFrame, name: &str) -> Result<Vec<Option<String>>> {
+    Ok(df
+        .column(name)?
+        .str()?
+        .iter()
+        .map(|s| s.map(str::to_owned))
+        .collect())
+}
+
+/// A text column with nulls as empty strings.
+pub fn strings_or_empty(df: &DataFrame, name: &str) -> Result<Vec<String>> {
+    Ok(strings(df, name)?
+        .into_iter()
+        .map(Option::unwrap_or_default)
+        .collect())
+}
+
 /// The temporary name a file is written under before it is renamed.
 pub fn tmp_path(path: &Path) -> PathBuf {
     let mut s = path.as_os_str().to_owned();

@@ -9,7 +9,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{REGIMES, SANS, Units, de, regime_color, regime_label, render};
-use crate::table::read_parquet;
+use crate::table::{read_parquet, strings, strings_or_empty};
 
 struct CaseInfo {
     depth_m: f64,
@@ -55,27 +55,13 @@ fn load(dir: &Path, spec: &serde_json::Value, units: Units) -> Result<Data> {
     let c = read_parquet(&dir.join("cases.parquet"))?;
     let ids: Vec<u64> = c.column("case_id")?.u64()?.into_no_null_iter().collect();
     let depth: Vec<f64> = c.column("depth_m")?.f64()?.into_no_null_iter().collect();
-    let dir_col: Vec<String> = c
-        .column("direction")?
-        .str()?
-        .iter()
-        .map(|s| s.unwrap_or("").to_owned())
-        .collect();
-    let regime: Vec<Option<String>> = c
-        .column("regime")?
-        .str()?
-        .iter()
-        .map(|s| s.map(str::to_owned))
-        .collect();
-    let lith: Vec<String> = c
-        .column("lithology")?
-        .str()?
-        .iter()
-        .map(|s| s.unwrap_or("").to_owned())
-        .collect();
-    let label: Vec<Option<String>> = match c.column("label") {
-        Ok(l) => l.str()?.iter().map(|s| s.map(str::to_owned)).collect(),
-        Err(_) => vec![None; ids.len()],
+    let dir_col = strings_or_empty(&c, "direction")?;
+    let regime = strings(&c, "regime")?;
+    let lith = strings_or_empty(&c, "lithology")?;
+    let label = if c.column("label").is_ok() {
+        strings(&c, "label")?
+    } else {
+        vec![None; ids.len()]
     };
     let mut index = HashMap::new();
     let mut cases = Vec::new();

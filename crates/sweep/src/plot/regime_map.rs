@@ -10,7 +10,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{REGIMES, SANS, Units, de, regime_color, regime_label, render};
-use crate::table::read_parquet;
+use crate::table::{read_parquet, strings};
 
 struct Axis {
     label: String,
@@ -87,12 +87,7 @@ fn load(dir: &Path, spec: &serde_json::Value, units: Units) -> Result<Data> {
     if axes.is_empty() {
         bail!("the grid has no axis with more than one value: nothing to map");
     }
-    let regime: Vec<Option<String>> = df
-        .column("regime")?
-        .str()?
-        .iter()
-        .map(|s| s.map(str::to_owned))
-        .collect();
+    let regime = strings(&df, "regime")?;
     let ssi: Vec<Option<f64>> = df.column("ssi")?.f64()?.iter().collect();
     let n = regime.len();
     let get = |k: usize, i: usize| -> f64 {
