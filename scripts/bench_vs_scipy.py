@@ -32,6 +32,9 @@ POINTS = [  # name, depth m, rpm, klbf, k_c N/m
     ("bit_bounce_1600m", 1600, 176.4, 4.96, 1.83e7),
     ("both_1580m", 1580, 176.4, 4.96, 1.83e8),
 ]
+# Not a paper point: a case that sticks with the default parameters, so that
+# the stiff stick phase is compared too (reported apart from the target).
+EXTRA = [("stick_slip_reference", 1500, 40.0, 15.0, 6e6)]
 DURATION, TRANSIENT, RTOL = 200.0, 150.0, 1e-6
 STICK_W = 4e-4
 
@@ -142,7 +145,7 @@ def main():
     print("| case | drillsweep (ms) | method | scipy (s) | ratio | regime agrees | mean x_max diff (m) | x maxima (ds, scipy) |")
     print("|---|---|---|---|---|---|---|---|")
     worst = math.inf
-    for name, depth, rpm, klbf, kc in POINTS:
+    for name, depth, rpm, klbf, kc in POINTS + EXTRA:
         ds, t_ds = drillsweep(depth, rpm, klbf, kc)
         model = Model(ds["params"])
         p = ds["params"]
@@ -155,9 +158,10 @@ def main():
             print(f"| {name} | {t_ds * 1e3:.2f} | {method} | {wall:.2f} | {wall / t_ds:.0f} | "
                   f"{r['regime'] == ds['regime']} ({r['regime']}) | {dmean:.2e} | {len(ds['x_max'])}, {len(r['xmax'])} |")
             sys.stdout.flush()
-        worst = min(worst, best / t_ds)
+        if (name, depth, rpm, klbf, kc) in POINTS:
+            worst = min(worst, best / t_ds)
     print()
-    print(f"smallest ratio of the best scipy method to drillsweep over the four cases: {worst:.0f}")
+    print(f"smallest ratio of the best scipy method to drillsweep over the four paper points: {worst:.0f}")
 
 
 if __name__ == "__main__":
