@@ -5,7 +5,7 @@
 use std::f64::consts::PI;
 
 use crate::params::{Bit, FrictionLaw, Params, RopConstants};
-use crate::units::{deg_to_rad, m_per_s_to_ft_per_h, m_to_in};
+use crate::units::{deg_to_rad, m_to_in};
 
 /// The regularised direction factor `(2/pi) atan(eps w)`, in (-1, 1).
 pub fn direction_factor(eps_s_per_rad: f64, w_rad_s: f64) -> f64 {
@@ -135,15 +135,6 @@ pub fn estimate_k_c(p: &Params, f_b_n: f64, omega_rad_s: f64) -> Option<KcEstima
     })
 }
 
-/// ROP of eq. 7 expressed in ft/h, for checks against field values.
-pub fn rop_hareland_rampersad_ft_per_h(bit: &Bit, depth_of_cut_m: f64, omega_rpm: f64) -> f64 {
-    m_per_s_to_ft_per_h(rop_hareland_rampersad_m_per_s(
-        bit,
-        depth_of_cut_m,
-        omega_rpm,
-    ))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -175,6 +166,21 @@ mod tests {
         let expect = klbf_to_n(4.395) / est.depth_of_cut_m;
         assert!((est.k_c_n_per_m / expect - 1.0).abs() < 1e-12);
         assert!(est.k_c_n_per_m > 1e7 && est.k_c_n_per_m < 1e8);
+    }
+
+    #[test]
+    fn eq7_in_field_units_matches_a_hand_computation() {
+        // 13 mm cutter, 10 deg back and side rake, delta_c = 0.33 mm:
+        // A_v = cos 10 sin 10 (segment of height 0.335 mm) = 1.5823e-7 m^2
+        // = 2.4526e-4 in^2; 14.14 * 65 * 163.1 rpm * A_v / 12.25 in = 3.0012 ft/h.
+        let bit = Bit::default();
+        assert!((front_area_m2(&bit, 3.3e-4) / 1.582_299_5e-7 - 1.0).abs() < 1e-6);
+        let rop = rop_hareland_rampersad_m_per_s(&bit, 3.3e-4, 163.1);
+        let ft_h = crate::units::m_per_s_to_ft_per_h(rop);
+        assert!((ft_h - 3.001_248).abs() < 1e-5, "{ft_h}");
+        // Linear in the rotary speed.
+        let twice = rop_hareland_rampersad_m_per_s(&bit, 3.3e-4, 326.2);
+        assert!((twice / rop - 2.0).abs() < 1e-12);
     }
 
     #[test]

@@ -90,6 +90,8 @@ mod tests {
         assert!((p.i_t_kg_m2 / 298.0 - 1.0).abs() < 0.005, "{p:?}");
         assert!((p.axial_frequency_hz() - 0.5).abs() < 0.02);
         assert!((p.torsional_frequency_hz() - 0.25).abs() < 0.01);
+        // 2 sqrt(738 * 298) = 938 N m s/rad, the "1 % of critical" of c_t = 10.
+        assert!((p.critical_torsional_damping() / 938.0 - 1.0).abs() < 0.01);
     }
 
     #[test]

@@ -388,14 +388,6 @@ impl LogData {
         })
     }
 
-    /// Depth range of the used rows, m.
-    pub fn depth_range_m(&self) -> (f64, f64) {
-        (
-            self.samples[0].depth_m,
-            self.samples[self.samples.len() - 1].depth_m,
-        )
-    }
-
     /// Medians over `[from, to)`; None without samples.
     pub fn bin(&self, from_m: f64, to_m: f64) -> Option<Bin> {
         let a = self.samples.partition_point(|s| s.depth_m < from_m);

@@ -309,14 +309,6 @@ impl Plan {
         Ok(plan)
     }
 
-    /// Depth of index `i` (depth sweeps).
-    pub fn depth_index_of(&self, id: u64) -> Option<usize> {
-        match &self.kind {
-            Kind::Depth { depths, .. } => Some((id % depths.len() as u64) as usize),
-            Kind::Grid { .. } => None,
-        }
-    }
-
     /// Case id of depth index `i` in direction `dir`.
     pub fn depth_case_id(&self, dir: Direction, i: usize) -> u64 {
         match &self.kind {

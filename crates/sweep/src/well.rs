@@ -232,11 +232,6 @@ impl Well {
         self.log.as_ref()
     }
 
-    /// Lithology intervals (for plots).
-    pub fn intervals(&self) -> &[IntervalSpec] {
-        &self.intervals
-    }
-
     /// Label intervals.
     pub fn labels(&self) -> &[(f64, f64, Regime)] {
         &self.labels
