@@ -45,152 +45,123 @@ where
     Column::new(name.into(), v)
 }
 
+/// One value per row.
+fn per_row<T>(rows: &[CaseRow], f: impl Fn(&CaseRow) -> T) -> Vec<T> {
+    rows.iter().map(f).collect()
+}
+
+/// One value per row where `f` gives one: null on error rows and wherever
+/// `f` gives none.
+fn per_summary<T>(rows: &[CaseRow], f: impl Fn(&Summary) -> Option<T>) -> Vec<Option<T>> {
+    rows.iter()
+        .map(|r| r.result.as_ref().ok().and_then(&f))
+        .collect()
+}
+
 /// Builds the cases frame. `extra` names the extra axis columns; `well`
 /// adds the measured columns of a depth sweep.
 pub fn cases_frame(rows: &[CaseRow], extra: &[String], well: bool) -> Result<DataFrame> {
-    let ok = |f: &dyn Fn(&Summary) -> f64| -> Vec<Option<f64>> {
-        rows.iter().map(|r| r.result.as_ref().ok().map(f)).collect()
-    };
-    let okb = |f: &dyn Fn(&Summary) -> bool| -> Vec<Option<bool>> {
-        rows.iter().map(|r| r.result.as_ref().ok().map(f)).collect()
-    };
-    let oku = |f: &dyn Fn(&Summary) -> u64| -> Vec<Option<u64>> {
-        rows.iter().map(|r| r.result.as_ref().ok().map(f)).collect()
-    };
-    let p = |f: &dyn Fn(&CaseRow) -> f64| -> Vec<f64> { rows.iter().map(f).collect() };
+    let ok = |f: fn(&Summary) -> f64| per_summary(rows, move |s| Some(f(s)));
+    let oku = |f: fn(&Summary) -> u64| per_summary(rows, move |s| Some(f(s)));
+    let okb = |f: fn(&Summary) -> bool| per_summary(rows, move |s| Some(f(s)));
+    let input = |f: fn(&CaseRow) -> f64| per_row(rows, f);
     let mut cols = vec![
-        col(
-            "case_id",
-            rows.iter().map(|r| r.input.id).collect::<Vec<u64>>(),
-        ),
-        col("depth_m", p(&|r| r.input.params.operating.depth_m)),
+        col("case_id", per_row(rows, |r| r.input.id)),
+        col("depth_m", input(|r| r.input.params.operating.depth_m)),
         col(
             "lithology",
-            rows.iter()
-                .map(|r| r.input.params.formation.lithology.clone())
-                .collect::<Vec<String>>(),
+            per_row(rows, |r| r.input.params.formation.lithology.clone()),
         ),
         col(
             "omega_mr_rpm",
-            p(&|r| rad_s_to_rpm(r.input.params.operating.omega_mr_rad_s)),
+            input(|r| rad_s_to_rpm(r.input.params.operating.omega_mr_rad_s)),
         ),
-        col("f_b_n", p(&|r| r.input.params.operating.f_b_n)),
-        col("k_c_n_per_m", p(&|r| r.input.params.formation.k_c_n_per_m)),
+        col("f_b_n", input(|r| r.input.params.operating.f_b_n)),
+        col(
+            "k_c_n_per_m",
+            input(|r| r.input.params.formation.k_c_n_per_m),
+        ),
     ];
     for (k, name) in extra.iter().enumerate() {
-        cols.push(col(name, p(&|r| r.input.extra[k])));
+        cols.push(col(name, per_row(rows, |r| r.input.extra[k])));
     }
     if well {
-        let w = |f: &dyn Fn(&crate::well::WellPoint) -> Option<f64>| -> Vec<Option<f64>> {
-            rows.iter()
-                .map(|r| r.input.well.as_ref().and_then(f))
-                .collect()
-        };
-        cols.push(col("measured_rop_m_per_h", w(&|p| p.measured_rop_m_per_h)));
-        cols.push(col("measured_torque_n_m", w(&|p| p.measured_torque_n_m)));
+        fn at(r: &CaseRow) -> Option<&crate::well::WellPoint> {
+            r.input.well.as_ref()
+        }
+        cols.push(col(
+            "measured_rop_m_per_h",
+            per_row(rows, |r| at(r).and_then(|p| p.measured_rop_m_per_h)),
+        ));
+        cols.push(col(
+            "measured_torque_n_m",
+            per_row(rows, |r| at(r).and_then(|p| p.measured_torque_n_m)),
+        ));
         cols.push(col(
             "log_samples",
-            rows.iter()
-                .map(|r| r.input.well.as_ref().and_then(|p| p.log_samples))
-                .collect::<Vec<Option<u32>>>(),
+            per_row(rows, |r| at(r).and_then(|p| p.log_samples)),
         ));
         cols.push(col(
             "label",
-            rows.iter()
-                .map(|r| {
-                    r.input
-                        .well
-                        .as_ref()
-                        .and_then(|p| p.label)
-                        .map(|l| l.as_str().to_owned())
-                })
-                .collect::<Vec<Option<String>>>(),
+            per_row(rows, |r| {
+                at(r).and_then(|p| p.label).map(|l| l.as_str().to_owned())
+            }),
         ));
     }
     cols.extend([
         col(
             "direction",
-            rows.iter()
-                .map(|r| r.input.direction.as_str().to_owned())
-                .collect::<Vec<String>>(),
+            per_row(rows, |r| r.input.direction.as_str().to_owned()),
         ),
         col(
             "status",
-            rows.iter()
-                .map(|r| if r.result.is_ok() { "ok" } else { "error" }.to_owned())
-                .collect::<Vec<String>>(),
+            per_row(rows, |r| {
+                if r.result.is_ok() { "ok" } else { "error" }.to_owned()
+            }),
         ),
-        col(
-            "error",
-            rows.iter()
-                .map(|r| r.result.as_ref().err().cloned())
-                .collect::<Vec<Option<String>>>(),
-        ),
+        col("error", per_row(rows, |r| r.result.as_ref().err().cloned())),
         col(
             "regime",
-            rows.iter()
-                .map(|r| r.result.as_ref().ok().map(|s| s.regime.as_str().to_owned()))
-                .collect::<Vec<Option<String>>>(),
+            per_summary(rows, |s| Some(s.regime.as_str().to_owned())),
         ),
-        col("stick", okb(&|s| s.stick)),
-        col("bounce", okb(&|s| s.bounce)),
-        col("stick_fraction", ok(&|s| s.stick_fraction)),
-        col("bounce_fraction", ok(&|s| s.bounce_fraction)),
-        col("ssi", ok(&|s| s.ssi)),
-        col("bit_speed_min_rad_s", ok(&|s| s.bit_speed_min_rad_s)),
-        col("bit_speed_max_rad_s", ok(&|s| s.bit_speed_max_rad_s)),
-        col("bit_speed_mean_rad_s", ok(&|s| s.bit_speed_mean_rad_s)),
+        col("stick", okb(|s| s.stick)),
+        col("bounce", okb(|s| s.bounce)),
+        col("stick_fraction", ok(|s| s.stick_fraction)),
+        col("bounce_fraction", ok(|s| s.bounce_fraction)),
+        col("ssi", ok(|s| s.ssi)),
+        col("bit_speed_min_rad_s", ok(|s| s.bit_speed_min_rad_s)),
+        col("bit_speed_max_rad_s", ok(|s| s.bit_speed_max_rad_s)),
+        col("bit_speed_mean_rad_s", ok(|s| s.bit_speed_mean_rad_s)),
         col(
             "x_max_min_m",
-            rows.iter()
-                .map(|r| {
-                    r.result
-                        .as_ref()
-                        .ok()
-                        .and_then(|s| s.x_max_m.iter().copied().reduce(f64::min))
-                })
-                .collect::<Vec<Option<f64>>>(),
+            per_summary(rows, |s| s.x_max_m.iter().copied().reduce(f64::min)),
         ),
         col(
             "x_max_max_m",
-            rows.iter()
-                .map(|r| {
-                    r.result
-                        .as_ref()
-                        .ok()
-                        .and_then(|s| s.x_max_m.iter().copied().reduce(f64::max))
-                })
-                .collect::<Vec<Option<f64>>>(),
+            per_summary(rows, |s| s.x_max_m.iter().copied().reduce(f64::max)),
         ),
         col(
             "n_x_max",
-            rows.iter()
-                .map(|r| r.result.as_ref().ok().map(|s| s.x_max_m.len() as u32))
-                .collect::<Vec<Option<u32>>>(),
+            per_summary(rows, |s| Some(s.x_max_m.len() as u32)),
         ),
-        col("min_gap_m", ok(&|s| s.min_gap_m)),
-        col("wob_mean_n", ok(&|s| s.wob_mean_n)),
-        col("tob_mean_n_m", ok(&|s| s.tob_mean_n_m)),
-        col("rop_m_per_h", ok(&|s| s.rop_m_per_h)),
-        col("rop_nominal_m_per_h", ok(&|s| s.rop_nominal_m_per_h)),
-        col(
-            "mse_pa",
-            rows.iter()
-                .map(|r| r.result.as_ref().ok().and_then(|s| s.mse_pa))
-                .collect::<Vec<Option<f64>>>(),
-        ),
-        col("stick_events", oku(&|s| s.stick_events)),
-        col("contact_losses", oku(&|s| s.contact_losses)),
-        col("steps", oku(&|s| s.stats.steps)),
-        col("rejected_steps", oku(&|s| s.stats.rejected)),
-        col("rhs_evals", oku(&|s| s.stats.rhs_evals)),
-        col("jac_evals", oku(&|s| s.stats.jac_evals)),
-        col("final_x_m", ok(&|s| s.final_state.x_m)),
-        col("final_v_m_s", ok(&|s| s.final_state.v_m_s)),
-        col("final_twist_rad", ok(&|s| s.final_state.twist_rad)),
-        col("final_phi_dot_rad_s", ok(&|s| s.final_state.phi_dot_rad_s)),
-        col("final_phi_mr_rad", ok(&|s| s.final_state.phi_mr_rad)),
-        col("wall_ms", p(&|r| r.wall_ms)),
+        col("min_gap_m", ok(|s| s.min_gap_m)),
+        col("wob_mean_n", ok(|s| s.wob_mean_n)),
+        col("tob_mean_n_m", ok(|s| s.tob_mean_n_m)),
+        col("rop_m_per_h", ok(|s| s.rop_m_per_h)),
+        col("rop_nominal_m_per_h", ok(|s| s.rop_nominal_m_per_h)),
+        col("mse_pa", per_summary(rows, |s| s.mse_pa)),
+        col("stick_events", oku(|s| s.stick_events)),
+        col("contact_losses", oku(|s| s.contact_losses)),
+        col("steps", oku(|s| s.stats.steps)),
+        col("rejected_steps", oku(|s| s.stats.rejected)),
+        col("rhs_evals", oku(|s| s.stats.rhs_evals)),
+        col("jac_evals", oku(|s| s.stats.jac_evals)),
+        col("final_x_m", ok(|s| s.final_state.x_m)),
+        col("final_v_m_s", ok(|s| s.final_state.v_m_s)),
+        col("final_twist_rad", ok(|s| s.final_state.twist_rad)),
+        col("final_phi_dot_rad_s", ok(|s| s.final_state.phi_dot_rad_s)),
+        col("final_phi_mr_rad", ok(|s| s.final_state.phi_mr_rad)),
+        col("wall_ms", input(|r| r.wall_ms)),
     ]);
     Ok(DataFrame::new(rows.len(), cols)?)
 }
