@@ -303,28 +303,18 @@ impl Problem {
                     }
                     let omega = rpm_to_rad_s(l.rpm);
                     let x_s = klbf_to_n(l.wob_klbf) / l.k_c_n_per_m;
-                    let st = if r.want.has_stick() {
-                        if s.stick {
-                            0.0
-                        } else {
-                            (s.bit_speed_min_rad_s / omega).clamp(0.0, 1.0)
-                        }
-                    } else if s.stick {
-                        0.2 + 0.8 * s.stick_fraction
-                    } else {
-                        0.0
-                    };
-                    let bo = if r.want.has_bounce() {
-                        if s.bounce {
-                            0.0
-                        } else {
-                            (s.min_gap_m / x_s).clamp(0.0, 1.0)
-                        }
-                    } else if s.bounce {
-                        0.2 + 0.8 * s.bounce_fraction
-                    } else {
-                        0.0
-                    };
+                    let st = margin(
+                        r.want.has_stick(),
+                        s.stick,
+                        s.stick_fraction,
+                        s.bit_speed_min_rad_s / omega,
+                    );
+                    let bo = margin(
+                        r.want.has_bounce(),
+                        s.bounce,
+                        s.bounce_fraction,
+                        s.min_gap_m / x_s,
+                    );
                     soft += 0.5 * (st + bo);
                 }
             }
@@ -335,6 +325,18 @@ impl Problem {
             objective: mismatches as f64 + soft / n * 0.999,
             results,
         }
+    }
+}
+
+/// The soft term of one phenomenon (stick or bounce) of one label, in
+/// [0, 1]: zero when the label is met; where the phenomenon is wanted and
+/// missing, how far the case stays from it (`distance`, already relative);
+/// where it is unwanted and present, 0.2 plus 0.8 of its time fraction.
+fn margin(wanted: bool, seen: bool, fraction: f64, distance: f64) -> f64 {
+    match (wanted, seen) {
+        (true, false) => distance.clamp(0.0, 1.0),
+        (false, true) => 0.2 + 0.8 * fraction,
+        _ => 0.0,
     }
 }
 
