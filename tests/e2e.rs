@@ -54,6 +54,47 @@ fn read(p: &Path) -> DataFrame {
         .unwrap()
 }
 
+/// A float column without nulls.
+fn f64s(df: &DataFrame, name: &str) -> Vec<f64> {
+    df.column(name)
+        .unwrap()
+        .f64()
+        .unwrap()
+        .into_no_null_iter()
+        .collect()
+}
+
+/// A text column without nulls.
+fn strs<'a>(df: &'a DataFrame, name: &str) -> Vec<&'a str> {
+    df.column(name)
+        .unwrap()
+        .str()
+        .unwrap()
+        .iter()
+        .map(|s| s.unwrap())
+        .collect()
+}
+
+/// A u64 column without nulls.
+fn u64s(df: &DataFrame, name: &str) -> Vec<u64> {
+    df.column(name)
+        .unwrap()
+        .u64()
+        .unwrap()
+        .into_no_null_iter()
+        .collect()
+}
+
+/// A u32 column without nulls.
+fn u32s(df: &DataFrame, name: &str) -> Vec<u32> {
+    df.column(name)
+        .unwrap()
+        .u32()
+        .unwrap()
+        .into_no_null_iter()
+        .collect()
+}
+
 /// The table without its one non-deterministic column.
 fn without_wall(p: &Path) -> DataFrame {
     read(p).drop("wall_ms").unwrap()
@@ -120,13 +161,7 @@ fn depth_sweep_writes_three_files_with_documented_columns() {
     sweep(&d, "s.toml", "out", &[]);
     let cases = read(&d.join("out/cases.parquet"));
     assert_eq!(cases.height(), 14, "7 depths in two directions");
-    let ids: Vec<u64> = cases
-        .column("case_id")
-        .unwrap()
-        .u64()
-        .unwrap()
-        .into_no_null_iter()
-        .collect();
+    let ids: Vec<u64> = u64s(&cases, "case_id");
     assert_eq!(ids, (0..14).collect::<Vec<u64>>());
     let cols = columns_and_types(&cases);
     for (name, ty) in [
@@ -164,14 +199,7 @@ fn depth_sweep_writes_three_files_with_documented_columns() {
             "missing {name}: {ty:?} in {cols:?}"
         );
     }
-    let dirs: Vec<&str> = cases
-        .column("direction")
-        .unwrap()
-        .str()
-        .unwrap()
-        .iter()
-        .map(|s| s.unwrap())
-        .collect();
+    let dirs: Vec<&str> = strs(&cases, "direction");
     assert_eq!(dirs.iter().filter(|d| **d == "forward").count(), 7);
     let maxima = read(&d.join("out/maxima.parquet"));
     let mcols = columns_and_types(&maxima);
@@ -330,13 +358,7 @@ fn a_killed_run_resumed_equals_an_uninterrupted_one() {
     sweep(&d, "g.toml", "cut", &["--resume"]);
     let a = without_wall(&d.join("cut/cases.parquet"));
     let b = without_wall(&d.join("whole/cases.parquet"));
-    let ids: Vec<u64> = a
-        .column("case_id")
-        .unwrap()
-        .u64()
-        .unwrap()
-        .into_no_null_iter()
-        .collect();
+    let ids: Vec<u64> = u64s(&a, "case_id");
     assert_eq!(
         ids,
         (0..18).collect::<Vec<u64>>(),
@@ -552,28 +574,9 @@ fn every_plot_kind_renders() {
 /// x_max_max_m per depth of one direction.
 fn xmax_by_depth(p: &Path, direction: &str) -> Vec<(f64, f64)> {
     let df = read(p);
-    let dep: Vec<f64> = df
-        .column("depth_m")
-        .unwrap()
-        .f64()
-        .unwrap()
-        .into_no_null_iter()
-        .collect();
-    let dir: Vec<&str> = df
-        .column("direction")
-        .unwrap()
-        .str()
-        .unwrap()
-        .iter()
-        .map(|s| s.unwrap())
-        .collect();
-    let x: Vec<f64> = df
-        .column("x_max_max_m")
-        .unwrap()
-        .f64()
-        .unwrap()
-        .into_no_null_iter()
-        .collect();
+    let dep: Vec<f64> = f64s(&df, "depth_m");
+    let dir: Vec<&str> = strs(&df, "direction");
+    let x: Vec<f64> = f64s(&df, "x_max_max_m");
     let mut v: Vec<(f64, f64)> = (0..dep.len())
         .filter(|&i| dir[i] == direction)
         .map(|i| (dep[i], x[i]))
@@ -683,31 +686,13 @@ fn csv_and_las_logs_give_the_same_cases() {
     assert!(a.equals_missing(&b), "CSV and LAS differ");
     // Bin at 1500 m: samples 1499.5..1500.5 -> 1500, 1500.25 (2 rows); the
     // median torque of 2.5 and 2.55 kN.m is 2525 N m.
-    let samples: Vec<u32> = a
-        .column("log_samples")
-        .unwrap()
-        .u32()
-        .unwrap()
-        .into_no_null_iter()
-        .collect();
+    let samples: Vec<u32> = u32s(&a, "log_samples");
     assert_eq!(samples[0], 2);
     assert_eq!(samples[1], 4);
-    let tq: Vec<f64> = a
-        .column("measured_torque_n_m")
-        .unwrap()
-        .f64()
-        .unwrap()
-        .into_no_null_iter()
-        .collect();
+    let tq: Vec<f64> = f64s(&a, "measured_torque_n_m");
     assert!((tq[0] - 2525.0).abs() < 1e-9, "{}", tq[0]);
     // WOB median of 4.40 and 4.41 klbf, in N.
-    let wob: Vec<f64> = a
-        .column("f_b_n")
-        .unwrap()
-        .f64()
-        .unwrap()
-        .into_no_null_iter()
-        .collect();
+    let wob: Vec<f64> = f64s(&a, "f_b_n");
     assert!(
         (wob[0] - 4.405 * 4_448.221_615_260_5).abs() < 1e-6,
         "{}",
@@ -750,13 +735,7 @@ fn a_messy_log_imports_with_its_problems_counted() {
     );
     // 2 kkgf = 19,613.3 N; 10 ft/h = 3.048 m/h.
     let cases = read(&d.join("m/cases.parquet"));
-    let wob: Vec<f64> = cases
-        .column("f_b_n")
-        .unwrap()
-        .f64()
-        .unwrap()
-        .into_no_null_iter()
-        .collect();
+    let wob: Vec<f64> = f64s(&cases, "f_b_n");
     assert!((wob[0] - 19_613.3).abs() < 1e-6);
     let rop: Vec<Option<f64>> = cases
         .column("measured_rop_m_per_h")
@@ -824,14 +803,7 @@ fn volve_logs_import_and_sweep_where_the_data_is_present() {
         );
         let c = read(&d.join("v/cases.parquet"));
         assert_eq!(c.height(), 11);
-        let status: Vec<&str> = c
-            .column("status")
-            .unwrap()
-            .str()
-            .unwrap()
-            .iter()
-            .map(|s| s.unwrap())
-            .collect();
+        let status: Vec<&str> = strs(&c, "status");
         assert!(status.iter().all(|s| *s == "ok"), "{spec}: {status:?}");
         let rop = c
             .column("measured_rop_m_per_h")
