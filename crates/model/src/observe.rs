@@ -6,7 +6,9 @@
 //! finding (Illinois regula falsi) on the step's Hermite interpolant:
 //! - `v = x' = 0` from above: a local maximum of x;
 //! - `w - w_stick = 0`: entering or leaving stick (`phi' <= 4e-4 rad/s`);
-//! - `g = x - s0 sin(n_b phi) = 0`: loss or regain of contact (bit-bounce).
+//! - `g = x - s0 sin(n_b phi) = 0`: loss or regain of contact (bit-bounce);
+//! - `w' = 0` (on the interpolant's derivative): an extreme of the bit speed,
+//!   for the severity.
 //!
 //! Time fractions are measured between located crossings; means of WOB, TOB,
 //! bit power and ROP use Simpson's rule on each step.
@@ -150,6 +152,11 @@ impl SummaryObserver {
         }
     }
 
+    fn include_w(&mut self, w: f64) {
+        self.w_range.0 = self.w_range.0.min(w);
+        self.w_range.1 = self.w_range.1.max(w);
+    }
+
     /// WOB, TOB, bit power and eq. 8 ROP at (t, y), and the gap less the
     /// bounce threshold: one force evaluation.
     fn point(&self, sys: &DrillString, t: f64, y: &State) -> ([f64; 4], f64) {
@@ -253,10 +260,27 @@ impl StepObserver for SummaryObserver {
             self.bounce_time_s += dt;
             self.contact_losses += u64::from(lost);
         }
-        for (t, y) in &pts {
-            let _ = t;
-            self.w_range.0 = self.w_range.0.min(y[3]);
-            self.w_range.1 = self.w_range.1.max(y[3]);
+        // Extremes of the bit speed: the half ends, and where the
+        // interpolant's w' changes sign inside a half.
+        let dw = [
+            if a == s.t0 {
+                s.f0[3]
+            } else {
+                s.component_rate_at(3, a)
+            },
+            s.component_rate_at(3, m),
+            s.f1[3],
+        ];
+        for (_, y) in &pts {
+            self.include_w(y[3]);
+        }
+        for k in 0..2 {
+            if (dw[k] > 0.0) != (dw[k + 1] > 0.0) {
+                let tr = find_root(pts[k].0, pts[k + 1].0, dw[k], dw[k + 1], |t| {
+                    s.component_rate_at(3, t)
+                });
+                self.include_w(s.component_at(3, tr));
+            }
         }
         for g in gaps {
             self.min_gap_m = self.min_gap_m.min(g + self.bounce_g);

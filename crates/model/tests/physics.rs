@@ -10,7 +10,7 @@ use drillsweep_model::{
     SolverStats, Summary, simulate,
 };
 
-const METHODS: [Method; 3] = [Method::Auto, Method::Rodas4, Method::Dopri5];
+const METHODS: [Method; 4] = [Method::Auto, Method::Rodas4, Method::Dopri5, Method::Dop853];
 
 /// A case at low rotary speed and high weight that sticks and slips with
 /// the default friction law (one of the tests' reference problems).

@@ -79,8 +79,9 @@ struct SimFlags {
     /// `--set laws.friction=printed`. Repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
-    /// Integrator: `auto` (default: explicit Dormand-Prince, RODAS4 on stiff
-    /// steps), `rodas4` (stiff) or `dopri5` (explicit).
+    /// Integrator: `auto` (default: an explicit Dormand-Prince method,
+    /// RODAS4 on stiff steps), `rodas4` (stiff), `dopri5` or `dop853`
+    /// (explicit).
     #[arg(long, value_parser = parse_method)]
     method: Option<Method>,
     /// Relative tolerance of the integrator.
@@ -93,7 +94,8 @@ fn parse_method(s: &str) -> Result<Method, String> {
         "auto" => Ok(Method::Auto),
         "rodas4" => Ok(Method::Rodas4),
         "dopri5" => Ok(Method::Dopri5),
-        _ => Err(format!("{s:?}: expected auto, rodas4 or dopri5")),
+        "dop853" => Ok(Method::Dop853),
+        _ => Err(format!("{s:?}: expected auto, rodas4, dopri5 or dop853")),
     }
 }
 

@@ -10,12 +10,16 @@
 //!   (eigenvalue near -1e4 1/s) at the accuracy-limited step.
 //! - [`Method::Dopri5`]: the explicit Dormand-Prince 5(4) pair. Cheap per
 //!   step, but stability-limited during stick.
+//! - [`Method::Dop853`]: the explicit Dormand-Prince 8(5,3) method, twelve
+//!   evaluations per step and far fewer steps at tight tolerances.
 //!
-//! Both hand every accepted step to a [`StepObserver`] as a [`Step`]: the two
-//! end points with their derivatives, which define a cubic Hermite
-//! interpolant (fourth-order accurate, continuous with its derivative).
-//! Observers locate events on it by root finding. No step allocates.
+//! All hand every accepted step to a [`StepObserver`] as a [`Step`]: the two
+//! end points with their derivatives and the method's dense-output terms,
+//! which define the interpolant (the cubic Hermite for RODAS4, fourth order
+//! for Dormand-Prince 5, seventh for DOP853). Observers locate events on it by
+//! root finding. No step allocates.
 
+mod dop853;
 mod dopri5;
 mod rodas4;
 
@@ -27,16 +31,40 @@ use crate::system::{DrillString, State};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
-    /// Per step: Dormand-Prince where it is stable at the step the error
-    /// control asks for, RODAS4 where the stick phase makes the problem stiff
-    /// (`h |df_w/dw| > 3`, the explicit method's stability limit on the
-    /// negative real axis). **Default** (see the crate docs for the
-    /// measurements).
+    /// Per step: the explicit method [`SolverOptions::auto_explicit`] where
+    /// it is stable at the step the error control asks for, RODAS4 where the
+    /// stick phase makes the problem stiff (`h |df_w/dw|` above the explicit
+    /// method's stability limit on the negative real axis, with a margin: 3
+    /// for Dormand-Prince 5, 5.5 for DOP853). **Default** (see the crate docs
+    /// for the measurements).
     Auto,
     /// Rosenbrock RODAS4 with analytic Jacobian (stiff) on every step.
     Rodas4,
     /// Dormand-Prince 5(4) (explicit) on every step.
     Dopri5,
+    /// Dormand-Prince 8(5,3) (explicit) on every step.
+    Dop853,
+}
+
+/// The explicit method that [`Method::Auto`] uses on non-stiff steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Explicit {
+    /// Dormand-Prince 5(4).
+    Dopri5,
+    /// Dormand-Prince 8(5,3).
+    Dop853,
+}
+
+impl Explicit {
+    /// `h |df_w/dw|` above which a step counts as stiff: the method's
+    /// stability limit on the negative real axis (3.3 and 6.1) with a margin.
+    fn stiff_limit(self) -> f64 {
+        match self {
+            Self::Dopri5 => 3.0,
+            Self::Dop853 => 5.5,
+        }
+    }
 }
 
 /// Tolerances and limits of the step-size control.
@@ -45,6 +73,10 @@ pub enum Method {
 pub struct SolverOptions {
     /// Method.
     pub method: Method,
+    /// The explicit method of [`Method::Auto`].
+    pub auto_explicit: Explicit,
+    /// What `rtol` is relative to.
+    pub error_scale: ErrorScale,
     /// Relative tolerance (dimensionless).
     pub rtol: f64,
     /// Absolute tolerance on x, m.
@@ -69,6 +101,8 @@ impl Default for SolverOptions {
     fn default() -> Self {
         Self {
             method: Method::Auto,
+            auto_explicit: Explicit::Dop853,
+            error_scale: ErrorScale::RunningMax,
             rtol: 1e-6,
             atol_x_m: 1e-10,
             atol_v_m_s: 1e-9,
@@ -90,6 +124,23 @@ impl SolverOptions {
             self.atol_w_rad_s,
         )
     }
+}
+
+/// What the relative tolerance is relative to, per state component.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ErrorScale {
+    /// `max(|y0|, |y1|)` of the step (Hairer's codes). An oscillating
+    /// component passing through zero (the axial velocity, once per
+    /// period) gets a tolerance that collapses to its absolute tolerance
+    /// there, so the accepted step size swings with the phase of the
+    /// oscillation and many steps are rejected.
+    Step,
+    /// The largest `|y|` the component has had so far in the run (as in
+    /// RKSUITE): relative to the amplitude of the motion, the same at every
+    /// phase. **Default**: fewer rejected steps at the same accuracy of the
+    /// summaries (measured by `--bin floor`).
+    RunningMax,
 }
 
 /// Work done by a solver.
@@ -141,14 +192,14 @@ pub enum SolveError {
 }
 
 /// One accepted step: its end points, their derivatives and the method's
-/// dense-output term.
+/// dense-output terms.
 ///
-/// The interpolant is Hairer's form
-/// `y(s) = y0 + s (D + (1-s) (h f0 - D + s (2D - h f0 - h f1 + (1-s) q)))`,
-/// `D = y1 - y0`, `s = (t - t0)/h`: the cubic Hermite through both end points
-/// and slopes plus `s^2 (1-s)^2 q`. Dormand-Prince sets `q` from its stages
-/// (its fourth-order continuous extension); Rodas4 uses `q = 0`, the Hermite
-/// cubic, which is fourth-order accurate as well.
+/// The interpolant is Hairer's form, with `s = (t - t0)/h`, `D = y1 - y0`:
+/// `y(s) = y0 + s (D + (1-s) (h f0 - D + s (2D - h f0 - h f1 + (1-s) (T0 +
+/// s (T1 + (1-s) (T2 + s T3))))))`: the cubic Hermite through both end
+/// points and slopes plus `s^2 (1-s)^2 (...)`. Dormand-Prince 5 sets `T0`
+/// (its fourth-order continuous extension), DOP853 all four (seventh order),
+/// Rodas4 none (the Hermite cubic, fourth order).
 #[derive(Debug, Clone, Copy)]
 pub struct Step {
     /// Start time, s.
@@ -163,8 +214,8 @@ pub struct Step {
     pub f0: State,
     /// Derivative at t1.
     pub f1: State,
-    /// Dense-output correction (zero for the plain Hermite cubic).
-    pub q: State,
+    /// Dense-output terms `T0..T3` (zero for the plain Hermite cubic).
+    pub tail: [State; 4],
 }
 
 impl Step {
@@ -182,10 +233,43 @@ impl Step {
             return self.y1[k];
         }
         let s = (t - self.t0) / h;
+        let u = 1.0 - s;
         let d = self.y1[k] - self.y0[k];
         let r3 = h * self.f0[k] - d;
         let r4 = d - h * self.f1[k] - r3;
-        self.y0[k] + s * (d + (1.0 - s) * (r3 + s * (r4 + (1.0 - s) * self.q[k])))
+        let [t0, t1, t2, t3] = self.tail.map(|v| v[k]);
+        let tail = t0 + s * (t1 + u * (t2 + s * t3));
+        self.y0[k] + s * (d + u * (r3 + s * (r4 + u * tail)))
+    }
+
+    /// The time derivative of one component of the interpolant (one order
+    /// less accurate than the interpolant).
+    #[inline]
+    pub fn component_rate_at(&self, k: usize, t: f64) -> f64 {
+        let h = self.t1 - self.t0;
+        if h == 0.0 {
+            return self.f1[k];
+        }
+        let s = (t - self.t0) / h;
+        let u = 1.0 - s;
+        let d = self.y1[k] - self.y0[k];
+        let r3 = h * self.f0[k] - d;
+        let r4 = d - h * self.f1[k] - r3;
+        let [t0, t1, t2, t3] = self.tail.map(|v| v[k]);
+        // Nested products and their derivatives in s, innermost first.
+        let v = t2 + s * t3;
+        let dv = t3;
+        let uu = t1 + u * v;
+        let duu = -v + u * dv;
+        let tt = t0 + s * uu;
+        let dtt = uu + s * duu;
+        let r = r4 + u * tt;
+        let dr = -tt + u * dtt;
+        let q = r3 + s * r;
+        let dq = r + s * dr;
+        let p = d + u * q;
+        let dp = -q + u * dq;
+        (p + s * dp) / h
     }
 }
 
@@ -226,25 +310,52 @@ impl<O: StepObserver + ?Sized> StepObserver for &mut O {
     }
 }
 
-/// Weighted RMS norm of `err` against `atol + rtol max(|y0|, |y1|)`.
+/// The tolerance scale of each component, `atol + rtol max(|y0|, |y1|, m)`
+/// with `m` the running magnitude (zero for [`ErrorScale::Step`]).
 #[inline]
-fn error_norm(err: &State, y0: &State, y1: &State, rtol: f64, atol: &State) -> f64 {
+fn scale(y0: &State, y1: &State, mag: &State, rtol: f64, atol: &State) -> State {
+    State::from_fn(|k, _| atol[k] + rtol * y0[k].abs().max(y1[k].abs()).max(mag[k]))
+}
+
+/// Weighted RMS norm of `err` against the scale `sc`.
+#[inline]
+fn rms_norm(err: &State, sc: &State) -> f64 {
     let mut s = 0.0;
     for k in 0..4 {
-        let sc = atol[k] + rtol * y0[k].abs().max(y1[k].abs());
-        let e = err[k] / sc;
+        let e = err[k] / sc[k];
         s += e * e;
     }
     (s / 4.0).sqrt()
 }
 
+/// Which method takes a step, and so which error exponent proposes the next.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Stepper {
+    Rodas4,
+    Dopri5,
+    Dop853,
+}
+
+impl Stepper {
+    /// Exponents `(a, b)` of the step-size control (see
+    /// [`Control::accepted_factor`]).
+    fn control_exponents(self) -> (f64, f64) {
+        match self {
+            Self::Rodas4 => (0.25, 0.0),
+            Self::Dopri5 => (0.25, 0.08),
+            Self::Dop853 => (0.125, 0.04),
+        }
+    }
+}
+
 /// Integrates `sys` from `(t0, y0)` to `t_end`, calling `obs` on every
 /// accepted step. `h_max` is the largest step, s. Returns the final state.
 ///
-/// One driver serves all methods: each step is taken by Dormand-Prince or
-/// RODAS4 (as the method says, or for [`Method::Auto`] by the stiffness test
-/// on the current step), then accepted or rejected on its own embedded error
-/// estimate, and the next step size is proposed from it.
+/// One driver serves all methods: each step is taken by Dormand-Prince 5,
+/// DOP853 or RODAS4 (as the method says, or for [`Method::Auto`] by the
+/// stiffness test on the current step), then accepted or rejected on its own
+/// embedded error estimate, and the next step size is proposed from it.
+#[allow(clippy::too_many_arguments)]
 pub fn integrate(
     sys: &DrillString,
     opts: &SolverOptions,
@@ -256,38 +367,75 @@ pub fn integrate(
     stats: &mut SolverStats,
 ) -> Result<State, SolveError> {
     let ctl = Control::new(opts);
+    let explicit = match opts.method {
+        Method::Dopri5 => Explicit::Dopri5,
+        Method::Dop853 => Explicit::Dop853,
+        Method::Auto | Method::Rodas4 => opts.auto_explicit,
+    };
+    let stiff_limit = explicit.stiff_limit();
     let (mut t, mut y) = (t0, y0);
     let mut f0 = sys.rhs(t, &y);
     stats.rhs_evals += 1;
     let mut h = opts.initial_step_s.min(h_max);
     let mut rejected_last = false;
+    let mut err_prev = 1e-4f64;
+    let running = opts.error_scale == ErrorScale::RunningMax;
+    let mut mag = if running { y.abs() } else { State::zeros() };
     while t < t_end {
         let last = t + h >= t_end;
         if last {
             h = t_end - t;
         }
         ctl.guard(t, h, stats)?;
-        let stiff = match opts.method {
-            Method::Rodas4 => true,
-            Method::Dopri5 => false,
-            Method::Auto => h * sys.stiff_rate(t, &y) > 3.0,
+        let stepper = match opts.method {
+            Method::Rodas4 => Stepper::Rodas4,
+            Method::Dopri5 => Stepper::Dopri5,
+            Method::Dop853 => Stepper::Dop853,
+            Method::Auto if h * sys.stiff_rate(t, &y) > stiff_limit => Stepper::Rodas4,
+            Method::Auto => match explicit {
+                Explicit::Dopri5 => Stepper::Dopri5,
+                Explicit::Dop853 => Stepper::Dop853,
+            },
         };
-        let (y1, err_vec, q, f1) = if stiff {
-            let (f, jac, ft) = sys.rhs_jac(t, &y);
-            stats.jac_evals += 1;
-            stats.lu_decomps += 1;
-            stats.rhs_evals += rodas4::RHS_PER_STEP;
-            let Some((y1, e)) = rodas4::step(sys, t, &y, &f, &jac, &ft, h) else {
-                return Err(SolveError::Singular { t_s: t });
-            };
-            (y1, e, State::zeros(), None)
-        } else {
-            stats.rhs_evals += dopri5::RHS_PER_STEP;
-            let dense = t + h >= obs.needed_from_s();
-            let (y1, k7, e, q) = dopri5::step(sys, t, &y, &f0, h, dense);
-            (y1, e, q, Some(k7))
+        let dense = t + h >= obs.needed_from_s();
+        let mut tail = [State::zeros(); 4];
+        let mut stages = None;
+        let (y1, err, f1) = match stepper {
+            Stepper::Rodas4 => {
+                let (f, jac, ft) = sys.rhs_jac(t, &y);
+                stats.jac_evals += 1;
+                stats.lu_decomps += 1;
+                stats.rhs_evals += rodas4::RHS_PER_STEP;
+                let Some((y1, e)) = rodas4::step(sys, t, &y, &f, &jac, &ft, h) else {
+                    return Err(SolveError::Singular { t_s: t });
+                };
+                (
+                    y1,
+                    rms_norm(&e, &scale(&y, &y1, &mag, ctl.rtol, &ctl.atol)),
+                    None,
+                )
+            }
+            Stepper::Dopri5 => {
+                stats.rhs_evals += dopri5::RHS_PER_STEP;
+                let (y1, k7, e, q) = dopri5::step(sys, t, &y, &f0, h, dense);
+                tail[0] = q;
+                (
+                    y1,
+                    rms_norm(&e, &scale(&y, &y1, &mag, ctl.rtol, &ctl.atol)),
+                    Some(k7),
+                )
+            }
+            Stepper::Dop853 => {
+                stats.rhs_evals += dop853::RHS_PER_STEP;
+                let (y1, k, e5, e3) = dop853::step(sys, t, &y, &f0, h);
+                let sc = scale(&y, &y1, &mag, ctl.rtol, &ctl.atol);
+                let err = dop853::error_norm(&e5, &e3, &sc, h);
+
+                let f1 = k[12];
+                stages = Some(k);
+                (y1, err, Some(f1))
+            }
         };
-        let err = error_norm(&err_vec, &y, &y1, ctl.rtol, &ctl.atol);
         if !err.is_finite() || !finite(&y1) {
             stats.rejected += 1;
             h *= 0.1;
@@ -310,6 +458,10 @@ pub fn integrate(
                 return Err(SolveError::NonFinite { t_s: t1 });
             }
             if t1 >= obs.needed_from_s() {
+                if let Some(k) = &stages {
+                    stats.rhs_evals += dop853::RHS_PER_DENSE;
+                    tail = dop853::dense(sys, t, &y, k, h);
+                }
                 obs.step(
                     sys,
                     &Step {
@@ -319,19 +471,23 @@ pub fn integrate(
                         y1,
                         f0,
                         f1,
-                        q,
+                        tail,
                     },
                 );
             }
             stats.steps += 1;
+            if running {
+                mag = mag.sup(&y1.abs());
+            }
             t = t1;
             y = y1;
             f0 = f1;
-            h = (h * ctl.factor(err, rejected_last)).min(h_max);
+            h = (h * ctl.accepted_factor(stepper, err, err_prev, rejected_last)).min(h_max);
+            err_prev = err.max(1e-4);
             rejected_last = false;
         } else {
             stats.rejected += 1;
-            h *= ctl.factor(err, true);
+            h *= ctl.rejected_factor(stepper, err);
             rejected_last = true;
         }
     }
@@ -354,20 +510,43 @@ impl Control {
         }
     }
 
-    /// Factor by which to scale the step after an error of norm `err`:
-    /// `0.9 err^(-1/4)`, clamped. The exponent is 1/(q+1) for RODAS4's
-    /// third-order estimate; for Dormand-Prince (1/5 by the same rule) 1/4 was
-    /// measured to take 2 to 11 % fewer evaluations on the paper's points
-    /// (`--bin floor`), and the 1/4 power costs two square roots, not a `pow`.
+    /// Factor by which to scale the step after an accepted step of error
+    /// norm `err` (the previous accepted one `err_prev`): the PI control of
+    /// Gustafsson as in Hairer's codes, `0.9 err^-(a - 0.75 b) err_prev^b`
+    /// clamped to [0.2, 5] (to 1 right after a rejection). `a` is 1/(q+1)
+    /// for an error estimate of order q (DOP853: 7; RODAS4: 3); for
+    /// Dormand-Prince 5 (order 4) `a` = 1/4 rather than 1/5, measured to take
+    /// fewer evaluations here. `b` is 0.04 for DOP853 and 0.08 for
+    /// Dormand-Prince 5 (0 for RODAS4, plain I control): with `b` = 0 a
+    /// fifth of the explicit steps were rejected, because the local error of
+    /// an oscillation varies with its phase by more than a factor of ten
+    /// from one step to the next (measured by `--bin floor`).
     #[inline]
-    fn factor(&self, err: f64, rejected_last: bool) -> f64 {
+    fn accepted_factor(
+        &self,
+        stepper: Stepper,
+        err: f64,
+        err_prev: f64,
+        rejected_last: bool,
+    ) -> f64 {
+        let (a, b) = stepper.control_exponents();
         let fac = if err == 0.0 {
             5.0
+        } else if b == 0.0 {
+            0.9 * err.powf(-a)
         } else {
-            0.9 / err.sqrt().sqrt()
+            0.9 * err.powf(-(a - 0.75 * b)) * err_prev.powf(b)
         };
         let hi = if rejected_last { 1.0 } else { 5.0 };
         fac.clamp(0.2, hi)
+    }
+
+    /// Factor by which to shrink the step after a rejection: `0.9 err^-a`,
+    /// at least 0.2.
+    #[inline]
+    fn rejected_factor(&self, stepper: Stepper, err: f64) -> f64 {
+        let (a, _) = stepper.control_exponents();
+        (0.9 * err.powf(-a)).clamp(0.2, 1.0)
     }
 
     fn guard(&self, t: f64, h: f64, stats: &SolverStats) -> Result<(), SolveError> {
