@@ -11,7 +11,12 @@
 //!   for the severity.
 //!
 //! Time fractions are measured between located crossings; means of WOB, TOB,
-//! bit power and ROP use Simpson's rule on each step.
+//! bit power and ROP use Simpson's rule on each step, with WOB and TOB
+//! recovered from the interpolated motion through the equations of motion
+//! ([`DrillString::forces_from_motion`]): no force evaluation. The gap is
+//! evaluated at the step ends, at the located minima of x (for the smallest
+//! gap), and at the midpoint only where a bound on its rate says contact
+//! could change within the step.
 
 use serde::{Deserialize, Serialize};
 
@@ -125,8 +130,9 @@ pub struct SummaryObserver {
     pub turned_rad: f64,
     rop_c1: f64,
     rop_c2: f64,
-    /// Samples and gap at the end of the last step (the next step's start).
-    last_end: Option<(f64, [f64; 4], f64)>,
+    /// Time and gap (less the bounce threshold) at the end of the last step
+    /// (the next step's start).
+    last_end: Option<(f64, f64)>,
 }
 
 impl SummaryObserver {
@@ -157,16 +163,13 @@ impl SummaryObserver {
         self.w_range.1 = self.w_range.1.max(w);
     }
 
-    /// WOB, TOB, bit power and eq. 8 ROP at (t, y), and the gap less the
-    /// bounce threshold: one force evaluation.
-    fn point(&self, sys: &DrillString, t: f64, y: &State) -> ([f64; 4], f64) {
-        let f = sys.forces(t, y);
+    /// WOB, TOB, bit power and eq. 8 ROP at (y, y'), from the equations
+    /// of motion (no force evaluation).
+    fn point(&self, sys: &DrillString, y: &State, f: &State) -> [f64; 4] {
+        let (wob, tob) = sys.forces_from_motion(y, f);
         let w = y[3];
-        let rop = (self.rop_c1 * f.wob_n * w.max(0.0).sqrt() + self.rop_c2).max(0.0);
-        (
-            [f.wob_n, f.tob_n_m, f.tob_n_m * w, rop],
-            f.gap_m - self.bounce_g,
-        )
+        let rop = (self.rop_c1 * wob * w.max(0.0).sqrt() + self.rop_c2).max(0.0);
+        [wob, tob, tob * w, rop]
     }
 }
 
@@ -229,26 +232,48 @@ impl StepObserver for SummaryObserver {
             return;
         }
         let a = s.t0.max(self.t_from);
-        let ya = if a == s.t0 { s.y0 } else { s.at(a) };
-        let m = 0.5 * (a + s.t1);
-        let ym = s.at(m);
-        let pts = [(a, ya), (m, ym), (s.t1, s.y1)];
-        let gap = |t: f64, y: &State| sys.gap(t, y) - self.bounce_g;
-        let start = match self.last_end {
-            Some((t, q, g)) if t == a => (q, g),
-            _ => self.point(sys, a, &ya),
+        let rate = |t: f64| State::from_fn(|k, _| s.component_rate_at(k, t));
+        let (ya, fa) = if a == s.t0 {
+            (s.y0, s.f0)
+        } else {
+            (s.at(a), rate(a))
         };
-        let mid = self.point(sys, m, &ym);
-        let end = self.point(sys, s.t1, &s.y1);
-        self.last_end = Some((s.t1, end.0, end.1));
-        let gaps = [start.1, mid.1, end.1];
+        let m = 0.5 * (a + s.t1);
+        let (ym, fm) = (s.at(m), rate(m));
+        let pts = [(a, ya, fa), (m, ym, fm), (s.t1, s.y1, s.f1)];
+        let gap = |t: f64, y: &State| sys.gap(t, y) - self.bounce_g;
+        let g_start = match self.last_end {
+            Some((t, g)) if t == a => g,
+            _ => gap(a, &ya),
+        };
+        let g_end = gap(s.t1, &s.y1);
+        self.last_end = Some((s.t1, g_end));
+        // The gap at the midpoint only where contact could change within the
+        // step: |g'| <= |x'| + s0 n_b |w|, bounded with twice the largest of
+        // the three samples, over half the step.
+        let rate_bound = 2.0
+            * pts
+                .iter()
+                .map(|(_, y, _)| y[1].abs() + sys.s0 * sys.n_b * y[3].abs())
+                .fold(0.0, f64::max);
+        let reach = rate_bound * 0.5 * (s.t1 - a);
+        let g_mid = if g_start.min(g_end) > reach {
+            None
+        } else {
+            Some(gap(m, &ym))
+        };
         for k in 0..2 {
-            let (t0, y0) = pts[k];
-            let (t1, y1) = pts[k + 1];
-            // Maxima of x: v goes from positive to non-positive.
-            if y0[1] > 0.0 && y1[1] <= 0.0 {
+            let (t0, y0, _) = pts[k];
+            let (t1, y1, _) = pts[k + 1];
+            // Maxima of x: v goes from positive to non-positive; minima the
+            // other way (where the gap is smallest, up to the profile).
+            if (y0[1] > 0.0) != (y1[1] > 0.0) {
                 let tr = find_root(t0, t1, y0[1], y1[1], |t| s.component_at(1, t));
-                self.x_max.push((tr, s.component_at(0, tr)));
+                if y0[1] > 0.0 {
+                    self.x_max.push((tr, s.component_at(0, tr)));
+                } else {
+                    self.min_gap_m = self.min_gap_m.min(sys.gap(tr, &s.at(tr)));
+                }
             }
             let (dt, entered) =
                 time_below(t0, t1, y0[3] - self.stick_w, y1[3] - self.stick_w, |t| {
@@ -256,36 +281,34 @@ impl StepObserver for SummaryObserver {
                 });
             self.stick_time_s += dt;
             self.stick_entries += u64::from(entered);
-            let (dt, lost) = time_below(t0, t1, gaps[k], gaps[k + 1], |t| gap(t, &s.at(t)));
+            let (ga, gb) = match (k, g_mid) {
+                (0, Some(g)) => (g_start, g),
+                (_, Some(g)) => (g, g_end),
+                // Both ends beyond reach: no crossing in either half.
+                (_, None) => (g_start, g_end),
+            };
+            let (dt, lost) = time_below(t0, t1, ga, gb, |t| gap(t, &s.at(t)));
             self.bounce_time_s += dt;
             self.contact_losses += u64::from(lost);
         }
         // Extremes of the bit speed: the half ends, and where the
         // interpolant's w' changes sign inside a half.
-        let dw = [
-            if a == s.t0 {
-                s.f0[3]
-            } else {
-                s.component_rate_at(3, a)
-            },
-            s.component_rate_at(3, m),
-            s.f1[3],
-        ];
-        for (_, y) in &pts {
+        for (_, y, _) in &pts {
             self.include_w(y[3]);
         }
         for k in 0..2 {
-            if (dw[k] > 0.0) != (dw[k + 1] > 0.0) {
-                let tr = find_root(pts[k].0, pts[k + 1].0, dw[k], dw[k + 1], |t| {
+            let (d0, d1) = (pts[k].2[3], pts[k + 1].2[3]);
+            if (d0 > 0.0) != (d1 > 0.0) {
+                let tr = find_root(pts[k].0, pts[k + 1].0, d0, d1, |t| {
                     s.component_rate_at(3, t)
                 });
                 self.include_w(s.component_at(3, tr));
             }
         }
-        for g in gaps {
+        for g in [Some(g_start), g_mid, Some(g_end)].into_iter().flatten() {
             self.min_gap_m = self.min_gap_m.min(g + self.bounce_g);
         }
-        let q = [start.0, mid.0, end.0];
+        let q = pts.map(|(_, y, f)| self.point(sys, &y, &f));
         let len = s.t1 - a;
         for (i, acc) in self.integrals.iter_mut().enumerate() {
             *acc += len / 6.0 * (q[0][i] + 4.0 * q[1][i] + q[2][i]);

@@ -83,6 +83,9 @@ pub struct DrillString {
     pub cutting: CuttingTorque,
     /// Depth of cut used in the cutting torque, m.
     pub delta_c_m: f64,
+    /// 1 / m_a, 1/kg, and 1 / I_t, 1/(kg m^2): the right-hand side multiplies.
+    inv_m: f64,
+    inv_i: f64,
 }
 
 /// Weights of the friction and cutting terms as functions of the gap, and
@@ -130,6 +133,8 @@ impl DrillString {
             contact: p.laws.contact,
             cutting: p.laws.cutting,
             delta_c_m,
+            inv_m: 1.0 / props.m_a_kg,
+            inv_i: 1.0 / props.i_t_kg_m2,
         }
     }
 
@@ -232,23 +237,46 @@ impl DrillString {
         let f = self.forces(t, y);
         Vector4::new(
             y[1],
-            (self.f_0_n - self.c_a * y[1] - p.k_a_n_per_m * y[0] - f.wob_n) / p.m_a_kg,
+            (self.f_0_n - self.c_a * y[1] - p.k_a_n_per_m * y[0] - f.wob_n) * self.inv_m,
             y[3] - self.omega,
-            (-self.c_t * y[3] - p.k_t_n_m_per_rad * y[2] - f.tob_n_m) / p.i_t_kg_m2,
+            (-self.c_t * y[3] - p.k_t_n_m_per_rad * y[2] - f.tob_n_m) * self.inv_i,
+        )
+    }
+
+    /// WOB (N) and TOB (N m) recovered from the state and its rate through
+    /// the equations of motion (the inverse of [`DrillString::rhs`]):
+    /// `WOB = F_0 - c_a x' - k_a x - m x''` and `TOB = -c_t w - k_t theta -
+    /// I w'`. Exact, up to rounding, when `f` is the right-hand side at `y`;
+    /// observers use it at interpolated points with the interpolant's rate,
+    /// which needs neither the sine of the profile nor the friction law.
+    #[inline]
+    pub fn forces_from_motion(&self, y: &State, f: &State) -> (f64, f64) {
+        let p = &self.props;
+        (
+            self.f_0_n - self.c_a * y[1] - p.k_a_n_per_m * y[0] - p.m_a_kg * f[1],
+            -self.c_t * y[3] - p.k_t_n_m_per_rad * y[2] - p.i_t_kg_m2 * f[3],
         )
     }
 
     /// An upper bound of the stiffness rate `|d w' / d w|` at (t, y), 1/s:
     /// the torsional row's diagonal of the Jacobian, which the friction's
     /// direction factor makes about `1e4 1/s` in stick and small elsewhere.
-    /// The contact weights are bounded with the gap's upper bound
-    /// `x + s0` (no sine), so it is cheaper than [`DrillString::rhs_jac`].
+    /// The contact weights are bounded with the gap's upper bound `x + s0`
+    /// (no sine) and the direction factor by 1 (no arctangent), so it costs
+    /// a few multiplications.
     #[inline]
     pub fn stiff_rate(&self, _t: f64, y: &State) -> f64 {
+        let w = y[3];
         let wt = self.weights(y[0] + self.s0);
-        let (_, dmu, _, dc) = self.speed_terms(y[3]);
-        (self.c_t + wt.wf * self.r_f * dmu.abs() + wt.wc * self.r_cut * dc.abs())
-            / self.props.i_t_kg_m2
+        let ds = direction_factor_dw(self.eps, w).abs();
+        let (m, dm) = friction_magnitude(self.friction, self.mu_e, self.mu_d, self.tau, w);
+        // |d(s m)/dw| <= |ds| m + |dm| since |s| <= 1.
+        let dmu = ds * m.abs() + dm.abs();
+        let dc = match self.cutting {
+            CuttingTorque::Regularised => ds,
+            CuttingTorque::Printed => 0.0,
+        };
+        (self.c_t + wt.wf * self.r_f * dmu + wt.wc * self.r_cut * dc) * self.inv_i
     }
 
     /// The right-hand side together with its analytic Jacobian `df/dy` and
@@ -269,9 +297,9 @@ impl DrillString {
         let (m, i) = (p.m_a_kg, p.i_t_kg_m2);
         let f = Vector4::new(
             y[1],
-            (self.f_0_n - self.c_a * y[1] - p.k_a_n_per_m * y[0] - wt.wob) / m,
+            (self.f_0_n - self.c_a * y[1] - p.k_a_n_per_m * y[0] - wt.wob) * self.inv_m,
             y[3] - self.omega,
-            (-self.c_t * y[3] - p.k_t_n_m_per_rad * y[2] - tob) / i,
+            (-self.c_t * y[3] - p.k_t_n_m_per_rad * y[2] - tob) * self.inv_i,
         );
         #[rustfmt::skip]
         let j = Matrix4::new(

@@ -378,7 +378,7 @@ pub fn integrate(
     stats.rhs_evals += 1;
     let mut h = opts.initial_step_s.min(h_max);
     let mut rejected_last = false;
-    let mut err_prev = 1e-4f64;
+    let mut ln_err_prev = 1e-4f64.ln();
     let running = opts.error_scale == ErrorScale::RunningMax;
     let mut mag = if running { y.abs() } else { State::zeros() };
     while t < t_end {
@@ -482,8 +482,8 @@ pub fn integrate(
             t = t1;
             y = y1;
             f0 = f1;
-            h = (h * ctl.accepted_factor(stepper, err, err_prev, rejected_last)).min(h_max);
-            err_prev = err.max(1e-4);
+            h = (h * ctl.accepted_factor(stepper, err, ln_err_prev, rejected_last)).min(h_max);
+            ln_err_prev = err.max(1e-4).ln();
             rejected_last = false;
         } else {
             stats.rejected += 1;
@@ -511,7 +511,8 @@ impl Control {
     }
 
     /// Factor by which to scale the step after an accepted step of error
-    /// norm `err` (the previous accepted one `err_prev`): the PI control of
+    /// norm `err` (the log of the previous accepted one, at least 1e-4,
+    /// `ln_err_prev`): the PI control of
     /// Gustafsson as in Hairer's codes, `0.9 err^-(a - 0.75 b) err_prev^b`
     /// clamped to [0.2, 5] (to 1 right after a rejection). `a` is 1/(q+1)
     /// for an error estimate of order q (DOP853: 7; RODAS4: 3); for
@@ -526,16 +527,15 @@ impl Control {
         &self,
         stepper: Stepper,
         err: f64,
-        err_prev: f64,
+        ln_err_prev: f64,
         rejected_last: bool,
     ) -> f64 {
         let (a, b) = stepper.control_exponents();
         let fac = if err == 0.0 {
             5.0
-        } else if b == 0.0 {
-            0.9 * err.powf(-a)
         } else {
-            0.9 * err.powf(-(a - 0.75 * b)) * err_prev.powf(b)
+            // One logarithm and one exponential instead of two powers.
+            0.9 * (b * ln_err_prev - (a - 0.75 * b) * err.ln()).exp()
         };
         let hi = if rejected_last { 1.0 } else { 5.0 };
         fac.clamp(0.2, hi)
