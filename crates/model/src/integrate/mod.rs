@@ -310,22 +310,25 @@ impl<O: StepObserver + ?Sized> StepObserver for &mut O {
     }
 }
 
-/// The tolerance scale of each component, `atol + rtol max(|y0|, |y1|, m)`
-/// with `m` the running magnitude (zero for [`ErrorScale::Step`]).
+/// The inverse of each component's tolerance scale, `1 / (atol + rtol
+/// max(|y0|, |y1|, m))` with `m` the running magnitude (zero for
+/// [`ErrorScale::Step`]).
 #[inline]
-fn scale(y0: &State, y1: &State, mag: &State, rtol: f64, atol: &State) -> State {
-    State::from_fn(|k, _| atol[k] + rtol * y0[k].abs().max(y1[k].abs()).max(mag[k]))
+fn inv_scale(y0: &State, y1: &State, mag: &State, rtol: f64, atol: &State) -> State {
+    State::from_fn(|k, _| 1.0 / (atol[k] + rtol * y0[k].abs().max(y1[k].abs()).max(mag[k])))
 }
 
-/// Weighted RMS norm of `err` against the scale `sc`.
+/// Square of the weighted RMS norm of `err` (`inv_sc`: inverse scales).
+/// The driver works with squared norms: the acceptance test and the step
+/// proposal need no square root.
 #[inline]
-fn rms_norm(err: &State, sc: &State) -> f64 {
+fn rms_norm_sq(err: &State, inv_sc: &State) -> f64 {
     let mut s = 0.0;
     for k in 0..4 {
-        let e = err[k] / sc[k];
+        let e = err[k] * inv_sc[k];
         s += e * e;
     }
-    (s / 4.0).sqrt()
+    s / 4.0
 }
 
 /// Which method takes a step, and so which error exponent proposes the next.
@@ -378,7 +381,9 @@ pub fn integrate(
     stats.rhs_evals += 1;
     let mut h = opts.initial_step_s.min(h_max);
     let mut rejected_last = false;
-    let mut ln_err_prev = 1e-4f64.ln();
+    let mut ln_err_prev = LN_ERR_FLOOR;
+    // DOP853's stages, reused by every step (its dense output reads them).
+    let mut stages: dop853::Stages = [State::zeros(); 13];
     let running = opts.error_scale == ErrorScale::RunningMax;
     let mut mag = if running { y.abs() } else { State::zeros() };
     while t < t_end {
@@ -399,8 +404,7 @@ pub fn integrate(
         };
         let dense = t + h >= obs.needed_from_s();
         let mut tail = [State::zeros(); 4];
-        let mut stages = None;
-        let (y1, err, f1) = match stepper {
+        let (y1, err2, f1) = match stepper {
             Stepper::Rodas4 => {
                 let (f, jac, ft) = sys.rhs_jac(t, &y);
                 stats.jac_evals += 1;
@@ -409,34 +413,26 @@ pub fn integrate(
                 let Some((y1, e)) = rodas4::step(sys, t, &y, &f, &jac, &ft, h) else {
                     return Err(SolveError::Singular { t_s: t });
                 };
-                (
-                    y1,
-                    rms_norm(&e, &scale(&y, &y1, &mag, ctl.rtol, &ctl.atol)),
-                    None,
-                )
+                let err2 = rms_norm_sq(&e, &inv_scale(&y, &y1, &mag, ctl.rtol, &ctl.atol));
+                (y1, err2, None)
             }
             Stepper::Dopri5 => {
                 stats.rhs_evals += dopri5::RHS_PER_STEP;
                 let (y1, k7, e, q) = dopri5::step(sys, t, &y, &f0, h, dense);
                 tail[0] = q;
-                (
-                    y1,
-                    rms_norm(&e, &scale(&y, &y1, &mag, ctl.rtol, &ctl.atol)),
-                    Some(k7),
-                )
+                let err2 = rms_norm_sq(&e, &inv_scale(&y, &y1, &mag, ctl.rtol, &ctl.atol));
+                (y1, err2, Some(k7))
             }
             Stepper::Dop853 => {
                 stats.rhs_evals += dop853::RHS_PER_STEP;
-                let (y1, k, e5, e3) = dop853::step(sys, t, &y, &f0, h);
-                let sc = scale(&y, &y1, &mag, ctl.rtol, &ctl.atol);
-                let err = dop853::error_norm(&e5, &e3, &sc, h);
-
-                let f1 = k[12];
-                stages = Some(k);
-                (y1, err, Some(f1))
+                stages[0] = f0;
+                let (y1, e5, e3) = dop853::step(sys, t, &y, &mut stages, h);
+                let inv_sc = inv_scale(&y, &y1, &mag, ctl.rtol, &ctl.atol);
+                let err2 = dop853::error_norm_sq(&e5, &e3, &inv_sc, h);
+                (y1, err2, Some(stages[12]))
             }
         };
-        if !err.is_finite() || !finite(&y1) {
+        if !err2.is_finite() || !finite(&y1) {
             stats.rejected += 1;
             h *= 0.1;
             rejected_last = true;
@@ -445,7 +441,9 @@ pub fn integrate(
             }
             continue;
         }
-        if err <= 1.0 {
+        // ln of the error norm (the controller's input), from its square.
+        let ln_err = 0.5 * err2.ln();
+        if err2 <= 1.0 {
             let t1 = if last { t_end } else { t + h };
             let f1 = match f1 {
                 Some(f) => f,
@@ -458,9 +456,9 @@ pub fn integrate(
                 return Err(SolveError::NonFinite { t_s: t1 });
             }
             if t1 >= obs.needed_from_s() {
-                if let Some(k) = &stages {
+                if stepper == Stepper::Dop853 {
                     stats.rhs_evals += dop853::RHS_PER_DENSE;
-                    tail = dop853::dense(sys, t, &y, k, h);
+                    tail = dop853::dense(sys, t, &y, &stages, h);
                 }
                 obs.step(
                     sys,
@@ -482,17 +480,21 @@ pub fn integrate(
             t = t1;
             y = y1;
             f0 = f1;
-            h = (h * ctl.accepted_factor(stepper, err, ln_err_prev, rejected_last)).min(h_max);
-            ln_err_prev = err.max(1e-4).ln();
+            h = (h * ctl.accepted_factor(stepper, ln_err, ln_err_prev, rejected_last)).min(h_max);
+            ln_err_prev = ln_err.max(LN_ERR_FLOOR);
             rejected_last = false;
         } else {
             stats.rejected += 1;
-            h *= ctl.rejected_factor(stepper, err);
+            h *= ctl.rejected_factor(stepper, ln_err);
             rejected_last = true;
         }
     }
     Ok(y)
 }
+
+/// ln(1e-4): the smallest previous error the PI control remembers (Hairer's
+/// `facold`).
+const LN_ERR_FLOOR: f64 = -9.210_340_371_976_184;
 
 /// Shared step-size bookkeeping: checks and the proposal of the next step.
 struct Control {
@@ -511,8 +513,8 @@ impl Control {
     }
 
     /// Factor by which to scale the step after an accepted step of error
-    /// norm `err` (the log of the previous accepted one, at least 1e-4,
-    /// `ln_err_prev`): the PI control of
+    /// norm `err` (given as `ln_err`; the previous accepted one, at least
+    /// 1e-4, as `ln_err_prev`): the PI control of
     /// Gustafsson as in Hairer's codes, `0.9 err^-(a - 0.75 b) err_prev^b`
     /// clamped to [0.2, 5] (to 1 right after a rejection). `a` is 1/(q+1)
     /// for an error estimate of order q (DOP853: 7; RODAS4: 3); for
@@ -526,17 +528,14 @@ impl Control {
     fn accepted_factor(
         &self,
         stepper: Stepper,
-        err: f64,
+        ln_err: f64,
         ln_err_prev: f64,
         rejected_last: bool,
     ) -> f64 {
         let (a, b) = stepper.control_exponents();
-        let fac = if err == 0.0 {
-            5.0
-        } else {
-            // One logarithm and one exponential instead of two powers.
-            0.9 * (b * ln_err_prev - (a - 0.75 * b) * err.ln()).exp()
-        };
+        // One exponential instead of two powers (ln_err = -inf gives +inf
+        // here, 5 after the clamp).
+        let fac = 0.9 * (b * ln_err_prev - (a - 0.75 * b) * ln_err).exp();
         let hi = if rejected_last { 1.0 } else { 5.0 };
         fac.clamp(0.2, hi)
     }
@@ -544,9 +543,9 @@ impl Control {
     /// Factor by which to shrink the step after a rejection: `0.9 err^-a`,
     /// at least 0.2.
     #[inline]
-    fn rejected_factor(&self, stepper: Stepper, err: f64) -> f64 {
+    fn rejected_factor(&self, stepper: Stepper, ln_err: f64) -> f64 {
         let (a, _) = stepper.control_exponents();
-        (0.9 * err.powf(-a)).clamp(0.2, 1.0)
+        (0.9 * (-a * ln_err).exp()).clamp(0.2, 1.0)
     }
 
     fn guard(&self, t: f64, h: f64, stats: &SolverStats) -> Result<(), SolveError> {
