@@ -3,8 +3,8 @@
 
 The same equations (C1 contact blend, Stribeck friction with a floor,
 regularised cutting torque, eq. 8-9 depth of cut), the same parameters (read
-from `drillsweep simulate --json`), the same tolerances (rtol 1e-6 and the
-same absolute tolerances), integrated with scipy's solve_ivp (LSODA, Radau
+from `drillsweep simulate --json`), the same tolerances (drillsweep's default
+rtol, or DRILLSWEEP_RTOL, and the same absolute tolerances), integrated with scipy's solve_ivp (LSODA, Radau
 and BDF, the last two with the analytic Jacobian) from rest over 200 s. The
 steady-state summaries (150-200 s) are compared with drillsweep's, and the
 time per case is measured in the same run.
@@ -35,14 +35,17 @@ POINTS = [  # name, depth m, rpm, klbf, k_c N/m
 # Not a paper point: a case that sticks with the default parameters, so that
 # the stiff stick phase is compared too (reported apart from the target).
 EXTRA = [("stick_slip_reference", 1500, 40.0, 15.0, 6e6)]
-DURATION, TRANSIENT, RTOL = 200.0, 150.0, 1e-6
+DURATION, TRANSIENT = 200.0, 150.0
+# drillsweep's default relative tolerance unless DRILLSWEEP_RTOL is set; both
+# sides use it (and the same absolute tolerances).
+RTOL = float(os.environ.get("DRILLSWEEP_RTOL", "nan"))
 STICK_W = 4e-4
 
 
 def drillsweep(depth, rpm, klbf, kc):
     args = [str(BIN), "simulate", "--depth-m", str(depth), "--rpm", str(rpm), "--wob-klbf", str(klbf),
             "--kc-n-per-m", str(kc), "--json", "--no-plot", "--duration-s", str(DURATION),
-            "--transient-s", str(TRANSIENT), "--rtol", str(RTOL)]
+            "--transient-s", str(TRANSIENT)] + ([] if math.isnan(RTOL) else ["--rtol", str(RTOL)])
     best, out = math.inf, None
     for _ in range(5):
         out = json.loads(subprocess.run(args, check=True, capture_output=True, text=True).stdout)
@@ -116,10 +119,10 @@ class Model:
         ])
 
 
-def scipy_case(model, y0, method):
+def scipy_case(model, y0, method, rtol):
     vmax = lambda t, y: y[1]
     vmax.direction = -1
-    kw = dict(method=method, rtol=RTOL, atol=[1e-10, 1e-9, 1e-8, 1e-7], events=[vmax], dense_output=True)
+    kw = dict(method=method, rtol=rtol, atol=[1e-10, 1e-9, 1e-8, 1e-7], events=[vmax], dense_output=True)
     if method in ("Radau", "BDF"):
         kw["jac"] = model.jac
     t0 = time.perf_counter()
@@ -140,6 +143,9 @@ def scipy_case(model, y0, method):
 def main():
     if not BIN.exists():
         subprocess.run(["cargo", "build", "--release", "--locked"], cwd=ROOT, check=True)
+    global RTOL
+    if math.isnan(RTOL):
+        RTOL = drillsweep(*POINTS[0][1:])[0]["solver"]["rtol"]
     print(f"rtol {RTOL}, {DURATION:.0f} s from rest, steady window from {TRANSIENT:.0f} s; times are the best of repeated runs")
     print()
     print("| case | drillsweep (ms) | method | scipy (s) | ratio | regime agrees | mean x_max diff (m) | x maxima (ds, scipy) |")
@@ -152,7 +158,7 @@ def main():
         y0 = [p["operating"]["f_b_n"] / p["formation"]["k_c_n_per_m"], 0.0, 0.0, 0.0]
         best = math.inf
         for method in ("LSODA", "Radau", "BDF"):
-            r, wall = scipy_case(model, y0, method)
+            r, wall = scipy_case(model, y0, method, RTOL)
             best = min(best, wall)
             dmean = abs(np.mean(r["xmax"]) - np.mean(ds["x_max"])) if r["xmax"] else float("nan")
             print(f"| {name} | {t_ds * 1e3:.2f} | {method} | {wall:.2f} | {wall / t_ds:.0f} | "

@@ -159,6 +159,16 @@ fn stick_slip_reference(base: &Params) -> Params {
     drillsweep_model::reference::with_operating_point(base, 1500.0, 40.0, 15.0, 6e6, "shale")
 }
 
+/// A bit-bounce reference: the 1600 m point with a rougher rock surface
+/// (s0 = 0.2 mm); it loses contact a quarter of the time. Its motion is
+/// chaotic (the mean x maximum moves by 2e-5 m between Rodas4 at rtol 1e-9
+/// and 1e-10), so only its regime is a constraint.
+fn bit_bounce_reference(base: &Params) -> Params {
+    let mut p = PAPER_POINTS[2].apply(base);
+    p.formation.s0_m = 2e-4;
+    p
+}
+
 struct Run {
     evals: u64,
     time_s: f64,
@@ -181,11 +191,20 @@ fn main() {
         "stick_slip_reference",
         Case::new(stick_slip_reference(&base), InitialState::Rest),
     ));
+    cases.push((
+        "bit_bounce_reference",
+        Case::new(bit_bounce_reference(&base), InitialState::Rest),
+    ));
     // runs[case][config]
     let mut runs: Vec<Vec<Run>> = Vec::new();
     let mut costs = Vec::new();
     let mut defaults = Vec::new();
-    for (_, case) in &cases {
+    for (ci, (_, case)) in cases.iter().enumerate() {
+        let bound = if ci == PAPER_POINTS.len() + 1 {
+            [f64::INFINITY; 4]
+        } else {
+            STATED
+        };
         costs.push(eval_cost_ns(&case.params));
         let mut rc = case.clone();
         rc.solver.method = Method::Rodas4;
@@ -198,11 +217,11 @@ fn main() {
             Run {
                 evals: s.stats.rhs_evals,
                 time_s: t,
-                accurate: within(&e, &STATED),
+                accurate: within(&e, &bound),
                 errors: e,
             }
         };
-        defaults.push(run(case, 7));
+        defaults.push(run(case, 11));
         runs.push(configs.iter().map(|cfg| run(&cfg.apply(case), 3)).collect());
     }
     let paper = PAPER_POINTS.len();
@@ -240,6 +259,23 @@ fn main() {
     }
     println!();
     println!(
+        "The default's errors against the reference (mean x_max m, severity, stick and bounce fractions):"
+    );
+    println!();
+    for (i, (name, _)) in cases.iter().enumerate() {
+        let e = defaults[i].errors;
+        println!(
+            "- {name}: {:.1e}, {:.1e}, {:.1e}, {:.1e} ({:.2} ms, {} rhs)",
+            e[0],
+            e[1],
+            e[2],
+            e[3],
+            defaults[i].time_s * 1e3,
+            defaults[i].evals
+        );
+    }
+    println!();
+    println!(
         "At the accuracy the default itself reaches (each summary error at most the default's):"
     );
     println!();
@@ -268,7 +304,7 @@ fn main() {
             );
         }
     }
-    // The choice of the default: configurations accurate on all five cases,
+    // The choice of the default: configurations accurate on all six cases,
     // ranked by their worst ratio to the floor over the four paper points.
     let mut ranked: Vec<(f64, usize)> = (0..configs.len())
         .filter(|&j| runs.iter().all(|r| r[j].accurate))
@@ -282,22 +318,25 @@ fn main() {
     ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
     println!();
     println!(
-        "Configurations accurate on all four points and the stick-slip reference, by their worst time / floor over the four points ({} of {}):",
+        "Configurations accurate on all four points and both references, by their worst time / floor over the four points ({} of {}):",
         ranked.len(),
         configs.len()
     );
     println!();
-    println!("| configuration | worst / floor | time per point (ms) | stick-slip reference (ms) |");
-    println!("|---|---|---|---|");
-    for (worst, j) in ranked.iter().take(10) {
+    println!(
+        "| configuration | worst / floor | time per point (ms) | stick-slip reference (ms) | bit-bounce reference (ms) |"
+    );
+    println!("|---|---|---|---|---|");
+    for (worst, j) in ranked.iter().take(16) {
         let times: Vec<String> = (0..paper)
             .map(|i| format!("{:.2}", runs[i][*j].time_s * 1e3))
             .collect();
         println!(
-            "| {} | {worst:.2} | {} | {:.2} |",
+            "| {} | {worst:.2} | {} | {:.2} | {:.2} |",
             configs[*j].label(),
             times.join(", "),
-            runs[paper][*j].time_s * 1e3
+            runs[paper][*j].time_s * 1e3,
+            runs[paper + 1][*j].time_s * 1e3
         );
     }
 }

@@ -77,7 +77,14 @@ pub struct SolverOptions {
     pub auto_explicit: Explicit,
     /// What `rtol` is relative to.
     pub error_scale: ErrorScale,
-    /// Relative tolerance (dimensionless).
+    /// Relative tolerance (dimensionless). The default 3e-5, with
+    /// [`Method::Auto`] on DOP853, the step error scale and a cap of half
+    /// the shortest period, is the configuration with the smallest worst
+    /// time over the floor on the four paper points among the 220 that
+    /// `--bin floor` tries which give every paper point's summary to the
+    /// stated accuracy (1e-7 m on the mean x maximum, 1e-3 on the severity
+    /// and the time fractions) and the stick-slip and bit-bounce references
+    /// their regime (and the first its fractions to 1e-3).
     pub rtol: f64,
     /// Absolute tolerance on x, m.
     pub atol_x_m: f64,
@@ -89,7 +96,10 @@ pub struct SolverOptions {
     pub atol_w_rad_s: f64,
     /// Largest step, s, as a fraction of the shortest period of the case
     /// (free axial, in-contact axial, torsional, and one surface peak). The
-    /// cap keeps events from hiding inside one step.
+    /// cap keeps events from hiding inside one step: the observers look for
+    /// sign changes on each half of a step, so the default 1/2 keeps every
+    /// half within a quarter of the shortest period (at most one crossing of
+    /// an event function that oscillates with it).
     pub max_step_period_fraction: f64,
     /// First trial step, s.
     pub initial_step_s: f64,
@@ -102,13 +112,13 @@ impl Default for SolverOptions {
         Self {
             method: Method::Auto,
             auto_explicit: Explicit::Dop853,
-            error_scale: ErrorScale::RunningMax,
-            rtol: 1e-6,
+            error_scale: ErrorScale::Step,
+            rtol: 3e-5,
             atol_x_m: 1e-10,
             atol_v_m_s: 1e-9,
             atol_twist_rad: 1e-8,
             atol_w_rad_s: 1e-7,
-            max_step_period_fraction: 0.25,
+            max_step_period_fraction: 0.5,
             initial_step_s: 1e-5,
             max_steps: 20_000_000,
         }
@@ -130,16 +140,18 @@ impl SolverOptions {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ErrorScale {
-    /// `max(|y0|, |y1|)` of the step (Hairer's codes). An oscillating
-    /// component passing through zero (the axial velocity, once per
-    /// period) gets a tolerance that collapses to its absolute tolerance
-    /// there, so the accepted step size swings with the phase of the
-    /// oscillation and many steps are rejected.
+    /// `max(|y0|, |y1|)` of the step (Hairer's codes). **Default.** An
+    /// oscillating component passing through zero (the axial velocity,
+    /// once per period) gets a tolerance that shrinks to its absolute
+    /// tolerance there; without the PI control of the step size that made a
+    /// fifth of the explicit steps fail.
     Step,
     /// The largest `|y|` the component has had so far in the run (as in
     /// RKSUITE): relative to the amplitude of the motion, the same at every
-    /// phase. **Default**: fewer rejected steps at the same accuracy of the
-    /// summaries (measured by `--bin floor`).
+    /// phase. With Dormand-Prince 5 it takes fewer steps than `Step` at the
+    /// same accuracy of the summaries; with DOP853 and the PI control it
+    /// needs a tighter rtol for the same accuracy (measured by `--bin
+    /// floor`), so it is not the default.
     RunningMax,
 }
 
