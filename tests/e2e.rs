@@ -355,6 +355,25 @@ fn a_killed_run_resumed_equals_an_uninterrupted_one() {
     );
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
+    // A chunk left empty (as a power loss can leave one: chunks are not
+    // fsynced) is computed again, not trusted.
+    let damaged = std::fs::read_dir(&chunks)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .find(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("cases-")
+        })
+        .expect("a finished chunk");
+    std::fs::OpenOptions::new()
+        .write(true)
+        .open(&damaged)
+        .unwrap()
+        .set_len(0)
+        .unwrap();
     sweep(&d, "g.toml", "cut", &["--resume"]);
     let a = without_wall(&d.join("cut/cases.parquet"));
     let b = without_wall(&d.join("whole/cases.parquet"));

@@ -1,5 +1,6 @@
-//! Criterion benchmarks: the right-hand side alone, and one case at each of
-//! the paper's four operating points with each integrator.
+//! Criterion benchmarks: the right-hand side alone (independent evaluations
+//! and a chain of dependent ones), and one case at each of the paper's four
+//! operating points with each integrator.
 //!
 //! `cargo bench -p drillsweep-bench` (full), or with
 //! `DRILLSWEEP_BENCH_SHORT=1` a short variant (20 s of simulated time, fewer
@@ -25,6 +26,19 @@ fn rhs(c: &mut Criterion) {
     c.bench_function("rhs_jac", |b| {
         b.iter(|| sys.rhs_jac(black_box(1.3), black_box(&y)))
     });
+    // 1,000 evaluations, each on a state that depends on the previous
+    // result, as the stages of an integrator are: the latency, which is what
+    // `--bin floor` charges per evaluation (divide the time by 1,000).
+    c.bench_function("rhs_chained_x1000", |b| {
+        b.iter(|| {
+            let mut yc = y;
+            for i in 0..1000 {
+                let f = sys.rhs(black_box(100.0 + f64::from(i) * 0.05), &yc);
+                yc += f * 1e-12;
+            }
+            yc
+        })
+    });
 }
 
 fn cases(c: &mut Criterion) {
@@ -37,7 +51,7 @@ fn cases(c: &mut Criterion) {
         g.sample_size(20);
     }
     for pt in PAPER_POINTS {
-        for method in [Method::Auto, Method::Rodas4, Method::Dopri5] {
+        for method in [Method::Auto, Method::Rodas4, Method::Dopri5, Method::Dop853] {
             let mut case = Case::new(pt.apply(&Params::default()), InitialState::Rest);
             case.solver.method = method;
             if short() {

@@ -6,8 +6,8 @@ fn main() {
     let mut p = Params::default();
     p.operating.omega_mr_rad_s = rpm_to_rad_s(40.0);
     p.operating.f_b_n = klbf_to_n(15.0);
-    for method in [Method::Auto, Method::Rodas4, Method::Dopri5] {
-        for rtol in [1e-5, 1e-6] {
+    for method in [Method::Auto, Method::Rodas4, Method::Dopri5, Method::Dop853] {
+        for rtol in [3e-5, 1e-6] {
             let mut case = Case::new(p.clone(), InitialState::Rest);
             case.solver.method = method;
             case.solver.rtol = rtol;

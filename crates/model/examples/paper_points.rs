@@ -27,7 +27,7 @@ fn main() {
             ("rest", InitialState::Rest),
             ("rotating", InitialState::Rotating),
         ] {
-            for method in [Method::Auto, Method::Rodas4, Method::Dopri5] {
+            for method in [Method::Auto, Method::Rodas4, Method::Dopri5, Method::Dop853] {
                 let mut case = Case::new(pt.apply(&base), start);
                 case.solver.method = method;
                 let t = Instant::now();

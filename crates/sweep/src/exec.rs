@@ -15,7 +15,7 @@ use serde_json::{Value, json};
 
 use crate::plan::{CaseInput, Plan, UnitKind};
 use crate::table::{
-    CaseRow, cases_frame, concat_parquet, maxima_frame, maxima_rows, write_parquet,
+    CaseRow, cases_frame, concat_parquet, maxima_frame, maxima_rows, parquet_readable, write_chunk,
 };
 
 /// A shard: this process runs the units with `index % count == index_k`.
@@ -300,7 +300,12 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
     let pending: Vec<usize> = mine
         .iter()
         .copied()
-        .filter(|&i| !chunk_path(&chunks, "cases", i).exists())
+        .filter(|&i| {
+            // Done: both chunks complete (a power loss can leave a renamed
+            // but empty file; such a unit runs again).
+            !(parquet_readable(&chunk_path(&chunks, "cases", i))
+                && parquet_readable(&chunk_path(&chunks, "maxima", i)))
+        })
         .collect();
     let already: u64 = planned
         - pending
@@ -332,10 +337,10 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
             let rows = run_unit(plan, &plan.units[u]);
             let failed = rows.iter().filter(|r| r.result.is_err()).count() as u64;
             let mut m = maxima_frame(&maxima_rows(&rows))?;
-            write_parquet(&chunk_path(&chunks, "maxima", u), &mut m)?;
+            write_chunk(&chunk_path(&chunks, "maxima", u), &mut m)?;
             let mut c = cases_frame(&rows, extra, plan.is_depth)?;
             // The cases chunk is written last: its presence marks the unit done.
-            write_parquet(&chunk_path(&chunks, "cases", u), &mut c)?;
+            write_chunk(&chunk_path(&chunks, "cases", u), &mut c)?;
             let f = failures.fetch_add(failed, Ordering::Relaxed) + failed;
             bar.inc(rows.len() as u64);
             if f > 0 {
@@ -355,21 +360,25 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
         .map(|&i| chunk_path(&chunks, "maxima", i))
         .collect();
     let mut failed = 0u64;
-    let done = concat_parquet(
-        &case_chunks,
-        &cases_file,
-        cases_frame(&[], extra, plan.is_depth)?,
-        |df| {
-            failed += df
-                .column("status")?
-                .str()?
-                .iter()
-                .filter(|s| *s == Some("error"))
-                .count() as u64;
-            Ok(())
-        },
-    )? as u64;
-    concat_parquet(&max_chunks, &maxima_file, maxima_frame(&[])?, |_| Ok(()))?;
+    // On the run's pool, so that --threads holds for the merge too.
+    let done = pool.install(|| -> Result<u64> {
+        let done = concat_parquet(
+            &case_chunks,
+            &cases_file,
+            cases_frame(&[], extra, plan.is_depth)?,
+            |df| {
+                failed += df
+                    .column("status")?
+                    .str()?
+                    .iter()
+                    .filter(|s| *s == Some("error"))
+                    .count() as u64;
+                Ok(())
+            },
+        )? as u64;
+        concat_parquet(&max_chunks, &maxima_file, maxima_frame(&[])?, |_| Ok(()))?;
+        Ok(done)
+    })?;
     manifest["status"] = json!("complete");
     manifest["cases"] = json!({ "planned": planned, "done": done, "failed": failed, "total_in_sweep": plan.total_cases });
     manifest["finished_at"] = json!(iso_time(SystemTime::now()));

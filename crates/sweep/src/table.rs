@@ -3,6 +3,9 @@
 //! renamed when complete, so a partial file never looks whole.
 
 use std::fs::File;
+use std::io::{BufWriter, Write};
+
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
@@ -238,23 +241,51 @@ pub fn tmp_path(path: &Path) -> PathBuf {
     PathBuf::from(s)
 }
 
-fn writer(file: File) -> ParquetWriter<File> {
-    ParquetWriter::new(file)
+fn writer<W: Write>(w: W) -> ParquetWriter<W> {
+    ParquetWriter::new(w)
         .with_compression(ParquetCompression::Zstd(None))
         .set_parallel(false)
 }
 
 /// Writes a frame to `path` atomically (temporary name, fsync, rename).
 pub fn write_parquet(path: &Path, df: &mut DataFrame) -> Result<()> {
+    write_parquet_with(path, df, true)
+}
+
+/// Writes a sweep's chunk file atomically (temporary name, rename) without
+/// the fsync: a killed or crashed process loses nothing (the kernel holds
+/// the written data and the rename is atomic), and a chunk damaged by a
+/// power loss is found unreadable on `--resume` ([`parquet_readable`]) and
+/// computed again. The fsync cost a millisecond per chunk, the largest part
+/// of the serial overhead of a short sweep (`scripts/bench-sweeps.sh`).
+pub fn write_chunk(path: &Path, df: &mut DataFrame) -> Result<()> {
+    write_parquet_with(path, df, false)
+}
+
+fn write_parquet_with(path: &Path, df: &mut DataFrame, sync: bool) -> Result<()> {
     let tmp = tmp_path(path);
     let f = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    writer(f.try_clone()?)
+    // Buffered: the encoder writes in many small pieces.
+    let mut bw = BufWriter::new(f.try_clone()?);
+    writer(&mut bw)
         .finish(df)
         .map_err(anyhow::Error::from)
         .with_context(|| format!("cannot write {}", tmp.display()))?;
-    f.sync_all()?;
+    bw.flush()
+        .with_context(|| format!("cannot write {}", tmp.display()))?;
+    if sync {
+        f.sync_all()?;
+    }
     std::fs::rename(&tmp, path).with_context(|| format!("cannot rename to {}", path.display()))?;
     Ok(())
+}
+
+/// Whether `path` is a complete Parquet file (its footer reads).
+pub fn parquet_readable(path: &Path) -> bool {
+    File::open(path)
+        .ok()
+        .and_then(|f| ParquetReader::new(f).num_rows().ok())
+        .is_some()
 }
 
 /// Reads a Parquet file.
@@ -265,6 +296,9 @@ pub fn read_parquet(path: &Path) -> Result<DataFrame> {
         .map_err(anyhow::Error::from)
         .with_context(|| format!("{}: not a readable Parquet file", path.display()))
 }
+
+/// Inputs [`concat_parquet`] reads at once, in parallel.
+const CONCAT_READ_AHEAD: usize = 8;
 
 /// Rows gathered before a row group is written by [`concat_parquet`].
 const ROW_GROUP_ROWS: usize = 4_096;
@@ -280,45 +314,44 @@ pub fn concat_parquet(
 ) -> Result<usize> {
     let tmp = tmp_path(out);
     let f = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    let mut bw = BufWriter::new(f.try_clone()?);
     let mut rows = 0;
-    let mut batched: Option<polars::io::parquet::write::BatchedWriter<File>> = None;
-    let mut buf: Option<DataFrame> = None;
-    let flush = |buf: &mut Option<DataFrame>,
-                 batched: &mut Option<polars::io::parquet::write::BatchedWriter<File>>|
-     -> Result<()> {
-        if let Some(mut b) = buf.take() {
-            b.rechunk_mut();
-            if batched.is_none() {
-                *batched = Some(writer(f.try_clone()?).batched(b.schema())?);
+    {
+        // The inputs have the schema of `empty` (the same frame builder).
+        let mut batched = writer(&mut bw).batched(empty.schema())?;
+        let mut buf: Option<DataFrame> = None;
+        let mut flush = |buf: &mut Option<DataFrame>| -> Result<()> {
+            if let Some(mut b) = buf.take() {
+                b.rechunk_mut();
+                batched.write_batch(&b)?;
             }
-            batched.as_mut().expect("writer").write_batch(&b)?;
-        }
-        Ok(())
-    };
-    for p in inputs {
-        let df = read_parquet(p)?;
-        inspect(&df)?;
-        rows += df.height();
-        match buf.as_mut() {
-            None => buf = Some(df),
-            Some(b) => {
-                b.vstack_mut_owned(df)?;
+            Ok(())
+        };
+        // Read (and decompress) a few inputs at a time on the worker
+        // threads; append them in order. Memory stays a few chunks deep.
+        let frames = inputs.chunks(CONCAT_READ_AHEAD).flat_map(|group| {
+            let read: Vec<Result<DataFrame>> = group.par_iter().map(|p| read_parquet(p)).collect();
+            read
+        });
+        for df in frames {
+            let df = df?;
+            inspect(&df)?;
+            rows += df.height();
+            match buf.as_mut() {
+                None => buf = Some(df),
+                Some(b) => {
+                    b.vstack_mut_owned(df)?;
+                }
+            }
+            if buf.as_ref().is_some_and(|b| b.height() >= ROW_GROUP_ROWS) {
+                flush(&mut buf)?;
             }
         }
-        if buf.as_ref().is_some_and(|b| b.height() >= ROW_GROUP_ROWS) {
-            flush(&mut buf, &mut batched)?;
-        }
+        flush(&mut buf)?;
+        batched.finish()?;
     }
-    flush(&mut buf, &mut batched)?;
-    match batched {
-        Some(b) => {
-            b.finish()?;
-        }
-        None => {
-            let mut e = empty;
-            writer(f.try_clone()?).finish(&mut e)?;
-        }
-    }
+    bw.flush()
+        .with_context(|| format!("cannot write {}", tmp.display()))?;
     f.sync_all()?;
     std::fs::rename(&tmp, out).with_context(|| format!("cannot rename to {}", out.display()))?;
     Ok(rows)
