@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Sweep-level figures for docs/performance.md: cases per second of a
-# 400-case grid on 1 and 2 threads, peak memory of 1,000- and 10,000-case
-# grids, and depth sweeps of the Volve well F-5 (1 m steps, every logged
+# 400-case grid on 1 and 2 threads (best of three), peak memory of 1,000-
+# to 100,000-case grids, and depth sweeps of the Volve well F-5 (1 m steps, every logged
 # sample). Prints a Markdown table; every figure is one run of the release
 # binary on this machine.
 #   scripts/bench-sweeps.sh
@@ -12,21 +12,34 @@ cargo build --release --locked -q
 bin="$CARGO_TARGET_DIR/release/drillsweep"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-measure() { # label, then the command; prints "label | wall s | peak MB"
+measure() { # label, then the command; prints "label | wall s | peak MB" (one run)
   local label=$1; shift
   /usr/bin/time -f "%e %M" -o "$work/time" "$@" --quiet --no-plot --force >/dev/null 2>"$work/err" || { cat "$work/err"; exit 1; }
   read -r wall kb < "$work/time"
   echo "$label|$wall|$((kb / 1024))"
 }
+best3() { # as measure, the best wall of three runs (and the largest RSS)
+  local label=$1; shift
+  local best="" mb=0 w m
+  for _ in 1 2 3; do
+    IFS='|' read -r _ w m <<< "$(measure "$label" "$@")"
+    if [ -z "$best" ] || awk -v a="$w" -v b="$best" 'BEGIN{exit !(a < b)}'; then best=$w; fi
+    [ "$m" -gt "$mb" ] && mb=$m
+  done
+  echo "$label|$best|$mb"
+}
 echo "| run | wall (s) | peak RSS (MB) | cases/s |"
 echo "|---|---|---|---|"
 row() { IFS='|' read -r label wall mb <<< "$1"; echo "| $label | $wall | $mb | $(awk -v n="$2" -v w="$wall" 'BEGIN{printf "%.1f", n/w}') |"; }
 grid400=(grid --name g400 --rpm 40:200:20 --wob-klbf 2:20:20 --kc-n-per-m 1.09e7 --depth-m 1800)
-row "$(measure "400-case grid (200 s per case), 1 thread" "$bin" "${grid400[@]}" --threads 1 --out "$work/g1")" 400
-row "$(measure "400-case grid (200 s per case), 2 threads" "$bin" "${grid400[@]}" --threads 2 --out "$work/g2")" 400
+row "$(best3 "400-case grid (200 s per case), 1 thread, best of 3" "$bin" "${grid400[@]}" --threads 1 --out "$work/g1")" 400
+row "$(best3 "400-case grid (200 s per case), 2 threads, best of 3" "$bin" "${grid400[@]}" --threads 2 --out "$work/g2")" 400
 small=(--duration-s 10 --transient-s 5 --kc-n-per-m 6e6 --depth-m 1500)
 row "$(measure "1,000-case grid (10 s per case), 2 threads" "$bin" grid --name m1k --rpm 60:200:100 --wob-klbf 2:10:10 "${small[@]}" --out "$work/m1k")" 1000
 row "$(measure "10,000-case grid (10 s per case), 2 threads" "$bin" grid --name m10k --rpm 60:200:100 --wob-klbf 2:10:100 "${small[@]}" --out "$work/m10k")" 10000
+tiny=(--duration-s 1 --transient-s 0.5 --kc-n-per-m 6e6 --depth-m 1500)
+row "$(measure "1,000-case grid (1 s per case), 2 threads" "$bin" grid --name t1k --rpm 60:200:100 --wob-klbf 2:10:10 "${tiny[@]}" --out "$work/t1k")" 1000
+row "$(measure "100,000-case grid (1 s per case), 2 threads" "$bin" grid --name t100k --rpm 60:200:100 --wob-klbf 2:10:1000 --max-cases 100000 "${tiny[@]}" --out "$work/t100k")" 100000
 row "$(measure "sample well, 1 m, both directions (682 cases)" "$bin" run sweeps/reservoir-section.toml --out "$work/rs")" 682
 if [ -f ../shared/data/volve-usrop/usrop-A5-F5.csv ]; then
   row "$(measure "Volve F-5, 1 m steps (964 depths)" "$bin" run sweeps/volve-f5.toml --out "$work/f5")" 964
