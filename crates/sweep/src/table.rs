@@ -267,8 +267,14 @@ fn write_parquet_with(path: &Path, df: &mut DataFrame, sync: bool) -> Result<()>
     let f = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
     // Buffered: the encoder writes in many small pieces.
     let mut bw = BufWriter::new(f.try_clone()?);
-    writer(&mut bw)
-        .finish(df)
+    let w = writer(&mut bw);
+    // Chunks are read once, by the merge: not worth compressing.
+    let w = if sync {
+        w
+    } else {
+        w.with_compression(ParquetCompression::Uncompressed)
+    };
+    w.finish(df)
         .map_err(anyhow::Error::from)
         .with_context(|| format!("cannot write {}", tmp.display()))?;
     bw.flush()
