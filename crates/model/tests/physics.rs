@@ -314,6 +314,71 @@ fn located_maxima_coincide_with_maxima_of_a_dense_recording() {
 }
 
 #[test]
+fn severity_and_smallest_gap_match_a_dense_recording() {
+    // The bit-speed extremes are located where the interpolant's w' changes
+    // sign, so the severity matches the extremes of a record taken every
+    // 0.1 ms to 1e-6. The smallest gap is located where g' changes sign: it
+    // is at most 1e-9 m above the smallest recorded gap. On the 1500 m paper
+    // point (smooth) and the stick-slip reference.
+    for p in [PAPER_POINTS[0].apply(&Params::default()), stick_slip_case()] {
+        for method in METHODS {
+            let mut case = Case::new(p.clone(), InitialState::Rest);
+            case.solver.method = method;
+            case.window.duration_s = 40.0;
+            case.window.transient_s = 20.0;
+            let mut rec = Recorder::new(20.0, 1e-4);
+            let s = simulate(&case, Some(&mut rec)).unwrap();
+            let w: Vec<f64> = rec.samples.iter().map(|r| r.phi_dot_rad_s).collect();
+            let (lo, hi) = w
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                    (a.min(v), b.max(v))
+                });
+            let omega = p.operating.omega_mr_rad_s;
+            let recorded = (hi - lo) / (2.0 * omega);
+            assert!(
+                (s.ssi - recorded).abs() < 1e-6,
+                "{method:?}: severity {} vs recorded {recorded}",
+                s.ssi
+            );
+            let sys = DrillString::new(&p, 0.0);
+            let gap = rec
+                .samples
+                .iter()
+                .map(|r| r.x_m - sys.s0 * (sys.n_b * r.phi_rad).sin())
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                s.min_gap_m - gap < 1e-9,
+                "{method:?}: smallest gap {} vs recorded {gap}",
+                s.min_gap_m
+            );
+        }
+    }
+}
+
+#[test]
+fn forces_from_the_motion_equal_the_bit_forces() {
+    // WOB and TOB recovered from (y, f(y)) through the equations of motion
+    // equal the force evaluation to 1e-9 relative, in contact and in stick.
+    let p = PAPER_POINTS[0].apply(&Params::default());
+    let sys = DrillString::new(&p, 0.4);
+    let x_s = sys.static_x_m();
+    for (x, v, th, w) in [
+        (x_s, 1e-3, -2.0, 17.0),
+        (x_s * 1.3, -2e-3, -0.5, 1e-5),
+        (x_s * 0.8, 0.0, 1.0, -0.3),
+    ] {
+        let y = State::new(x, v, th, w);
+        for t in [0.0, 3.7, 151.2] {
+            let f = sys.forces(t, &y);
+            let (wob, tob) = sys.forces_from_motion(&y, &sys.rhs(t, &y));
+            assert!((wob - f.wob_n).abs() <= 1e-9 * f.wob_n.abs().max(1.0));
+            assert!((tob - f.tob_n_m).abs() <= 1e-9 * f.tob_n_m.abs().max(1.0));
+        }
+    }
+}
+
+#[test]
 fn bad_input_is_an_error_naming_the_field() {
     let mut p = Params::default();
     p.damping.c_t_n_m_s_per_rad = f64::NAN;
