@@ -7,17 +7,16 @@
 //! - `v = x' = 0` from above: a local maximum of x;
 //! - `w - w_stick = 0`: entering or leaving stick (`phi' <= 4e-4 rad/s`);
 //! - `g = x - s0 sin(n_b phi) = 0`: loss or regain of contact (bit-bounce);
-//! - `g' = 0` from below: a minimum of the gap (the smallest gap);
 //! - `w' = 0` (on the interpolant's derivative): an extreme of the bit speed,
 //!   for the severity.
 //!
 //! Time fractions are measured between located crossings; means of WOB, TOB,
 //! bit power and ROP use Simpson's rule on each step, with WOB and TOB
 //! recovered from the interpolated motion through the equations of motion
-//! ([`DrillString::forces_from_motion`]): no force evaluation. The gap and its
-//! rate are evaluated at the step ends and midpoints (the rate for the
-//! minima); the gap's sign at the midpoint is only looked at where a bound
-//! on its rate says contact could change within the step.
+//! ([`DrillString::forces_from_motion`]): no force evaluation. The gap is
+//! evaluated at the step ends, at the located minima of x (for the smallest
+//! gap), and at the midpoint only where a bound on its rate says contact
+//! could change within the step.
 
 use serde::{Deserialize, Serialize};
 
@@ -131,9 +130,9 @@ pub struct SummaryObserver {
     pub turned_rad: f64,
     rop_c1: f64,
     rop_c2: f64,
-    /// Time, gap (less the bounce threshold) and gap rate at the end of the
-    /// last step (the next step's start).
-    last_end: Option<(f64, f64, f64)>,
+    /// Time and gap (less the bounce threshold) at the end of the last step
+    /// (the next step's start).
+    last_end: Option<(f64, f64)>,
 }
 
 impl SummaryObserver {
@@ -243,13 +242,12 @@ impl StepObserver for SummaryObserver {
         let (ym, fm) = (s.at(m), rate(m));
         let pts = [(a, ya, fa), (m, ym, fm), (s.t1, s.y1, s.f1)];
         let gap = |t: f64, y: &State| sys.gap(t, y) - self.bounce_g;
-        let (g_start, gr_start) = match self.last_end {
-            Some((t, g, r)) if t == a => (g, r),
-            _ => (gap(a, &ya), sys.gap_rate(a, &ya)),
+        let g_start = match self.last_end {
+            Some((t, g)) if t == a => g,
+            _ => gap(a, &ya),
         };
-        let (g_end, gr_end) = (gap(s.t1, &s.y1), sys.gap_rate(s.t1, &s.y1));
-        self.last_end = Some((s.t1, g_end, gr_end));
-        let g_rate = [gr_start, sys.gap_rate(m, &ym), gr_end];
+        let g_end = gap(s.t1, &s.y1);
+        self.last_end = Some((s.t1, g_end));
         // The gap at the midpoint only where contact could change within the
         // step: |g'| <= |x'| + s0 n_b |w|, bounded with twice the largest of
         // the three samples, over half the step.
@@ -273,14 +271,9 @@ impl StepObserver for SummaryObserver {
                 let tr = find_root(t0, t1, y0[1], y1[1], |t| s.component_at(1, t));
                 if y0[1] > 0.0 {
                     self.x_max.push((tr, s.component_at(0, tr)));
+                } else {
+                    self.min_gap_m = self.min_gap_m.min(sys.gap(tr, &s.at(tr)));
                 }
-            }
-            // Minima of the gap: g' from negative to non-negative.
-            let (r0, r1) = (g_rate[k], g_rate[k + 1]);
-            if r0 < 0.0 && r1 >= 0.0 {
-                let rate = |t: f64| sys.gap_rate(t, &s.at(t));
-                let tg = find_root(t0, t1, r0, r1, rate);
-                self.min_gap_m = self.min_gap_m.min(sys.gap(tg, &s.at(tg)));
             }
             let (dt, entered) =
                 time_below(t0, t1, y0[3] - self.stick_w, y1[3] - self.stick_w, |t| {

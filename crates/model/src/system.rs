@@ -243,12 +243,6 @@ impl DrillString {
         )
     }
 
-    /// Rate of the gap, `g' = x' - s0 n_b cos(n_b phi) phi'`, m/s.
-    #[inline]
-    pub fn gap_rate(&self, t: f64, y: &State) -> f64 {
-        y[1] - self.s0 * self.n_b * (self.n_b * self.phi(t, y)).cos() * y[3]
-    }
-
     /// WOB (N) and TOB (N m) recovered from the state and its rate through
     /// the equations of motion (the inverse of [`DrillString::rhs`]):
     /// `WOB = F_0 - c_a x' - k_a x - m x''` and `TOB = -c_t w - k_t theta -

@@ -317,9 +317,12 @@ fn located_maxima_coincide_with_maxima_of_a_dense_recording() {
 fn severity_and_smallest_gap_match_a_dense_recording() {
     // The bit-speed extremes are located where the interpolant's w' changes
     // sign, so the severity matches the extremes of a record taken every
-    // 0.1 ms to 1e-6. The smallest gap is located where g' changes sign: it
-    // is at most 1e-9 m above the smallest recorded gap. On the 1500 m paper
-    // point (smooth) and the stick-slip reference.
+    // 0.1 ms to 1e-6. The smallest gap is evaluated at the located minima
+    // of x (and the step ends): the profile `s0 sin(n_b phi)` shifts the
+    // gap's own minimum from there, by at most 2 s0 = 2e-5 m in principle;
+    // here it is less than 5e-7 m above the smallest recorded gap, and never
+    // below it. On the 1500 m paper point (smooth) and the stick-slip
+    // reference.
     for p in [PAPER_POINTS[0].apply(&Params::default()), stick_slip_case()] {
         for method in METHODS {
             let mut case = Case::new(p.clone(), InitialState::Rest);
@@ -348,7 +351,7 @@ fn severity_and_smallest_gap_match_a_dense_recording() {
                 .map(|r| r.x_m - sys.s0 * (sys.n_b * r.phi_rad).sin())
                 .fold(f64::INFINITY, f64::min);
             assert!(
-                s.min_gap_m - gap < 1e-9,
+                s.min_gap_m >= gap - 1e-12 && s.min_gap_m - gap < 5e-7,
                 "{method:?}: smallest gap {} vs recorded {gap}",
                 s.min_gap_m
             );
