@@ -4,7 +4,7 @@
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use anyhow::{Context, Result, bail};
@@ -332,22 +332,40 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
         .build()
         .context("cannot start the worker threads")?;
     let extra = &plan.extra_columns;
+    let run_and_write = |u: usize| -> Result<()> {
+        let rows = run_unit(plan, &plan.units[u]);
+        let failed = rows.iter().filter(|r| r.result.is_err()).count() as u64;
+        let mut m = maxima_frame(&maxima_rows(&rows))?;
+        write_chunk(&chunk_path(&chunks, "maxima", u), &mut m)?;
+        let mut c = cases_frame(&rows, extra, plan.is_depth)?;
+        // The cases chunk is written last: its presence marks the unit done.
+        write_chunk(&chunk_path(&chunks, "cases", u), &mut c)?;
+        let f = failures.fetch_add(failed, Ordering::Relaxed) + failed;
+        bar.inc(rows.len() as u64);
+        if f > 0 {
+            bar.set_message(format!("{f} failed"));
+        }
+        Ok(())
+    };
+    // Units are handed out in order from a shared counter (dynamic
+    // scheduling): a thread takes the next unit whenever it is free, so the
+    // threads finish within one unit of each other.
+    // An error (a chunk that cannot be written) stops the other threads at
+    // their next unit.
+    let next = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
     pool.install(|| {
-        pending.par_iter().try_for_each(|&u| -> Result<()> {
-            let rows = run_unit(plan, &plan.units[u]);
-            let failed = rows.iter().filter(|r| r.result.is_err()).count() as u64;
-            let mut m = maxima_frame(&maxima_rows(&rows))?;
-            write_chunk(&chunk_path(&chunks, "maxima", u), &mut m)?;
-            let mut c = cases_frame(&rows, extra, plan.is_depth)?;
-            // The cases chunk is written last: its presence marks the unit done.
-            write_chunk(&chunk_path(&chunks, "cases", u), &mut c)?;
-            let f = failures.fetch_add(failed, Ordering::Relaxed) + failed;
-            bar.inc(rows.len() as u64);
-            if f > 0 {
-                bar.set_message(format!("{f} failed"));
-            }
-            Ok(())
-        })
+        (0..pool.current_num_threads())
+            .into_par_iter()
+            .try_for_each(|_| -> Result<()> {
+                while !stop.load(Ordering::Relaxed) {
+                    let Some(&u) = pending.get(next.fetch_add(1, Ordering::Relaxed)) else {
+                        break;
+                    };
+                    run_and_write(u).inspect_err(|_| stop.store(true, Ordering::Relaxed))?;
+                }
+                Ok(())
+            })
     })?;
     bar.finish_and_clear();
 
