@@ -150,7 +150,10 @@ pub enum ErrorScale {
     /// RKSUITE): relative to the amplitude of the motion, the same at every
     /// phase. With Dormand-Prince 5 it takes fewer steps than `Step` at the
     /// same accuracy of the summaries; with DOP853 and the PI control it
-    /// needs a tighter rtol for the same accuracy (measured by `--bin
+    /// needs a tighter rtol for the same accuracy at 1600 m, and it loosens
+    /// the control of the bit speed in stick, where w is near zero but its
+    /// largest value is twice the rotary speed (the stick fraction of the
+    /// stick-slip reference is off by 1e-3 at rtol 1e-5; measured by `--bin
     /// floor`), so it is not the default.
     RunningMax,
 }
