@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Sweep-level figures for docs/performance.md: cases per second of a
-# 400-case grid on 1 and 2 threads (best of three), peak memory of 1,000-
-# to 100,000-case grids, and depth sweeps of the Volve well F-5 (1 m steps, every logged
+# 400-case grid and the sample well's 1 m depth sweep on 1 and 2 threads
+# (best of three), peak memory of 1,000- to 100,000-case grids, and depth sweeps of the Volve well F-5 (1 m steps, every logged
 # sample). Prints a Markdown table; every figure is one run of the release
 # binary on this machine.
 #   scripts/bench-sweeps.sh
@@ -40,7 +40,8 @@ row "$(measure "10,000-case grid (10 s per case), 2 threads" "$bin" grid --name 
 tiny=(--duration-s 1 --transient-s 0.5 --kc-n-per-m 6e6 --depth-m 1500)
 row "$(measure "1,000-case grid (1 s per case), 2 threads" "$bin" grid --name t1k --rpm 60:200:100 --wob-klbf 2:10:10 "${tiny[@]}" --out "$work/t1k")" 1000
 row "$(measure "100,000-case grid (1 s per case), 2 threads" "$bin" grid --name t100k --rpm 60:200:100 --wob-klbf 2:10:1000 --max-cases 100000 "${tiny[@]}" --out "$work/t100k")" 100000
-row "$(measure "sample well, 1 m, both directions (682 cases)" "$bin" run sweeps/reservoir-section.toml --out "$work/rs")" 682
+row "$(best3 "sample well, 1 m, both directions (682 cases), 1 thread, best of 3" "$bin" run sweeps/reservoir-section.toml --threads 1 --out "$work/rs1")" 682
+row "$(best3 "sample well, 1 m, both directions (682 cases), 2 threads, best of 3" "$bin" run sweeps/reservoir-section.toml --threads 2 --out "$work/rs")" 682
 if [ -f ../shared/data/volve-usrop/usrop-A5-F5.csv ]; then
   row "$(measure "Volve F-5, 1 m steps (964 depths)" "$bin" run sweeps/volve-f5.toml --out "$work/f5")" 964
   n=$("$bin" run sweeps/volve-f5-samples.toml --out "$work/f5s" --quiet --no-plot --force 2>&1 | sed -n 's/.*: \([0-9]*\) cases.*/\1/p' | tail -1)

@@ -1,6 +1,7 @@
 //! Criterion benchmarks: the right-hand side alone (independent evaluations
 //! and a chain of dependent ones), and one case at each of the paper's four
-//! operating points with each integrator.
+//! operating points with each integrator (its steps, rejected steps, and
+//! function and Jacobian evaluations printed to stderr before its time).
 //!
 //! `cargo bench -p drillsweep-bench` (full), or with
 //! `DRILLSWEEP_BENCH_SHORT=1` a short variant (20 s of simulated time, fewer
@@ -58,6 +59,12 @@ fn cases(c: &mut Criterion) {
                 case.window.duration_s = 20.0;
                 case.window.transient_s = 10.0;
             }
+            // The work behind the time, printed once per benchmark.
+            let st = simulate(&case, None).unwrap().stats;
+            eprintln!(
+                "{}/{method:?}: {} steps, {} rejected, {} rhs, {} Jacobian evaluations",
+                pt.name, st.steps, st.rejected, st.rhs_evals, st.jac_evals
+            );
             g.bench_function(format!("{}/{method:?}", pt.name), |b| {
                 b.iter(|| simulate(black_box(&case), None).unwrap())
             });
