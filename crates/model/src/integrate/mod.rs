@@ -56,13 +56,11 @@ pub enum Explicit {
     Dop853,
 }
 
-impl Explicit {
-    /// `h |df_w/dw|` above which a step counts as stiff: the method's
-    /// stability limit on the negative real axis (3.3 and 6.1) with a margin.
-    fn stiff_limit(self) -> f64 {
-        match self {
-            Self::Dopri5 => 3.0,
-            Self::Dop853 => 5.5,
+impl From<Explicit> for Stepper {
+    fn from(e: Explicit) -> Self {
+        match e {
+            Explicit::Dopri5 => Self::Dopri5,
+            Explicit::Dop853 => Self::Dop853,
         }
     }
 }
@@ -243,49 +241,76 @@ impl Step {
     /// One component of the interpolant, cheaper than [`Step::at`].
     #[inline]
     pub fn component_at(&self, k: usize, t: f64) -> f64 {
-        let h = self.t1 - self.t0;
-        if h == 0.0 {
+        let Some(c) = self.coefficients(k, t) else {
             return self.y1[k];
-        }
-        let s = (t - self.t0) / h;
-        let u = 1.0 - s;
-        let d = self.y1[k] - self.y0[k];
-        let r3 = h * self.f0[k] - d;
-        let r4 = d - h * self.f1[k] - r3;
-        let [t0, t1, t2, t3] = self.tail.map(|v| v[k]);
-        let tail = t0 + s * (t1 + u * (t2 + s * t3));
-        self.y0[k] + s * (d + u * (r3 + s * (r4 + u * tail)))
+        };
+        let tail = c.t0 + c.s * (c.t1 + c.u * (c.t2 + c.s * c.t3));
+        self.y0[k] + c.s * (c.d + c.u * (c.r3 + c.s * (c.r4 + c.u * tail)))
     }
 
     /// The time derivative of one component of the interpolant (one order
     /// less accurate than the interpolant).
     #[inline]
     pub fn component_rate_at(&self, k: usize, t: f64) -> f64 {
+        let Some(c) = self.coefficients(k, t) else {
+            return self.f1[k];
+        };
+        let (s, u) = (c.s, c.u);
+        // Nested products and their derivatives in s, innermost first.
+        let v = c.t2 + s * c.t3;
+        let dv = c.t3;
+        let uu = c.t1 + u * v;
+        let duu = -v + u * dv;
+        let tt = c.t0 + s * uu;
+        let dtt = uu + s * duu;
+        let r = c.r4 + u * tt;
+        let dr = -tt + u * dtt;
+        let q = c.r3 + s * r;
+        let dq = r + s * dr;
+        let p = c.d + u * q;
+        let dp = -q + u * dq;
+        (p + s * dp) / c.h
+    }
+
+    /// The interpolant's coefficients of component `k` and the position
+    /// `s = (t - t0)/h`, `u = 1 - s`; `None` for a step of zero length.
+    #[inline]
+    fn coefficients(&self, k: usize, t: f64) -> Option<Coefficients> {
         let h = self.t1 - self.t0;
         if h == 0.0 {
-            return self.f1[k];
+            return None;
         }
         let s = (t - self.t0) / h;
-        let u = 1.0 - s;
         let d = self.y1[k] - self.y0[k];
         let r3 = h * self.f0[k] - d;
-        let r4 = d - h * self.f1[k] - r3;
         let [t0, t1, t2, t3] = self.tail.map(|v| v[k]);
-        // Nested products and their derivatives in s, innermost first.
-        let v = t2 + s * t3;
-        let dv = t3;
-        let uu = t1 + u * v;
-        let duu = -v + u * dv;
-        let tt = t0 + s * uu;
-        let dtt = uu + s * duu;
-        let r = r4 + u * tt;
-        let dr = -tt + u * dtt;
-        let q = r3 + s * r;
-        let dq = r + s * dr;
-        let p = d + u * q;
-        let dp = -q + u * dq;
-        (p + s * dp) / h
+        Some(Coefficients {
+            h,
+            s,
+            u: 1.0 - s,
+            d,
+            r3,
+            r4: d - h * self.f1[k] - r3,
+            t0,
+            t1,
+            t2,
+            t3,
+        })
     }
+}
+
+/// See [`Step::coefficients`].
+struct Coefficients {
+    h: f64,
+    s: f64,
+    u: f64,
+    d: f64,
+    r3: f64,
+    r4: f64,
+    t0: f64,
+    t1: f64,
+    t2: f64,
+    t3: f64,
 }
 
 /// Receives every accepted step, in order.
@@ -346,6 +371,14 @@ fn rms_norm_sq(err: &State, inv_sc: &State) -> f64 {
     s / 4.0
 }
 
+/// A stepper's embedded error estimate, before scaling.
+enum ErrorEstimate {
+    /// One estimate (RODAS4, Dormand-Prince 5).
+    One(State),
+    /// DOP853's fifth- and third-order estimates.
+    Dop853(State, State),
+}
+
 /// Which method takes a step, and so which error exponent proposes the next.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Stepper {
@@ -356,13 +389,54 @@ enum Stepper {
 
 impl Stepper {
     /// Exponents `(a, b)` of the step-size control (see
-    /// [`Control::accepted_factor`]).
+    /// [`Stepper::accepted_factor`]).
     fn control_exponents(self) -> (f64, f64) {
         match self {
             Self::Rodas4 => (0.25, 0.0),
             Self::Dopri5 => (0.25, 0.08),
             Self::Dop853 => (0.125, 0.04),
         }
+    }
+
+    /// `h |df_w/dw|` above which a step counts as stiff for an explicit
+    /// method: its stability limit on the negative real axis (3.3 for
+    /// Dormand-Prince 5, 6.1 for DOP853) with a margin.
+    fn stiff_limit(self) -> f64 {
+        match self {
+            Self::Dopri5 => 3.0,
+            Self::Dop853 => 5.5,
+            Self::Rodas4 => f64::INFINITY,
+        }
+    }
+
+    /// Factor by which to scale the step after an accepted step of error
+    /// norm `err` (given as `ln_err`; the previous accepted one, at least
+    /// 1e-4, as `ln_err_prev`): the PI control of
+    /// Gustafsson as in Hairer's codes, `0.9 err^-(a - 0.75 b) err_prev^b`
+    /// clamped to [0.2, 5] (to 1 right after a rejection). `a` is 1/(q+1)
+    /// for an error estimate of order q (DOP853: 7; RODAS4: 3); for
+    /// Dormand-Prince 5 (order 4) `a` = 1/4 rather than 1/5, measured to take
+    /// fewer evaluations here. `b` is 0.04 for DOP853 and 0.08 for
+    /// Dormand-Prince 5 (0 for RODAS4, plain I control): with `b` = 0 a
+    /// fifth of the explicit steps were rejected, because the local error of
+    /// an oscillation varies with its phase by more than a factor of ten
+    /// from one step to the next (measured by `--bin floor`).
+    #[inline]
+    fn accepted_factor(self, ln_err: f64, ln_err_prev: f64, rejected_last: bool) -> f64 {
+        let (a, b) = self.control_exponents();
+        // One exponential instead of two powers (ln_err = -inf gives +inf
+        // here, 5 after the clamp).
+        let fac = 0.9 * (b * ln_err_prev - (a - 0.75 * b) * ln_err).exp();
+        let hi = if rejected_last { 1.0 } else { 5.0 };
+        fac.clamp(0.2, hi)
+    }
+
+    /// Factor by which to shrink the step after a rejection: `0.9 err^-a`,
+    /// at least 0.2.
+    #[inline]
+    fn rejected_factor(self, ln_err: f64) -> f64 {
+        let (a, _) = self.control_exponents();
+        (0.9 * (-a * ln_err).exp()).clamp(0.2, 1.0)
     }
 }
 
@@ -385,10 +459,12 @@ pub fn integrate(
     stats: &mut SolverStats,
 ) -> Result<State, SolveError> {
     let ctl = Control::new(opts);
+    // The stepper of non-stiff steps (all steps but for Rodas4 and Auto).
     let explicit = match opts.method {
-        Method::Dopri5 => Explicit::Dopri5,
-        Method::Dop853 => Explicit::Dop853,
-        Method::Auto | Method::Rodas4 => opts.auto_explicit,
+        Method::Rodas4 => Stepper::Rodas4,
+        Method::Dopri5 => Stepper::Dopri5,
+        Method::Dop853 => Stepper::Dop853,
+        Method::Auto => Stepper::from(opts.auto_explicit),
     };
     let stiff_limit = explicit.stiff_limit();
     let (mut t, mut y) = (t0, y0);
@@ -408,18 +484,14 @@ pub fn integrate(
         }
         ctl.guard(t, h, stats)?;
         let stepper = match opts.method {
-            Method::Rodas4 => Stepper::Rodas4,
-            Method::Dopri5 => Stepper::Dopri5,
-            Method::Dop853 => Stepper::Dop853,
             Method::Auto if h * sys.stiff_rate(t, &y) > stiff_limit => Stepper::Rodas4,
-            Method::Auto => match explicit {
-                Explicit::Dopri5 => Stepper::Dopri5,
-                Explicit::Dop853 => Stepper::Dop853,
-            },
+            _ => explicit,
         };
-        let dense = t + h >= obs.needed_from_s();
+        let t1 = if last { t_end } else { t + h };
+        // The observers need this step: dense output, and the call.
+        let observed = t1 >= obs.needed_from_s();
         let mut tail = [State::zeros(); 4];
-        let (y1, err2, f1) = match stepper {
+        let (y1, err, f1) = match stepper {
             Stepper::Rodas4 => {
                 let (f, jac, ft) = sys.rhs_jac(t, &y);
                 stats.jac_evals += 1;
@@ -428,24 +500,25 @@ pub fn integrate(
                 let Some((y1, e)) = rodas4::step(sys, t, &y, &f, &jac, &ft, h) else {
                     return Err(SolveError::Singular { t_s: t });
                 };
-                let err2 = rms_norm_sq(&e, &inv_scale(&y, &y1, &mag, ctl.rtol, &ctl.atol));
-                (y1, err2, None)
+                (y1, ErrorEstimate::One(e), None)
             }
             Stepper::Dopri5 => {
                 stats.rhs_evals += dopri5::RHS_PER_STEP;
-                let (y1, k7, e, q) = dopri5::step(sys, t, &y, &f0, h, dense);
+                let (y1, k7, e, q) = dopri5::step(sys, t, &y, &f0, h, observed);
                 tail[0] = q;
-                let err2 = rms_norm_sq(&e, &inv_scale(&y, &y1, &mag, ctl.rtol, &ctl.atol));
-                (y1, err2, Some(k7))
+                (y1, ErrorEstimate::One(e), Some(k7))
             }
             Stepper::Dop853 => {
                 stats.rhs_evals += dop853::RHS_PER_STEP;
                 stages[0] = f0;
                 let (y1, e5, e3) = dop853::step(sys, t, &y, &mut stages, h);
-                let inv_sc = inv_scale(&y, &y1, &mag, ctl.rtol, &ctl.atol);
-                let err2 = dop853::error_norm_sq(&e5, &e3, &inv_sc, h);
-                (y1, err2, Some(stages[12]))
+                (y1, ErrorEstimate::Dop853(e5, e3), Some(stages[12]))
             }
+        };
+        let inv_sc = inv_scale(&y, &y1, &mag, ctl.rtol, &ctl.atol);
+        let err2 = match err {
+            ErrorEstimate::One(e) => rms_norm_sq(&e, &inv_sc),
+            ErrorEstimate::Dop853(e5, e3) => dop853::error_norm_sq(&e5, &e3, &inv_sc, h),
         };
         if !err2.is_finite() || !finite(&y1) {
             stats.rejected += 1;
@@ -459,7 +532,6 @@ pub fn integrate(
         // ln of the error norm (the controller's input), from its square.
         let ln_err = 0.5 * err2.ln();
         if err2 <= 1.0 {
-            let t1 = if last { t_end } else { t + h };
             let f1 = match f1 {
                 Some(f) => f,
                 None => {
@@ -470,7 +542,7 @@ pub fn integrate(
             if !finite(&f1) {
                 return Err(SolveError::NonFinite { t_s: t1 });
             }
-            if t1 >= obs.needed_from_s() {
+            if observed {
                 if stepper == Stepper::Dop853 {
                     stats.rhs_evals += dop853::RHS_PER_DENSE;
                     tail = dop853::dense(sys, t, &y, &stages, h);
@@ -495,12 +567,12 @@ pub fn integrate(
             t = t1;
             y = y1;
             f0 = f1;
-            h = (h * ctl.accepted_factor(stepper, ln_err, ln_err_prev, rejected_last)).min(h_max);
+            h = (h * stepper.accepted_factor(ln_err, ln_err_prev, rejected_last)).min(h_max);
             ln_err_prev = ln_err.max(LN_ERR_FLOOR);
             rejected_last = false;
         } else {
             stats.rejected += 1;
-            h *= ctl.rejected_factor(stepper, ln_err);
+            h *= stepper.rejected_factor(ln_err);
             rejected_last = true;
         }
     }
@@ -511,7 +583,7 @@ pub fn integrate(
 /// `facold`).
 const LN_ERR_FLOOR: f64 = -9.210_340_371_976_184;
 
-/// Shared step-size bookkeeping: checks and the proposal of the next step.
+/// Shared step-size bookkeeping: tolerances and the checks of each step.
 struct Control {
     rtol: f64,
     atol: State,
@@ -525,42 +597,6 @@ impl Control {
             atol: opts.atol(),
             max_steps: opts.max_steps,
         }
-    }
-
-    /// Factor by which to scale the step after an accepted step of error
-    /// norm `err` (given as `ln_err`; the previous accepted one, at least
-    /// 1e-4, as `ln_err_prev`): the PI control of
-    /// Gustafsson as in Hairer's codes, `0.9 err^-(a - 0.75 b) err_prev^b`
-    /// clamped to [0.2, 5] (to 1 right after a rejection). `a` is 1/(q+1)
-    /// for an error estimate of order q (DOP853: 7; RODAS4: 3); for
-    /// Dormand-Prince 5 (order 4) `a` = 1/4 rather than 1/5, measured to take
-    /// fewer evaluations here. `b` is 0.04 for DOP853 and 0.08 for
-    /// Dormand-Prince 5 (0 for RODAS4, plain I control): with `b` = 0 a
-    /// fifth of the explicit steps were rejected, because the local error of
-    /// an oscillation varies with its phase by more than a factor of ten
-    /// from one step to the next (measured by `--bin floor`).
-    #[inline]
-    fn accepted_factor(
-        &self,
-        stepper: Stepper,
-        ln_err: f64,
-        ln_err_prev: f64,
-        rejected_last: bool,
-    ) -> f64 {
-        let (a, b) = stepper.control_exponents();
-        // One exponential instead of two powers (ln_err = -inf gives +inf
-        // here, 5 after the clamp).
-        let fac = 0.9 * (b * ln_err_prev - (a - 0.75 * b) * ln_err).exp();
-        let hi = if rejected_last { 1.0 } else { 5.0 };
-        fac.clamp(0.2, hi)
-    }
-
-    /// Factor by which to shrink the step after a rejection: `0.9 err^-a`,
-    /// at least 0.2.
-    #[inline]
-    fn rejected_factor(&self, stepper: Stepper, ln_err: f64) -> f64 {
-        let (a, _) = stepper.control_exponents();
-        (0.9 * (-a * ln_err).exp()).clamp(0.2, 1.0)
     }
 
     fn guard(&self, t: f64, h: f64, stats: &SolverStats) -> Result<(), SolveError> {
