@@ -1,11 +1,8 @@
 //! Compares the integrators on a stick-slip case: `cargo run --release --example compare`.
-use drillsweep_model::units::{klbf_to_n, rpm_to_rad_s};
 use drillsweep_model::*;
 use std::time::Instant;
 fn main() {
-    let mut p = Params::default();
-    p.operating.omega_mr_rad_s = rpm_to_rad_s(40.0);
-    p.operating.f_b_n = klbf_to_n(15.0);
+    let p = drillsweep_model::reference::stick_slip_reference(&Params::default());
     for method in [Method::Auto, Method::Rodas4, Method::Dopri5, Method::Dop853] {
         for rtol in [3e-5, 1e-6] {
             let mut case = Case::new(p.clone(), InitialState::Rest);

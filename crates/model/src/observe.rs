@@ -241,7 +241,8 @@ impl StepObserver for SummaryObserver {
         let m = 0.5 * (a + s.t1);
         let (ym, fm) = (s.at(m), rate(m));
         let pts = [(a, ya, fa), (m, ym, fm), (s.t1, s.y1, s.f1)];
-        let gap = |t: f64, y: &State| sys.gap(t, y) - self.bounce_g;
+        let bounce_g = self.bounce_g;
+        let gap = |t: f64, y: &State| sys.gap(t, y) - bounce_g;
         let g_start = match self.last_end {
             Some((t, g)) if t == a => g,
             _ => gap(a, &ya),
@@ -263,8 +264,8 @@ impl StepObserver for SummaryObserver {
             Some(gap(m, &ym))
         };
         for k in 0..2 {
-            let (t0, y0, _) = pts[k];
-            let (t1, y1, _) = pts[k + 1];
+            let (t0, y0, f0) = pts[k];
+            let (t1, y1, f1) = pts[k + 1];
             // Maxima of x: v goes from positive to non-positive; minima the
             // other way (where the gap is smallest, up to the profile).
             if (y0[1] > 0.0) != (y1[1] > 0.0) {
@@ -290,21 +291,16 @@ impl StepObserver for SummaryObserver {
             let (dt, lost) = time_below(t0, t1, ga, gb, |t| gap(t, &s.at(t)));
             self.bounce_time_s += dt;
             self.contact_losses += u64::from(lost);
-        }
-        // Extremes of the bit speed: the half ends, and where the
-        // interpolant's w' changes sign inside a half.
-        for (_, y, _) in &pts {
-            self.include_w(y[3]);
-        }
-        for k in 0..2 {
-            let (d0, d1) = (pts[k].2[3], pts[k + 1].2[3]);
+            // Extremes of the bit speed: the half's start, and where the
+            // interpolant's w' changes sign inside it.
+            self.include_w(y0[3]);
+            let (d0, d1) = (f0[3], f1[3]);
             if (d0 > 0.0) != (d1 > 0.0) {
-                let tr = find_root(pts[k].0, pts[k + 1].0, d0, d1, |t| {
-                    s.component_rate_at(3, t)
-                });
+                let tr = find_root(t0, t1, d0, d1, |t| s.component_rate_at(3, t));
                 self.include_w(s.component_at(3, tr));
             }
         }
+        self.include_w(s.y1[3]);
         for g in [Some(g_start), g_mid, Some(g_end)].into_iter().flatten() {
             self.min_gap_m = self.min_gap_m.min(g + self.bounce_g);
         }

@@ -103,3 +103,11 @@ pub fn with_operating_point(
     p.formation.lithology = lithology.to_owned();
     p
 }
+
+/// The stick-slip reference of the tests, examples and benchmarks (not a
+/// paper point: with the default parameters none of those sticks): `base`
+/// at 1500 m in shale, k_c 6e6 N/m, 40 rpm and 15 klbf, the low-speed,
+/// high-weight corner of the regime map.
+pub fn stick_slip_reference(base: &Params) -> Params {
+    with_operating_point(base, 1500.0, 40.0, 15.0, 6e6, "shale")
+}

@@ -1,10 +1,9 @@
 //! Physical and numerical facts of the model, each at a stated tolerance.
 
 use drillsweep_model::integrate::{Step, StepObserver, integrate};
-use drillsweep_model::reference::PAPER_POINTS;
+use drillsweep_model::reference::{PAPER_POINTS, stick_slip_reference};
 use drillsweep_model::simulate::{initial_state, max_step_s};
 use drillsweep_model::system::State;
-use drillsweep_model::units::{klbf_to_n, rpm_to_rad_s};
 use drillsweep_model::{
     BitState, Case, DrillString, InitialState, Method, Params, Recorder, SimError, SolverOptions,
     SolverStats, Summary, simulate,
@@ -15,10 +14,19 @@ const METHODS: [Method; 4] = [Method::Auto, Method::Rodas4, Method::Dopri5, Meth
 /// A case at low rotary speed and high weight that sticks and slips with
 /// the default friction law (one of the tests' reference problems).
 fn stick_slip_case() -> Params {
-    let mut p = Params::default();
-    p.operating.omega_mr_rad_s = rpm_to_rad_s(40.0);
-    p.operating.f_b_n = klbf_to_n(15.0);
-    p
+    stick_slip_reference(&Params::default())
+}
+
+/// 40 s from rest with `method`, steady window from 20 s, recorded every
+/// 0.1 ms over the window.
+fn recorded_run(p: &Params, method: Method) -> (Summary, Recorder) {
+    let mut case = Case::new(p.clone(), InitialState::Rest);
+    case.solver.method = method;
+    case.window.duration_s = 40.0;
+    case.window.transient_s = 20.0;
+    let mut rec = Recorder::new(20.0, 1e-4);
+    let s = simulate(&case, Some(&mut rec)).unwrap();
+    (s, rec)
 }
 
 fn run(p: &Params, start: InitialState, method: Method, rtol: f64, dur: f64, tr: f64) -> Summary {
@@ -286,12 +294,7 @@ fn located_maxima_coincide_with_maxima_of_a_dense_recording() {
     // dense record has no maximum the observer missed.
     let p = stick_slip_case();
     for method in METHODS {
-        let mut case = Case::new(p.clone(), InitialState::Rest);
-        case.solver.method = method;
-        case.window.duration_s = 40.0;
-        case.window.transient_s = 20.0;
-        let mut rec = Recorder::new(20.0, 1e-4);
-        let s = simulate(&case, Some(&mut rec)).unwrap();
+        let (s, rec) = recorded_run(&p, method);
         assert!(s.x_max_m.len() > 5);
         let xs: Vec<f64> = rec.samples.iter().map(|s| s.x_m).collect();
         let dense: Vec<usize> = (1..xs.len() - 1)
@@ -325,12 +328,7 @@ fn severity_and_smallest_gap_match_a_dense_recording() {
     // reference.
     for p in [PAPER_POINTS[0].apply(&Params::default()), stick_slip_case()] {
         for method in METHODS {
-            let mut case = Case::new(p.clone(), InitialState::Rest);
-            case.solver.method = method;
-            case.window.duration_s = 40.0;
-            case.window.transient_s = 20.0;
-            let mut rec = Recorder::new(20.0, 1e-4);
-            let s = simulate(&case, Some(&mut rec)).unwrap();
+            let (s, rec) = recorded_run(&p, method);
             let w: Vec<f64> = rec.samples.iter().map(|r| r.phi_dot_rad_s).collect();
             let (lo, hi) = w
                 .iter()

@@ -23,7 +23,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use drillsweep_model::integrate::{ErrorScale, Explicit};
-use drillsweep_model::reference::PAPER_POINTS;
+use drillsweep_model::reference::{PAPER_POINTS, stick_slip_reference};
 use drillsweep_model::simulate::initial_state;
 use drillsweep_model::{Case, DrillString, InitialState, Method, Params, Summary, simulate};
 
@@ -150,13 +150,6 @@ fn configs() -> Vec<Config> {
         }
     }
     out
-}
-
-/// The stick-slip reference (not a paper point: with the default
-/// parameters none of those sticks): an accuracy constraint on the choice of
-/// the default, so that it is not tuned to smooth cases only.
-fn stick_slip_reference(base: &Params) -> Params {
-    drillsweep_model::reference::with_operating_point(base, 1500.0, 40.0, 15.0, 6e6, "shale")
 }
 
 /// A bit-bounce reference: the 1600 m point with a rougher rock surface
