@@ -277,6 +277,8 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
             out.display()
         );
     }
+    // Past the checks above, chunks left in the folder belong to this run.
+    let resuming = chunks.exists();
     std::fs::create_dir_all(&chunks)?;
     write_json(&plan_file, &fingerprint)?;
     let started = SystemTime::now();
@@ -297,16 +299,15 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
         .filter(|i| i % opts.shard.count == opts.shard.index)
         .collect();
     let planned: u64 = mine.iter().map(|&i| unit_cases(&plan.units[i])).sum();
-    let pending: Vec<usize> = mine
-        .iter()
-        .copied()
-        .filter(|&i| {
-            // Done: both chunks complete (a power loss can leave a renamed
-            // but empty file; such a unit runs again).
-            !(parquet_readable(&chunk_path(&chunks, "cases", i))
-                && parquet_readable(&chunk_path(&chunks, "maxima", i)))
-        })
-        .collect();
+    // On --resume a unit is done when both chunks read (a power loss can
+    // leave a renamed but empty file; such a unit runs again); a new run
+    // has no chunks to look at.
+    let done = |i: usize| {
+        resuming
+            && parquet_readable(&chunk_path(&chunks, "cases", i))
+            && parquet_readable(&chunk_path(&chunks, "maxima", i))
+    };
+    let pending: Vec<usize> = mine.iter().copied().filter(|&i| !done(i)).collect();
     let already: u64 = planned
         - pending
             .iter()

@@ -249,37 +249,44 @@ fn writer<W: Write>(w: W) -> ParquetWriter<W> {
 
 /// Writes a frame to `path` atomically (temporary name, fsync, rename).
 pub fn write_parquet(path: &Path, df: &mut DataFrame) -> Result<()> {
-    write_parquet_with(path, df, true)
+    write_parquet_as(path, df, FileKind::Output)
 }
 
-/// Writes a sweep's chunk file atomically (temporary name, rename) without
-/// the fsync: a killed or crashed process loses nothing (the kernel holds
-/// the written data and the rename is atomic), and a chunk damaged by a
-/// power loss is found unreadable on `--resume` ([`parquet_readable`]) and
-/// computed again. The fsync cost a millisecond per chunk, the largest part
-/// of the serial overhead of a short sweep (`scripts/bench-sweeps.sh`).
+/// Writes a sweep's chunk file atomically (temporary name, rename),
+/// uncompressed and without the fsync: a killed or crashed process loses
+/// nothing (the kernel holds the written data and the rename is atomic),
+/// and a chunk damaged by a power loss is found unreadable on `--resume`
+/// ([`parquet_readable`]) and computed again. The fsync cost a millisecond
+/// per chunk (`scripts/bench-sweeps.sh`); a chunk is read once, by the
+/// merge, so compressing it is not worth its time.
 pub fn write_chunk(path: &Path, df: &mut DataFrame) -> Result<()> {
-    write_parquet_with(path, df, false)
+    write_parquet_as(path, df, FileKind::Chunk)
 }
 
-fn write_parquet_with(path: &Path, df: &mut DataFrame, sync: bool) -> Result<()> {
+/// What a Parquet file is for, which decides its compression and fsync.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum FileKind {
+    /// A result a user reads: zstd, fsynced.
+    Output,
+    /// A sweep's intermediate chunk: see [`write_chunk`].
+    Chunk,
+}
+
+fn write_parquet_as(path: &Path, df: &mut DataFrame, kind: FileKind) -> Result<()> {
     let tmp = tmp_path(path);
     let f = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
     // Buffered: the encoder writes in many small pieces.
     let mut bw = BufWriter::new(f.try_clone()?);
-    let w = writer(&mut bw);
-    // Chunks are read once, by the merge: not worth compressing.
-    let w = if sync {
-        w
-    } else {
-        w.with_compression(ParquetCompression::Uncompressed)
+    let w = match kind {
+        FileKind::Output => writer(&mut bw),
+        FileKind::Chunk => writer(&mut bw).with_compression(ParquetCompression::Uncompressed),
     };
     w.finish(df)
         .map_err(anyhow::Error::from)
         .with_context(|| format!("cannot write {}", tmp.display()))?;
     bw.flush()
         .with_context(|| format!("cannot write {}", tmp.display()))?;
-    if sync {
+    if kind == FileKind::Output {
         f.sync_all()?;
     }
     std::fs::rename(&tmp, path).with_context(|| format!("cannot rename to {}", path.display()))?;
