@@ -37,15 +37,15 @@ POINTS = [  # name, depth m, rpm, klbf, k_c N/m
 EXTRA = [("stick_slip_reference", 1500, 40.0, 15.0, 6e6)]
 DURATION, TRANSIENT = 200.0, 150.0
 # drillsweep's default relative tolerance unless DRILLSWEEP_RTOL is set; both
-# sides use it (and the same absolute tolerances).
-RTOL = float(os.environ.get("DRILLSWEEP_RTOL", "nan"))
+# sides use the one drillsweep reports (and the same absolute tolerances).
+RTOL = os.environ.get("DRILLSWEEP_RTOL")
 STICK_W = 4e-4
 
 
 def drillsweep(depth, rpm, klbf, kc):
     args = [str(BIN), "simulate", "--depth-m", str(depth), "--rpm", str(rpm), "--wob-klbf", str(klbf),
             "--kc-n-per-m", str(kc), "--json", "--no-plot", "--duration-s", str(DURATION),
-            "--transient-s", str(TRANSIENT)] + ([] if math.isnan(RTOL) else ["--rtol", str(RTOL)])
+            "--transient-s", str(TRANSIENT)] + ([] if RTOL is None else ["--rtol", RTOL])
     best, out = math.inf, None
     for _ in range(5):
         out = json.loads(subprocess.run(args, check=True, capture_output=True, text=True).stdout)
@@ -143,25 +143,24 @@ def scipy_case(model, y0, method, rtol):
 def main():
     if not BIN.exists():
         subprocess.run(["cargo", "build", "--release", "--locked"], cwd=ROOT, check=True)
-    global RTOL
-    if math.isnan(RTOL):
-        RTOL = drillsweep(*POINTS[0][1:])[0]["solver"]["rtol"]
-    print(f"rtol {RTOL}, {DURATION:.0f} s from rest, steady window from {TRANSIENT:.0f} s; times are the best of repeated runs")
+    print(f"rtol {RTOL or 'drillsweep default'} (the value each row used is drillsweep's reported one), "
+          f"{DURATION:.0f} s from rest, steady window from {TRANSIENT:.0f} s; times are the best of repeated runs")
     print()
-    print("| case | drillsweep (ms) | method | scipy (s) | ratio | regime agrees | mean x_max diff (m) | x maxima (ds, scipy) |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| case | rtol | drillsweep (ms) | method | scipy (s) | ratio | regime agrees | mean x_max diff (m) | x maxima (ds, scipy) |")
+    print("|---|---|---|---|---|---|---|---|---|")
     worst = math.inf
     for name, depth, rpm, klbf, kc in POINTS + EXTRA:
         ds, t_ds = drillsweep(depth, rpm, klbf, kc)
+        rtol = ds["solver"]["rtol"]
         model = Model(ds["params"])
         p = ds["params"]
         y0 = [p["operating"]["f_b_n"] / p["formation"]["k_c_n_per_m"], 0.0, 0.0, 0.0]
         best = math.inf
         for method in ("LSODA", "Radau", "BDF"):
-            r, wall = scipy_case(model, y0, method, RTOL)
+            r, wall = scipy_case(model, y0, method, rtol)
             best = min(best, wall)
             dmean = abs(np.mean(r["xmax"]) - np.mean(ds["x_max"])) if r["xmax"] else float("nan")
-            print(f"| {name} | {t_ds * 1e3:.2f} | {method} | {wall:.2f} | {wall / t_ds:.0f} | "
+            print(f"| {name} | {rtol:g} | {t_ds * 1e3:.2f} | {method} | {wall:.2f} | {wall / t_ds:.0f} | "
                   f"{r['regime'] == ds['regime']} ({r['regime']}) | {dmean:.2e} | {len(ds['x_max'])}, {len(r['xmax'])} |")
             sys.stdout.flush()
         if (name, depth, rpm, klbf, kc) in POINTS:
