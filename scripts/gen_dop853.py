@@ -1,3 +1,4 @@
+#!/usr/bin/env python3
 """Generates crates/model/src/integrate/dop853.rs: the DOP853 tables (the
 published coefficients of Hairer, Norsett and Wanner, read from the copy
 scipy ships in scipy.integrate._ivp.dop853_coefficients) and the unrolled

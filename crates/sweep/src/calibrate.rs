@@ -25,6 +25,7 @@ use serde_json::json;
 
 use crate::params_io::{build_params, default_at, from_table, set_path};
 use crate::spec::{StartSpec, WindowSpec};
+use crate::table::column_of;
 
 /// A calibration spec.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -694,68 +695,26 @@ pub fn calibrate(
 }
 
 fn labels_frame(p: &Problem, e: &Eval) -> Result<DataFrame> {
-    let n = p.labels.len();
+    let labels = || p.labels.iter().map(|l| &l.0);
+    let summaries = || e.results.iter().map(|r| r.summary.as_ref().ok());
     let s = |f: &dyn Fn(&Summary) -> f64| -> Vec<Option<f64>> {
-        e.results
-            .iter()
-            .map(|r| r.summary.as_ref().ok().map(f))
-            .collect()
+        summaries().map(|x| x.map(f)).collect()
     };
     Ok(DataFrame::new(
-        n,
+        p.labels.len(),
         vec![
-            Column::new(
-                "name".into(),
-                p.labels
-                    .iter()
-                    .map(|l| l.0.name.clone())
-                    .collect::<Vec<_>>(),
-            ),
-            Column::new(
-                "depth_m".into(),
-                p.labels.iter().map(|l| l.0.depth_m).collect::<Vec<_>>(),
-            ),
-            Column::new(
-                "omega_mr_rpm".into(),
-                p.labels.iter().map(|l| l.0.rpm).collect::<Vec<_>>(),
-            ),
-            Column::new(
-                "f_b_n".into(),
-                p.labels
-                    .iter()
-                    .map(|l| klbf_to_n(l.0.wob_klbf))
-                    .collect::<Vec<_>>(),
-            ),
-            Column::new(
-                "k_c_n_per_m".into(),
-                p.labels.iter().map(|l| l.0.k_c_n_per_m).collect::<Vec<_>>(),
-            ),
-            Column::new(
-                "label".into(),
-                p.labels
-                    .iter()
-                    .map(|l| l.1.as_str().to_owned())
-                    .collect::<Vec<_>>(),
-            ),
-            Column::new(
-                "predicted".into(),
-                e.results
-                    .iter()
-                    .map(|r| {
-                        r.summary
-                            .as_ref()
-                            .ok()
-                            .map(|s| s.regime.as_str().to_owned())
-                    })
-                    .collect::<Vec<_>>(),
-            ),
-            Column::new(
-                "match".into(),
-                e.results
-                    .iter()
-                    .map(|r| r.summary.as_ref().is_ok_and(|s| s.regime == r.want))
-                    .collect::<Vec<_>>(),
-            ),
+            column_of("name", labels(), |l| l.name.clone()),
+            column_of("depth_m", labels(), |l| l.depth_m),
+            column_of("omega_mr_rpm", labels(), |l| l.rpm),
+            column_of("f_b_n", labels(), |l| klbf_to_n(l.wob_klbf)),
+            column_of("k_c_n_per_m", labels(), |l| l.k_c_n_per_m),
+            column_of("label", &p.labels, |l| l.1.as_str().to_owned()),
+            column_of("predicted", summaries(), |x| {
+                x.map(|s| s.regime.as_str().to_owned())
+            }),
+            column_of("match", &e.results, |r| {
+                r.summary.as_ref().is_ok_and(|s| s.regime == r.want)
+            }),
             Column::new("stick_fraction".into(), s(&|s| s.stick_fraction)),
             Column::new("bounce_fraction".into(), s(&|s| s.bounce_fraction)),
             Column::new("bit_speed_min_rad_s".into(), s(&|s| s.bit_speed_min_rad_s)),
@@ -767,45 +726,21 @@ fn labels_frame(p: &Problem, e: &Eval) -> Result<DataFrame> {
 
 fn samples_frame(p: &Problem, rows: &[(usize, FrictionLaw, Vec<f64>, Eval)]) -> Result<DataFrame> {
     let mut cols = vec![
-        Column::new(
-            "sample".into(),
-            rows.iter().map(|r| r.0 as u64).collect::<Vec<_>>(),
-        ),
-        Column::new(
-            "friction_law".into(),
-            rows.iter()
-                .map(|r| law_name(r.1).to_owned())
-                .collect::<Vec<_>>(),
-        ),
+        column_of("sample", rows, |r| r.0 as u64),
+        column_of("friction_law", rows, |r| law_name(r.1).to_owned()),
     ];
     for (k, b) in p.spec.bound.iter().enumerate() {
-        cols.push(Column::new(
-            b.param.as_str().into(),
-            rows.iter().map(|r| p.value(k, r.2[k])).collect::<Vec<_>>(),
-        ));
+        cols.push(column_of(b.param.as_str(), rows, |r| p.value(k, r.2[k])));
     }
-    cols.push(Column::new(
-        "mismatches".into(),
-        rows.iter()
-            .map(|r| r.3.mismatches as u32)
-            .collect::<Vec<_>>(),
-    ));
-    cols.push(Column::new(
-        "objective".into(),
-        rows.iter().map(|r| r.3.objective).collect::<Vec<_>>(),
-    ));
+    cols.push(column_of("mismatches", rows, |r| r.3.mismatches as u32));
+    cols.push(column_of("objective", rows, |r| r.3.objective));
     for (i, (l, _)) in p.labels.iter().enumerate() {
-        cols.push(Column::new(
-            format!("predicted_{}", l.name).as_str().into(),
-            rows.iter()
-                .map(|r| {
-                    r.3.results
-                        .get(i)
-                        .and_then(|x| x.summary.as_ref().ok())
-                        .map(|s| s.regime.as_str().to_owned())
-                })
-                .collect::<Vec<_>>(),
-        ));
+        cols.push(column_of(&format!("predicted_{}", l.name), rows, |r| {
+            r.3.results
+                .get(i)
+                .and_then(|x| x.summary.as_ref().ok())
+                .map(|s| s.regime.as_str().to_owned())
+        }));
     }
     Ok(DataFrame::new(rows.len(), cols)?)
 }

@@ -48,6 +48,18 @@ where
     Column::new(name.into(), v)
 }
 
+/// A column of `f` of each item.
+pub fn column_of<I, T>(
+    name: &str,
+    items: impl IntoIterator<Item = I>,
+    f: impl FnMut(I) -> T,
+) -> Column
+where
+    Series: NamedFrom<Vec<T>, [T]>,
+{
+    col(name, items.into_iter().map(f).collect())
+}
+
 /// One value per row.
 fn per_row<T>(rows: &[CaseRow], f: impl Fn(&CaseRow) -> T) -> Vec<T> {
     rows.iter().map(f).collect()

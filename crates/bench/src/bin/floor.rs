@@ -176,28 +176,30 @@ fn main() {
         "{} configurations per case; accuracy: same regime, mean x_max 1e-7 m, severity, stick and bounce fractions 1e-3",
         configs.len()
     );
-    let mut cases: Vec<(&str, Case)> = PAPER_POINTS
+    // Each case with the accuracy it must meet (the chaotic bit-bounce
+    // reference: its regime only).
+    let mut cases: Vec<(&str, Case, [f64; 4])> = PAPER_POINTS
         .iter()
-        .map(|pt| (pt.name, Case::new(pt.apply(&base), InitialState::Rest)))
+        .map(|pt| {
+            let case = Case::new(pt.apply(&base), InitialState::Rest);
+            (pt.name, case, STATED)
+        })
         .collect();
     cases.push((
         "stick_slip_reference",
         Case::new(stick_slip_reference(&base), InitialState::Rest),
+        STATED,
     ));
     cases.push((
         "bit_bounce_reference",
         Case::new(bit_bounce_reference(&base), InitialState::Rest),
+        [f64::INFINITY; 4],
     ));
     // runs[case][config]
     let mut runs: Vec<Vec<Run>> = Vec::new();
     let mut costs = Vec::new();
     let mut defaults = Vec::new();
-    for (ci, (_, case)) in cases.iter().enumerate() {
-        let bound = if ci == PAPER_POINTS.len() + 1 {
-            [f64::INFINITY; 4]
-        } else {
-            STATED
-        };
+    for (_, case, bound) in &cases {
         costs.push(eval_cost_ns(&case.params));
         let mut rc = case.clone();
         rc.solver.method = Method::Rodas4;
@@ -210,7 +212,7 @@ fn main() {
             Run {
                 evals: s.stats.rhs_evals,
                 time_s: t,
-                accurate: within(&e, &bound),
+                accurate: within(&e, bound),
                 errors: e,
             }
         };
@@ -224,7 +226,7 @@ fn main() {
     );
     println!("|---|---|---|---|---|---|");
     let mut floors = Vec::new();
-    for (i, (name, _)) in cases.iter().enumerate().take(paper) {
+    for (i, (name, _, _)) in cases.iter().enumerate().take(paper) {
         let (ns_ind, ns_chain) = costs[i];
         let d = &defaults[i];
         let best = runs[i]
@@ -255,7 +257,7 @@ fn main() {
         "The default's errors against the reference (mean x_max m, severity, stick and bounce fractions):"
     );
     println!();
-    for (i, (name, _)) in cases.iter().enumerate() {
+    for (i, (name, _, _)) in cases.iter().enumerate() {
         let e = defaults[i].errors;
         println!(
             "- {name}: {:.1e}, {:.1e}, {:.1e}, {:.1e} ({:.2} ms, {} rhs)",
@@ -276,7 +278,7 @@ fn main() {
         "| case | default's mean x_max error | fewest rhs (configuration) | floor (ms) | default (ms) | default / floor |"
     );
     println!("|---|---|---|---|---|---|");
-    for (i, (name, _)) in cases.iter().enumerate().take(paper) {
+    for (i, (name, _, _)) in cases.iter().enumerate().take(paper) {
         let d = &defaults[i];
         let own = d.errors.map(|e| e.max(1e-12));
         let best = runs[i]
