@@ -10,11 +10,13 @@ use drillsweep_model::units::{kkgf_to_n, klbf_to_n, rad_s_to_rpm, rpm_to_rad_s};
 use drillsweep_model::{Case, Method, Summary, Window, simulate};
 use serde_json::json;
 
-use crate::exec::{RunOptions, Shard};
-use crate::params_io::build_params;
-use crate::plan::Plan;
-use crate::plot::Units;
-use crate::spec::{AxisSpec, GridSpec, Spacing, StartSpec, SweepSpec, WindowSpec};
+use crate::input::axis::DEFAULT_MAX_CASES;
+use crate::input::params_io::{build_params, parse_name, resolve_key};
+use crate::input::spec::{QuickGrid, StartSpec, SweepSpec, WindowSpec};
+use crate::output::plot::{self, Units};
+use crate::run::exec::RunOptions;
+use crate::run::plan::Plan;
+use crate::run::shard::Shard;
 
 /// Drill-string vibration sweeps: stick-slip and bit-bounce over depth and
 /// operating parameters (the model of Vasconcellos and Savi).
@@ -82,21 +84,11 @@ struct SimFlags {
     /// Integrator: `auto` (default: an explicit Dormand-Prince method,
     /// RODAS4 on stiff steps), `rodas4` (stiff), `dopri5` or `dop853`
     /// (explicit).
-    #[arg(long, value_parser = parse_method)]
+    #[arg(long, value_parser = parse_name::<Method>)]
     method: Option<Method>,
     /// Relative tolerance of the integrator.
     #[arg(long)]
     rtol: Option<f64>,
-}
-
-fn parse_method(s: &str) -> Result<Method, String> {
-    match s {
-        "auto" => Ok(Method::Auto),
-        "rodas4" => Ok(Method::Rodas4),
-        "dopri5" => Ok(Method::Dopri5),
-        "dop853" => Ok(Method::Dop853),
-        _ => Err(format!("{s:?}: expected auto, rodas4, dopri5 or dop853")),
-    }
 }
 
 #[derive(Args, Debug)]
@@ -224,7 +216,7 @@ struct GridArgs {
     #[arg(long = "axis", value_name = "PARAM=VALUES")]
     axes: Vec<String>,
     /// Largest number of cases accepted.
-    #[arg(long, default_value_t = 100_000)]
+    #[arg(long, default_value_t = DEFAULT_MAX_CASES)]
     max_cases: u64,
     #[command(flatten)]
     sim: SimFlags,
@@ -254,7 +246,10 @@ struct PlotArgs {
     units: Units,
 }
 
-/// Entry point; returns the exit code.
+/// Entry point; returns the exit code: 0 when the command did its work
+/// (a sweep whose some cases failed included: their rows say why), 1 when
+/// every case of a sweep failed, and an error (exit 2 from `main`) for bad
+/// input or IO.
 pub fn main() -> Result<ExitCode> {
     let cli = Cli::parse();
     match cli.command {
@@ -262,9 +257,9 @@ pub fn main() -> Result<ExitCode> {
         Command::Run(a) => run_cmd(a),
         Command::Grid(a) => grid_cmd(a),
         Command::Merge(a) => {
-            crate::merge::merge(&a.dirs, &a.out)?;
+            crate::run::merge::merge(&a.dirs, &a.out)?;
             if !a.no_plot {
-                report_plots(crate::plot::plot_dir(&a.out, Units::Si));
+                report_plots(plot::plot_dir(&a.out, Units::Si));
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -274,7 +269,7 @@ pub fn main() -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Plot(a) => {
-            let files = crate::plot::plot_dir(&a.dir, a.units)?;
+            let files = plot::plot_dir(&a.dir, a.units)?;
             for f in files {
                 println!("{}", f.display());
             }
@@ -348,7 +343,7 @@ fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
     let s = simulate(&case, want_record.then_some(&mut rec))?;
     let wall_ms = t.elapsed().as_secs_f64() * 1e3;
     if let Some(f) = &a.trajectory {
-        crate::plot::write_trajectory(f, &rec.samples)?;
+        plot::write_trajectory(f, &rec.samples)?;
     }
     if a.json {
         println!(
@@ -368,13 +363,7 @@ fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
             .filter(|x| x.t_s >= from)
             .copied()
             .collect();
-        report_plots(crate::plot::single_case(
-            &a.plot_dir,
-            &case,
-            &s,
-            &steady,
-            a.units,
-        ));
+        report_plots(plot::single_case(&a.plot_dir, &case, &s, &steady, a.units));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -500,7 +489,15 @@ fn execute(spec: &SweepSpec, sets: &[String], exec: &ExecFlags) -> Result<ExitCo
         force: exec.force,
         quiet: exec.quiet,
     };
-    let o = crate::exec::run(&plan, &resolved, &opts)?;
+    if let Some(note) = plan
+        .well
+        .as_ref()
+        .and_then(|w| w.log())
+        .and_then(|l| l.decoding.note())
+    {
+        eprintln!("log: {note}");
+    }
+    let o = crate::run::exec::run(&plan, &resolved, &opts)?;
     eprintln!(
         "{}: {} cases ({} failed) of {} in the sweep, in {}",
         spec.name,
@@ -510,9 +507,14 @@ fn execute(spec: &SweepSpec, sets: &[String], exec: &ExecFlags) -> Result<ExitCo
         out.display()
     );
     if !exec.no_plot {
-        report_plots(crate::plot::plot_dir(&out, exec.units));
+        report_plots(plot::plot_dir(&out, exec.units));
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(if o.done > 0 && o.failed == o.done {
+        eprintln!("{}: every case failed", spec.name);
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
 }
 
 fn run_cmd(a: RunArgs) -> Result<ExitCode> {
@@ -530,41 +532,8 @@ fn run_cmd(a: RunArgs) -> Result<ExitCode> {
     execute(&spec, &a.sets, &a.exec)
 }
 
-/// Parses an axis: `v`, `a,b,c` or `start:stop:count`.
-fn parse_axis(name: &str, s: &str) -> Result<AxisSpec> {
-    let mut ax = AxisSpec {
-        name: name.to_owned(),
-        values: None,
-        start: None,
-        stop: None,
-        count: None,
-        spacing: Spacing::Linear,
-    };
-    let num = |t: &str| -> Result<f64> {
-        t.trim()
-            .parse::<f64>()
-            .with_context(|| format!("axis {name}: {t:?} is not a number"))
-    };
-    let parts: Vec<&str> = s.split(':').collect();
-    match parts.as_slice() {
-        [one] => ax.values = Some(one.split(',').map(num).collect::<Result<_>>()?),
-        [a, b, n] => {
-            ax.start = Some(num(a)?);
-            ax.stop = Some(num(b)?);
-            ax.count = Some(
-                n.trim()
-                    .parse()
-                    .with_context(|| format!("axis {name}: count {n:?} is not a whole number"))?,
-            );
-        }
-        _ => bail!("axis {name}: {s:?}: expected a value, a comma list, or start:stop:count"),
-    }
-    Ok(ax)
-}
-
 fn grid_cmd(a: GridArgs) -> Result<ExitCode> {
-    let mut axes = Vec::new();
-    for (name, v) in [
+    let mut axes: Vec<(String, String)> = [
         ("depth_m", &a.depth_m),
         ("omega_mr_rpm", &a.rpm),
         ("omega_mr_rad_s", &a.omega_rad_s),
@@ -572,19 +541,15 @@ fn grid_cmd(a: GridArgs) -> Result<ExitCode> {
         ("f_b_n", &a.wob_n),
         ("f_b_kkgf", &a.wob_kkgf),
         ("k_c_n_per_m", &a.kc_n_per_m),
-    ] {
-        if let Some(v) = v {
-            axes.push(parse_axis(name, v)?);
-        }
-    }
+    ]
+    .into_iter()
+    .filter_map(|(n, v)| v.as_ref().map(|v| (n.to_owned(), v.clone())))
+    .collect();
     for s in &a.axes {
         let (k, v) = s
             .split_once('=')
             .with_context(|| format!("--axis {s:?}: expected PARAM=VALUES"))?;
-        axes.push(parse_axis(&crate::params_io::resolve_key(k.trim())?, v)?);
-    }
-    if axes.is_empty() {
-        bail!("grid: give at least one axis (--rpm, --wob-klbf, --kc-n-per-m, --depth-m, --axis)");
+        axes.push((resolve_key(k.trim())?, v.to_owned()));
     }
     let mut solver = drillsweep_model::SolverOptions::default();
     if let Some(m) = a.sim.method {
@@ -593,25 +558,19 @@ fn grid_cmd(a: GridArgs) -> Result<ExitCode> {
     if let Some(r) = a.sim.rtol {
         solver.rtol = r;
     }
-    let spec = SweepSpec {
+    let spec = QuickGrid {
         name: a.name.clone(),
         params_file: a.sim.params.clone(),
-        params: toml::Table::new(),
         window: WindowSpec {
             duration_s: a.sim.duration_s,
             transient_s: a.sim.transient_s,
             ..WindowSpec::default()
         },
         solver,
-        criteria: Default::default(),
-        depth: None,
-        grid: Some(GridSpec {
-            start: a.sim.start,
-            max_cases: a.max_cases,
-            chunk_cases: 16,
-            axis: axes,
-        }),
-    };
-    spec.check()?;
+        start: a.sim.start,
+        max_cases: a.max_cases,
+        axes,
+    }
+    .spec()?;
     execute(&spec, &a.sim.sets, &a.exec)
 }

@@ -1,5 +1,5 @@
 //! From a spec to a plan: the cases (computed on demand from an index, never
-//! stored), and the units of work (chunks of a grid, segments of a
+//! stored), and the batches of work (chunks of a grid, segments of a
 //! continuation chain) that are run in parallel, written together, resumed
 //! and sharded.
 
@@ -8,104 +8,16 @@ use drillsweep_model::bitrock::estimate_k_c;
 use drillsweep_model::units::{ft_to_m, kkgf_to_n, klbf_to_n, kn_to_n, rpm_to_rad_s};
 use drillsweep_model::{Criteria, Params, SolverOptions};
 
-use crate::params_io::{default_at, parameter_paths, params_with};
-use crate::spec::{Continuation, StartSpec, SweepSpec, WindowSpec, depth_steps};
-use crate::well::{Well, WellPoint};
+use crate::case::{CaseInput, Direction};
+use crate::input::axis::{AxisKind, DEFAULT_CHUNK_CASES};
+use crate::input::params_io::params_with;
+use crate::input::spec::{Continuation, StartSpec, SweepSpec, WindowSpec, depth_steps};
+use crate::input::well::{Well, WellPoint};
 
-/// What a grid axis sets.
+/// A batch of work: the cases one worker runs in one go and writes
+/// together (one pair of chunk files), the grain of resume and shards.
 #[derive(Debug, Clone, PartialEq)]
-pub enum AxisKind {
-    /// Rotary speed in rpm.
-    OmegaRpm,
-    /// Rotary speed in rad/s.
-    OmegaRadS,
-    /// WOB in N.
-    FbN,
-    /// WOB in kN.
-    FbKn,
-    /// WOB in klbf.
-    FbKlbf,
-    /// WOB in kkgf.
-    FbKkgf,
-    /// Rock stiffness, N/m.
-    KcNPerM,
-    /// Depth, m.
-    DepthM,
-    /// Depth, ft.
-    DepthFt,
-    /// Any numeric model parameter by dotted path.
-    Param(String),
-}
-
-impl AxisKind {
-    /// Parses an axis name.
-    pub fn parse(name: &str) -> Result<Self> {
-        Ok(match name {
-            "omega_mr_rpm" | "rpm" => Self::OmegaRpm,
-            "omega_mr_rad_s" => Self::OmegaRadS,
-            "f_b_n" | "wob_n" => Self::FbN,
-            "f_b_kn" | "wob_kn" => Self::FbKn,
-            "f_b_klbf" | "wob_klbf" => Self::FbKlbf,
-            "f_b_kkgf" | "wob_kkgf" => Self::FbKkgf,
-            "k_c_n_per_m" => Self::KcNPerM,
-            "depth_m" => Self::DepthM,
-            "depth_ft" => Self::DepthFt,
-            p => {
-                let paths = parameter_paths();
-                if !paths.iter().any(|q| q == p) {
-                    bail!(
-                        "grid axis `{p}`: expected omega_mr_rpm, omega_mr_rad_s, f_b_n, f_b_kn, f_b_klbf, f_b_kkgf, k_c_n_per_m, depth_m, depth_ft, or a parameter path ({})",
-                        paths.join(", ")
-                    );
-                }
-                if !matches!(default_at(p), Some(toml::Value::Float(_))) {
-                    bail!("grid axis `{p}`: not a numeric parameter");
-                }
-                Self::Param(p.to_owned())
-            }
-        })
-    }
-
-    /// The column name in `cases.parquet` for an axis with this name, when
-    /// it is not one of the base columns.
-    fn extra_column(&self, name: &str) -> Option<String> {
-        match self {
-            Self::OmegaRpm | Self::FbN | Self::KcNPerM | Self::DepthM => None,
-            Self::OmegaRadS => Some("omega_mr_rad_s".into()),
-            Self::FbKn => Some("f_b_kn".into()),
-            Self::FbKlbf => Some("f_b_klbf".into()),
-            Self::FbKkgf => Some("f_b_kkgf".into()),
-            Self::DepthFt => Some("depth_ft".into()),
-            Self::Param(_) => Some(name.to_owned()),
-        }
-    }
-}
-
-/// A continuation direction (or none).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Direction {
-    /// No continuation (grid or independent depths).
-    None,
-    /// Shallow to deep.
-    Forward,
-    /// Deep to shallow.
-    Backward,
-}
-
-impl Direction {
-    /// Name in tables.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::None => "none",
-            Self::Forward => "forward",
-            Self::Backward => "backward",
-        }
-    }
-}
-
-/// A unit of work.
-#[derive(Debug, Clone, PartialEq)]
-pub enum UnitKind {
+pub enum Batch {
     /// Independent cases `start..end`.
     Cases(u64, u64),
     /// A continuation segment: `warmup` depths (indices) run and discarded,
@@ -118,23 +30,6 @@ pub enum UnitKind {
         /// Depth indices of the cases.
         depths: Vec<usize>,
     },
-}
-
-/// One case, ready to simulate.
-#[derive(Debug, Clone)]
-pub struct CaseInput {
-    /// Case id.
-    pub id: u64,
-    /// Direction.
-    pub direction: Direction,
-    /// Resolved parameters.
-    pub params: Params,
-    /// Values of the extra axis columns.
-    pub extra: Vec<f64>,
-    /// What the well says here (depth sweeps).
-    pub well: Option<WellPoint>,
-    /// A reason this case cannot run.
-    pub problem: Option<String>,
 }
 
 enum Kind {
@@ -163,8 +58,8 @@ pub struct Plan {
     pub criteria: Criteria,
     /// Start of each case or chain.
     pub start: StartSpec,
-    /// Units of work, in case-id order.
-    pub units: Vec<UnitKind>,
+    /// Batches of work, in case-id order.
+    pub batches: Vec<Batch>,
     /// Total cases.
     pub total_cases: u64,
     /// Names of the extra axis columns.
@@ -188,7 +83,7 @@ impl Plan {
             solver: spec.solver.clone(),
             criteria: spec.criteria.clone(),
             start: StartSpec::Rest,
-            units: Vec::new(),
+            batches: Vec::new(),
             total_cases: 0,
             extra_columns: Vec::new(),
             is_depth: false,
@@ -199,15 +94,15 @@ impl Plan {
             let mut axes = Vec::new();
             for a in &g.axis {
                 let k = AxisKind::parse(&a.name)?;
-                if let Some(c) = k.extra_column(&a.name) {
-                    plan.extra_columns.push(c);
+                if !k.is_base_column() {
+                    plan.extra_columns.push(k.column().to_owned());
                 }
                 axes.push((k, a.values()?));
             }
             let total: u64 = axes.iter().map(|a| a.1.len() as u64).product();
             let chunk = g.chunk_cases as u64;
-            plan.units = (0..total.div_ceil(chunk))
-                .map(|i| UnitKind::Cases(i * chunk, ((i + 1) * chunk).min(total)))
+            plan.batches = (0..total.div_ceil(chunk))
+                .map(|i| Batch::Cases(i * chunk, ((i + 1) * chunk).min(total)))
                 .collect();
             plan.total_cases = total;
             plan.start = g.start;
@@ -252,7 +147,7 @@ impl Plan {
                 Continuation::Forward => vec![Direction::Forward],
                 Continuation::Backward => vec![Direction::Backward],
                 Continuation::Both => vec![Direction::Forward, Direction::Backward],
-                Continuation::Independent => vec![Direction::None],
+                Continuation::Independent => vec![Direction::Independent],
             };
             let seg = if d.segment_cases == 0 {
                 n
@@ -262,10 +157,10 @@ impl Plan {
             for (di, dir) in dirs.iter().enumerate() {
                 let off = (di * n) as u64;
                 match dir {
-                    Direction::None => {
-                        let chunk = 16u64;
+                    Direction::Independent => {
+                        let chunk = DEFAULT_CHUNK_CASES as u64;
                         for i in 0..(n as u64).div_ceil(chunk) {
-                            plan.units.push(UnitKind::Cases(
+                            plan.batches.push(Batch::Cases(
                                 off + i * chunk,
                                 off + ((i + 1) * chunk).min(n as u64),
                             ));
@@ -275,7 +170,7 @@ impl Plan {
                         for s in (0..n).step_by(seg) {
                             let e = (s + seg).min(n);
                             let w0 = s.saturating_sub(d.overlap_cases);
-                            plan.units.push(UnitKind::Chain {
+                            plan.batches.push(Batch::Chain {
                                 direction: *dir,
                                 warmup: (w0..s).collect(),
                                 depths: (s..e).collect(),
@@ -287,7 +182,7 @@ impl Plan {
                         for s in (0..n).step_by(seg) {
                             let e = (s + seg).min(n);
                             let w1 = (e + d.overlap_cases).min(n);
-                            plan.units.push(UnitKind::Chain {
+                            plan.batches.push(Batch::Chain {
                                 direction: *dir,
                                 warmup: (e..w1).rev().collect(),
                                 depths: (s..e).rev().collect(),
@@ -367,13 +262,13 @@ impl Plan {
                         AxisKind::DepthFt => p.operating.depth_m = ft_to_m(v),
                         AxisKind::Param(_) => {}
                     }
-                    if kind.extra_column("").is_some() {
+                    if !kind.is_base_column() {
                         extra.push(v);
                     }
                 }
                 CaseInput {
                     id,
-                    direction: Direction::None,
+                    direction: Direction::Independent,
                     params: p,
                     extra,
                     well: None,

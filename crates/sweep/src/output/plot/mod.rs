@@ -26,7 +26,7 @@ pub enum Units {
     Field,
 }
 
-const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+const FONT: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
 pub(crate) const SANS: &str = "sans-serif";
 
 fn register_font() {
@@ -38,7 +38,7 @@ fn register_font() {
 }
 
 /// Drawing errors as anyhow errors.
-pub(crate) fn de<E: std::fmt::Debug>(e: E) -> anyhow::Error {
+pub(crate) fn drawing_error<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("drawing failed: {e:?}")
 }
 
@@ -85,15 +85,15 @@ pub(crate) fn render(
     let svg = stem.with_extension("svg");
     {
         let root = BitMapBackend::new(&png, size).into_drawing_area();
-        root.fill(&WHITE).map_err(de)?;
+        root.fill(&WHITE).map_err(drawing_error)?;
         draw_png(&root).with_context(|| format!("drawing {}", png.display()))?;
-        root.present().map_err(de)?;
+        root.present().map_err(drawing_error)?;
     }
     {
         let root = SVGBackend::new(&svg, size).into_drawing_area();
-        root.fill(&WHITE).map_err(de)?;
+        root.fill(&WHITE).map_err(drawing_error)?;
         draw_svg(&root).with_context(|| format!("drawing {}", svg.display()))?;
-        root.present().map_err(de)?;
+        root.present().map_err(drawing_error)?;
     }
     Ok(vec![png, svg])
 }

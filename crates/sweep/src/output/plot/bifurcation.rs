@@ -8,8 +8,8 @@ use drillsweep_model::units::m_to_ft;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{REGIMES, SANS, Units, de, regime_color, regime_label, render};
-use crate::table::{read_parquet, strings, strings_or_empty};
+use super::{REGIMES, SANS, Units, drawing_error, regime_color, regime_label, render};
+use crate::output::table::{read_parquet, strings, strings_or_empty};
 
 struct CaseInfo {
     depth_m: f64,
@@ -191,7 +191,7 @@ where
         .x_label_area_size(40)
         .y_label_area_size(80)
         .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
-        .map_err(de)?;
+        .map_err(drawing_error)?;
     chart
         .configure_mesh()
         .x_desc(depth_desc)
@@ -200,7 +200,7 @@ where
         .axis_desc_style((SANS, 17))
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
-        .map_err(de)?;
+        .map_err(drawing_error)?;
     for regime in REGIMES.iter().copied().map(Some).chain([None]) {
         let color = regime_color(regime);
         let fwd: Vec<_> = d
@@ -221,7 +221,7 @@ where
                     fwd.iter()
                         .map(|&(x, y)| Circle::new((x, y), 2, color.filled())),
                 )
-                .map_err(de)?
+                .map_err(drawing_error)?
                 .label(regime_label(regime.unwrap_or("")))
                 .legend(move |(x, y)| Circle::new((x, y), 4, color.filled()));
         }
@@ -231,7 +231,7 @@ where
                     bwd.iter()
                         .map(|&(x, y)| Circle::new((x, y), 4, color.stroke_width(1))),
                 )
-                .map_err(de)?;
+                .map_err(drawing_error)?;
             if fwd.is_empty() {
                 s.label(regime_label(regime.unwrap_or("")))
                     .legend(move |(x, y)| Circle::new((x, y), 4, color.stroke_width(1)));
@@ -241,7 +241,7 @@ where
     if d.points.iter().any(|p| p.2 == "backward") {
         chart
             .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-            .map_err(de)?
+            .map_err(drawing_error)?
             .label("filled: forward, hollow: backward")
             .legend(|(x, y)| Circle::new((x, y), 4, BLACK.stroke_width(1)));
     }
@@ -252,7 +252,7 @@ where
         .border_style(RGBColor(160, 160, 160))
         .label_font((SANS, 14))
         .draw()
-        .map_err(de)?;
+        .map_err(drawing_error)?;
 
     // Strips along depth: lithology, rig labels, model regimes.
     let rows = strips.len() as f64;
@@ -264,7 +264,7 @@ where
         .x_label_area_size(0)
         .y_label_area_size(80)
         .build_cartesian_2d(x0..x1, 0.0..rows)
-        .map_err(de)?;
+        .map_err(drawing_error)?;
     strip
         .configure_mesh()
         .disable_mesh()
@@ -280,7 +280,7 @@ where
         })
         .label_style((SANS, 14))
         .draw()
-        .map_err(de)?;
+        .map_err(drawing_error)?;
     for (k, (_, f)) in strips.iter().enumerate() {
         let yb = rows - k as f64 - 0.9;
         let yt = rows - k as f64 - 0.1;
@@ -296,7 +296,7 @@ where
                     )
                 })
             }))
-            .map_err(de)?;
+            .map_err(drawing_error)?;
     }
     // Lithology names at the middle of their runs.
     let mut runs: Vec<(String, f64, f64)> = Vec::new();
@@ -325,7 +325,7 @@ where
                     (0.5 * (xa + xb), rows - 0.5),
                     style.color(&color),
                 )))
-                .map_err(de)?;
+                .map_err(drawing_error)?;
         }
     }
     let (_, lh) = bottom.dim_in_pixel();
@@ -335,7 +335,7 @@ where
             (92, lh as i32 - 18),
             (SANS, 13).into_font(),
         ))
-        .map_err(de)?;
+        .map_err(drawing_error)?;
     Ok(())
 }
 

@@ -1,5 +1,6 @@
 //! The tables: rows of `cases.parquet` and `maxima.parquet`, and their
-//! Parquet files (zstd). Every file is written to a temporary name and
+//! Parquet files (zstd for the results, uncompressed for a run's
+//! intermediate chunks). Every file is written to a temporary name and
 //! renamed when complete, so a partial file never looks whole.
 
 use std::fs::File;
@@ -13,18 +14,7 @@ use drillsweep_model::Summary;
 use drillsweep_model::units::rad_s_to_rpm;
 use polars::prelude::*;
 
-use crate::plan::CaseInput;
-
-/// One row of `cases.parquet`.
-#[derive(Debug, Clone)]
-pub struct CaseRow {
-    /// The case.
-    pub input: CaseInput,
-    /// The summary, or the error.
-    pub result: std::result::Result<Summary, String>,
-    /// Wall-clock time of the case, ms.
-    pub wall_ms: f64,
-}
+use crate::case::CaseRow;
 
 /// One row of `maxima.parquet`.
 #[derive(Debug, Clone, Copy)]
@@ -101,7 +91,7 @@ pub fn cases_frame(rows: &[CaseRow], extra: &[String], well: bool) -> Result<Dat
         cols.push(col(name, per_row(rows, |r| r.input.extra[k])));
     }
     if well {
-        fn at(r: &CaseRow) -> Option<&crate::well::WellPoint> {
+        fn at(r: &CaseRow) -> Option<&crate::input::well::WellPoint> {
             r.input.well.as_ref()
         }
         cols.push(col(

@@ -9,8 +9,9 @@ use drillsweep_model::units::{m_to_ft, n_to_klbf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{REGIMES, SANS, Units, de, regime_color, regime_label, render};
-use crate::table::{read_parquet, strings};
+use super::{REGIMES, SANS, Units, drawing_error, regime_color, regime_label, render};
+use crate::input::axis::AxisKind;
+use crate::output::table::{read_parquet, strings};
 
 struct Axis {
     label: String,
@@ -34,24 +35,36 @@ struct Data {
     title: String,
 }
 
-fn column_of(name: &str, units: Units) -> (String, String, fn(f64) -> f64) {
+/// How an axis is drawn: its `cases.parquet` column, its label, and the
+/// scale from the column's unit to the plotted one.
+struct AxisColumn {
+    column: String,
+    label: String,
+    scale: fn(f64) -> f64,
+}
+
+fn axis_column(name: &str, units: Units) -> Result<AxisColumn> {
     let id: fn(f64) -> f64 = |v| v;
-    match (name, units) {
-        ("omega_mr_rpm" | "rpm", _) => ("omega_mr_rpm".into(), "rotary speed (rpm)".into(), id),
-        ("f_b_n" | "wob_n", Units::Si) => ("f_b_n".into(), "nominal WOB (kN)".into(), |v| v / 1e3),
-        ("f_b_n" | "wob_n", Units::Field) => {
-            ("f_b_n".into(), "nominal WOB (klbf)".into(), n_to_klbf)
-        }
-        ("k_c_n_per_m", _) => ("k_c_n_per_m".into(), "rock stiffness k_c (N/m)".into(), id),
-        ("depth_m", Units::Si) => ("depth_m".into(), "depth (m)".into(), id),
-        ("depth_m", Units::Field) => ("depth_m".into(), "depth (ft)".into(), m_to_ft),
-        ("f_b_klbf" | "wob_klbf", _) => ("f_b_klbf".into(), "nominal WOB (klbf)".into(), id),
-        ("f_b_kn" | "wob_kn", _) => ("f_b_kn".into(), "nominal WOB (kN)".into(), id),
-        ("f_b_kkgf" | "wob_kkgf", _) => ("f_b_kkgf".into(), "nominal WOB (kkgf)".into(), id),
-        ("omega_mr_rad_s", _) => ("omega_mr_rad_s".into(), "rotary speed (rad/s)".into(), id),
-        ("depth_ft", _) => ("depth_ft".into(), "depth (ft)".into(), id),
-        (p, _) => (p.into(), p.into(), id),
-    }
+    let kind = AxisKind::parse(name)?;
+    let (label, scale): (&str, fn(f64) -> f64) = match (&kind, units) {
+        (AxisKind::OmegaRpm, _) => ("rotary speed (rpm)", id),
+        (AxisKind::OmegaRadS, _) => ("rotary speed (rad/s)", id),
+        (AxisKind::FbN, Units::Si) => ("nominal WOB (kN)", |v| v / 1e3),
+        (AxisKind::FbN, Units::Field) => ("nominal WOB (klbf)", n_to_klbf),
+        (AxisKind::FbKn, _) => ("nominal WOB (kN)", id),
+        (AxisKind::FbKlbf, _) => ("nominal WOB (klbf)", id),
+        (AxisKind::FbKkgf, _) => ("nominal WOB (kkgf)", id),
+        (AxisKind::KcNPerM, _) => ("rock stiffness k_c (N/m)", id),
+        (AxisKind::DepthM, Units::Si) => ("depth (m)", id),
+        (AxisKind::DepthM, Units::Field) => ("depth (ft)", m_to_ft),
+        (AxisKind::DepthFt, _) => ("depth (ft)", id),
+        (AxisKind::Param(p), _) => (p.as_str(), id),
+    };
+    Ok(AxisColumn {
+        column: kind.column().to_owned(),
+        label: label.to_owned(),
+        scale,
+    })
 }
 
 fn load(dir: &Path, spec: &serde_json::Value, units: Units) -> Result<Data> {
@@ -65,7 +78,11 @@ fn load(dir: &Path, spec: &serde_json::Value, units: Units) -> Result<Data> {
     let mut axes = Vec::new();
     let mut cols = Vec::new();
     for n in &names {
-        let (column, label, scale) = column_of(n, units);
+        let AxisColumn {
+            column,
+            label,
+            scale,
+        } = axis_column(n, units)?;
         let v: Vec<f64> = df
             .column(&column)
             .with_context(|| format!("cases.parquet has no column {column}"))?
@@ -173,7 +190,7 @@ where
         (20, 12),
         (SANS, 22).into_font(),
     ))
-    .map_err(de)?;
+    .map_err(drawing_error)?;
     let max_ssi = d.cells.iter().filter_map(|c| c.ssi).fold(0.0, f64::max);
     // Legend line.
     let mut lx = 20;
@@ -184,13 +201,13 @@ where
                 [(lx, 44), (lx + 16, 60)],
                 ssi_color(s, max_ssi).filled(),
             ))
-            .map_err(de)?;
+            .map_err(drawing_error)?;
             head.draw(&Text::new(
                 format!("{s:.2}"),
                 (lx + 20, 44),
                 (SANS, 14).into_font(),
             ))
-            .map_err(de)?;
+            .map_err(drawing_error)?;
             lx += 80;
         }
     } else {
@@ -199,19 +216,19 @@ where
                 [(lx, 44), (lx + 16, 60)],
                 regime_color(Some(r)).filled(),
             ))
-            .map_err(de)?;
+            .map_err(drawing_error)?;
             let label = regime_label(r);
             head.draw(&Text::new(label, (lx + 20, 44), (SANS, 14).into_font()))
-                .map_err(de)?;
+                .map_err(drawing_error)?;
             lx += 30 + 8 * label.len() as i32;
         }
         head.draw(&Rectangle::new(
             [(lx, 44), (lx + 16, 60)],
             regime_color(None).filled(),
         ))
-        .map_err(de)?;
+        .map_err(drawing_error)?;
         head.draw(&Text::new("failed", (lx + 20, 44), (SANS, 14).into_font()))
-            .map_err(de)?;
+            .map_err(drawing_error)?;
     }
     let areas = body.split_evenly((1, panels.len()));
     let xe = edges(&d.x.values);
@@ -228,7 +245,7 @@ where
             .x_label_area_size(45)
             .y_label_area_size(if pi == 0 { 75 } else { 40 })
             .build_cartesian_2d(xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1])
-            .map_err(de)?;
+            .map_err(drawing_error)?;
         let mut mesh = chart.configure_mesh();
         mesh.disable_mesh()
             .x_desc(d.x.label.as_str())
@@ -240,7 +257,7 @@ where
         } else {
             mesh.disable_y_axis();
         }
-        mesh.draw().map_err(de)?;
+        mesh.draw().map_err(drawing_error)?;
         chart
             .draw_series(
                 d.cells
@@ -257,7 +274,7 @@ where
                         Rectangle::new([(xe[i], ye[j]), (xe[i + 1], ye[j + 1])], color.filled())
                     }),
             )
-            .map_err(de)?;
+            .map_err(drawing_error)?;
     }
     Ok(())
 }

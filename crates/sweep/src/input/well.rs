@@ -1,6 +1,6 @@
 //! Well descriptions: where a depth sweep takes its operating point and
 //! formation from. Either inline intervals, or a drilling log (CSV, LAS 2.0
-//! or Parquet, see [`crate::log`]) with lithology intervals joined onto it.
+//! or Parquet, see [`crate::input::log`]) with lithology intervals joined onto it.
 
 use std::path::{Path, PathBuf};
 
@@ -9,7 +9,8 @@ use drillsweep_model::Regime;
 use drillsweep_model::units::{kkgf_to_n, klbf_to_n, kn_to_n, rpm_to_rad_s};
 use serde::{Deserialize, Serialize};
 
-use crate::log::{LogData, LogSpec};
+use crate::input::csv::CsvTable;
+use crate::input::log::{LogData, LogSpec};
 
 /// The well of a depth sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -196,6 +197,7 @@ impl WellSpec {
                 );
             }
         }
+        check_no_overlap(&intervals)?;
         let mut labels = Vec::new();
         let mut label_specs = self.labels.clone();
         if let Some(f) = &self.labels_file {
@@ -224,6 +226,25 @@ impl WellSpec {
             k_c_source: self.k_c_source,
         })
     }
+}
+
+/// Refuses intervals that overlap (touching ends are fine): a depth inside
+/// two would take the first one's formation without a word.
+fn check_no_overlap(intervals: &[IntervalSpec]) -> Result<()> {
+    let mut order: Vec<&IntervalSpec> = intervals.iter().collect();
+    order.sort_by(|a, b| a.from_m.total_cmp(&b.from_m));
+    if let Some(w) = order.windows(2).find(|w| w[1].from_m < w[0].to_m) {
+        bail!(
+            "well intervals overlap: {} to {} m ({}) and {} to {} m ({})",
+            w[0].from_m,
+            w[0].to_m,
+            w[0].lithology,
+            w[1].from_m,
+            w[1].to_m,
+            w[1].lithology
+        );
+    }
+    Ok(())
 }
 
 impl Well {
@@ -301,123 +322,48 @@ impl Well {
     }
 }
 
-/// Reads a small CSV (header row; comma separated; `#` comment lines).
-pub fn read_csv_table(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>)> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut lines = text
-        .lines()
-        .filter(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let header = lines
-        .next()
-        .with_context(|| format!("{}: empty file", path.display()))?;
-    let header: Vec<String> = split_csv_line(header)
-        .into_iter()
-        .map(|s| s.trim().to_owned())
-        .collect();
-    let rows = lines
-        .map(|l| {
-            split_csv_line(l)
-                .into_iter()
-                .map(|s| s.trim().to_owned())
-                .collect()
-        })
-        .collect();
-    Ok((header, rows))
-}
-
-/// Splits one CSV line, honouring double quotes.
-pub fn split_csv_line(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match c {
-            '"' if quoted && chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            '"' => quoted = !quoted,
-            ',' if !quoted => out.push(std::mem::take(&mut cur)),
-            c => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
-}
-
-fn column(path: &Path, header: &[String], name: &str) -> Result<usize> {
-    header.iter().position(|h| h == name).with_context(|| {
-        format!(
-            "{}: missing column `{name}` (columns: {})",
-            path.display(),
-            header.join(", ")
-        )
-    })
-}
-
-fn parse_f64(path: &Path, line: usize, col: &str, s: &str) -> Result<f64> {
-    s.parse::<f64>().with_context(|| {
-        format!(
-            "{}: row {line}, column `{col}`: {s:?} is not a number",
-            path.display()
-        )
-    })
-}
-
 fn read_interval_csv(path: &Path) -> Result<Vec<IntervalSpec>> {
-    let (h, rows) = read_csv_table(path)?;
+    let t = CsvTable::read(path)?;
     let (a, b, l, k) = (
-        column(path, &h, "from_m")?,
-        column(path, &h, "to_m")?,
-        column(path, &h, "lithology")?,
-        column(path, &h, "k_c_n_per_m")?,
+        t.column("from_m")?,
+        t.column("to_m")?,
+        t.column("lithology")?,
+        t.column("k_c_n_per_m")?,
     );
-    let opt = |n: &str| h.iter().position(|c| c == n);
-    let (wk, wn, rp) = (opt("wob_klbf"), opt("wob_n"), opt("rpm"));
-    let mut out = Vec::new();
-    for (i, r) in rows.iter().enumerate() {
-        let get = |c: usize, n: &str| -> Result<f64> {
-            parse_f64(path, i + 2, n, r.get(c).map_or("", |s| s.as_str()))
-        };
-        let get_opt = |c: Option<usize>, n: &str| -> Result<Option<f64>> {
-            match c {
-                Some(c) if r.get(c).is_some_and(|s| !s.is_empty()) => Ok(Some(get(c, n)?)),
-                _ => Ok(None),
-            }
-        };
-        out.push(IntervalSpec {
-            from_m: get(a, "from_m")?,
-            to_m: get(b, "to_m")?,
-            lithology: r.get(l).cloned().unwrap_or_default(),
-            k_c_n_per_m: get(k, "k_c_n_per_m")?,
-            wob_n: get_opt(wn, "wob_n")?,
-            wob_kn: None,
-            wob_klbf: get_opt(wk, "wob_klbf")?,
-            wob_kkgf: None,
-            rpm: get_opt(rp, "rpm")?,
-            omega_rad_s: None,
-        });
-    }
-    Ok(out)
+    let (wk, wn, rp) = (
+        t.optional_column("wob_klbf"),
+        t.optional_column("wob_n"),
+        t.optional_column("rpm"),
+    );
+    t.rows
+        .iter()
+        .map(|r| {
+            Ok(IntervalSpec {
+                from_m: t.number(r, a)?,
+                to_m: t.number(r, b)?,
+                lithology: r.fields[l].clone(),
+                k_c_n_per_m: t.number(r, k)?,
+                wob_n: t.optional_number(r, wn)?,
+                wob_kn: None,
+                wob_klbf: t.optional_number(r, wk)?,
+                wob_kkgf: None,
+                rpm: t.optional_number(r, rp)?,
+                omega_rad_s: None,
+            })
+        })
+        .collect()
 }
 
 fn read_label_csv(path: &Path) -> Result<Vec<LabelSpec>> {
-    let (h, rows) = read_csv_table(path)?;
-    let (a, b, r) = (
-        column(path, &h, "from_m")?,
-        column(path, &h, "to_m")?,
-        column(path, &h, "regime")?,
-    );
-    rows.iter()
-        .enumerate()
-        .map(|(i, row)| {
-            let g = |c: usize| row.get(c).map_or("", |s| s.as_str());
+    let t = CsvTable::read(path)?;
+    let (a, b, r) = (t.column("from_m")?, t.column("to_m")?, t.column("regime")?);
+    t.rows
+        .iter()
+        .map(|row| {
             Ok(LabelSpec {
-                from_m: parse_f64(path, i + 2, "from_m", g(a))?,
-                to_m: parse_f64(path, i + 2, "to_m", g(b))?,
-                regime: g(r).to_owned(),
+                from_m: t.number(row, a)?,
+                to_m: t.number(row, b)?,
+                regime: row.fields[r].clone(),
             })
         })
         .collect()
@@ -427,9 +373,30 @@ fn read_label_csv(path: &Path) -> Result<Vec<LabelSpec>> {
 mod tests {
     use super::*;
 
+    fn interval(from_m: f64, to_m: f64) -> IntervalSpec {
+        IntervalSpec {
+            from_m,
+            to_m,
+            lithology: "shale".into(),
+            k_c_n_per_m: 6e6,
+            wob_n: Some(2e4),
+            wob_kn: None,
+            wob_klbf: None,
+            wob_kkgf: None,
+            rpm: Some(120.0),
+            omega_rad_s: None,
+        }
+    }
+
     #[test]
-    fn csv_lines_split_with_quotes() {
-        assert_eq!(split_csv_line(r#"a,"b,c",,d"#), vec!["a", "b,c", "", "d"]);
-        assert_eq!(split_csv_line(r#""x ""y""",1"#), vec![r#"x "y""#, "1"]);
+    fn overlapping_intervals_are_refused() {
+        let mut w = WellSpec {
+            intervals: vec![interval(0.0, 10.0), interval(10.0, 20.0)],
+            ..WellSpec::default()
+        };
+        assert!(w.load().is_ok(), "touching intervals are fine");
+        w.intervals.push(interval(15.0, 30.0));
+        let e = format!("{:#}", w.load().unwrap_err());
+        assert!(e.contains("overlap") && e.contains("15"), "{e}");
     }
 }

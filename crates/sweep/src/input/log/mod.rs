@@ -4,14 +4,22 @@
 //! depths. The log is then resampled onto the sweep's depths (median per
 //! bin, the count of samples kept).
 
+mod csv;
+mod las;
+mod parquet;
+mod raw;
+
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use drillsweep_model::units::{
     POUND_FORCE_N, ft_lbf_to_n_m, ft_per_h_to_m_per_s, ft_to_m, kkgf_to_n, klbf_to_n,
     m_per_s_to_m_per_h, rpm_to_rad_s,
 };
 use serde::{Deserialize, Serialize};
+
+use crate::input::csv::Decoding;
+use crate::input::log::raw::RawTable;
 
 /// How to read a log.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -169,67 +177,8 @@ pub struct LogData {
     pub samples: Vec<LogSample>,
     /// What happened to the rows.
     pub report: ImportReport,
-}
-
-/// A raw column: numbers (None for null) or text.
-enum Raw {
-    Num(Vec<Option<f64>>),
-    Text(Vec<Option<String>>),
-}
-
-struct RawTable {
-    names: Vec<String>,
-    units: Vec<Option<String>>,
-    columns: Vec<Raw>,
-    rows: usize,
-}
-
-impl RawTable {
-    fn find(&self, path: &Path, field: &str, name: &str) -> Result<usize> {
-        self.names.iter().position(|n| n == name).with_context(|| {
-            format!(
-                "{}: column `{name}` mapped as `columns.{field}` is not in the file (it has: {})",
-                path.display(),
-                self.names.join(", ")
-            )
-        })
-    }
-
-    fn numbers(
-        &self,
-        path: &Path,
-        field: &str,
-        name: &str,
-    ) -> Result<(Vec<Option<f64>>, Option<String>)> {
-        let i = self.find(path, field, name)?;
-        match &self.columns[i] {
-            Raw::Num(v) => Ok((v.clone(), self.units[i].clone())),
-            Raw::Text(t) => {
-                let mut out = Vec::with_capacity(t.len());
-                for (row, s) in t.iter().enumerate() {
-                    out.push(match s.as_deref().map(str::trim) {
-                        None | Some("") => None,
-                        Some(s) => Some(s.parse::<f64>().with_context(|| {
-                            format!(
-                                "{}: row {}, column `{name}`: {s:?} is not a number",
-                                path.display(),
-                                row + 1
-                            )
-                        })?),
-                    });
-                }
-                Ok((out, self.units[i].clone()))
-            }
-        }
-    }
-
-    fn text(&self, path: &Path, field: &str, name: &str) -> Result<Vec<Option<String>>> {
-        let i = self.find(path, field, name)?;
-        Ok(match &self.columns[i] {
-            Raw::Text(t) => t.clone(),
-            Raw::Num(v) => v.iter().map(|x| x.map(|x| x.to_string())).collect(),
-        })
-    }
+    /// How the file's bytes were decoded (CSV and LAS).
+    pub decoding: Decoding,
 }
 
 /// A column of numbers and its conversion to SI.
@@ -273,87 +222,112 @@ fn to_si(path: &Path, field: &str, unit: &str) -> Result<fn(f64) -> f64> {
     Ok(f)
 }
 
-impl LogData {
-    /// Reads, converts and cleans a log.
-    pub fn load(spec: &LogSpec) -> Result<Self> {
+impl LogFormat {
+    /// The format the spec gives, or the one the file extension says.
+    fn of(spec: &LogSpec) -> Result<Self> {
+        if let Some(f) = spec.format {
+            return Ok(f);
+        }
+        match spec
+            .path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
+            Some("csv") => Ok(Self::Csv),
+            Some("las") => Ok(Self::Las),
+            Some("parquet") => Ok(Self::Parquet),
+            _ => bail!(
+                "{}: cannot tell the log format from the extension; set `format`",
+                spec.path.display()
+            ),
+        }
+    }
+
+    /// Reads a file of this format; with the file's own NULL value (LAS)
+    /// and how its bytes were decoded.
+    fn read(self, path: &Path) -> Result<(RawTable, Option<f64>, Decoding)> {
+        Ok(match self {
+            Self::Csv => {
+                let (t, d) = csv::read(path)?;
+                (t, None, d)
+            }
+            Self::Las => las::read(path)?,
+            Self::Parquet => (parquet::read(path)?, None, Decoding::Utf8),
+        })
+    }
+}
+
+/// The mapped columns of a log, each with its conversion to SI.
+struct Mapped {
+    depth: Converted,
+    wob: Converted,
+    rotary_speed: Converted,
+    rop: Option<Converted>,
+    torque: Option<Converted>,
+    lithology: Option<Vec<Option<String>>>,
+}
+
+impl Mapped {
+    /// Takes the mapped columns from the file, with the spec's units or
+    /// else the file's.
+    fn from_raw(spec: &LogSpec, raw: &RawTable) -> Result<Self> {
         let path = &spec.path;
-        let format = match spec.format {
-            Some(f) => f,
-            None => match path
-                .extension()
-                .and_then(|e| e.to_str())
-                .map(str::to_ascii_lowercase)
-                .as_deref()
-            {
-                Some("csv") => LogFormat::Csv,
-                Some("las") => LogFormat::Las,
-                Some("parquet") => LogFormat::Parquet,
-                _ => bail!(
-                    "{}: cannot tell the log format from the extension; set `format`",
+        let (c, u) = (&spec.columns, &spec.units);
+        let column = |field: &str, name: &str, unit: &Option<String>| -> Result<Converted> {
+            let (v, file_unit) = raw.numbers(path, field, name)?;
+            match unit.clone().or(file_unit.filter(|u| !u.is_empty())) {
+                Some(unit) => Ok((v, to_si(path, field, &unit)?)),
+                None => bail!(
+                    "{}: no unit for `columns.{field}`: set `units.{field}`",
                     path.display()
                 ),
-            },
-        };
-        let mut null = spec.null_value;
-        let raw = match format {
-            LogFormat::Csv => read_csv(path)?,
-            LogFormat::Las => {
-                let (t, las_null) = read_las(path)?;
-                null = null.or(las_null);
-                t
-            }
-            LogFormat::Parquet => read_parquet(path)?,
-        };
-        let c = &spec.columns;
-        let unit_of =
-            |field: &str, given: &Option<String>, file: Option<String>| -> Result<fn(f64) -> f64> {
-                match given.clone().or(file.filter(|u| !u.is_empty())) {
-                    Some(u) => to_si(path, field, &u),
-                    None => bail!(
-                        "{}: no unit for `columns.{field}`: set `units.{field}`",
-                        path.display()
-                    ),
-                }
-            };
-        let (depth, du) = raw.numbers(path, "depth", &c.depth)?;
-        let (wob, wu) = raw.numbers(path, "wob", &c.wob)?;
-        let (rpm, ru) = raw.numbers(path, "rotary_speed", &c.rotary_speed)?;
-        let fd = unit_of("depth", &spec.units.depth, du)?;
-        let fw = unit_of("wob", &spec.units.wob, wu)?;
-        let fr = unit_of("rotary_speed", &spec.units.rotary_speed, ru)?;
-        let opt_col = |field: &str,
-                       name: &Option<String>,
-                       unit: &Option<String>|
-         -> Result<Option<Converted>> {
-            match name {
-                None => Ok(None),
-                Some(n) => {
-                    let (v, u) = raw.numbers(path, field, n)?;
-                    Ok(Some((v, unit_of(field, unit, u)?)))
-                }
             }
         };
-        let rop = opt_col("rop", &c.rop, &spec.units.rop)?;
-        let torque = opt_col("torque", &c.torque, &spec.units.torque)?;
-        let lith = match &c.lithology {
-            Some(n) => Some(raw.text(path, "lithology", n)?),
-            None => None,
+        let optional = |field: &str, name: &Option<String>, unit: &Option<String>| {
+            name.as_ref().map(|n| column(field, n, unit)).transpose()
         };
+        Ok(Self {
+            depth: column("depth", &c.depth, &u.depth)?,
+            wob: column("wob", &c.wob, &u.wob)?,
+            rotary_speed: column("rotary_speed", &c.rotary_speed, &u.rotary_speed)?,
+            rop: optional("rop", &c.rop, &u.rop)?,
+            torque: optional("torque", &c.torque, &u.torque)?,
+            lithology: c
+                .lithology
+                .as_ref()
+                .map(|n| raw.text(path, "lithology", n))
+                .transpose()?,
+        })
+    }
+
+    /// Drops null, off-bottom and depth-going-back rows, converts the rest
+    /// to SI, and reports what happened.
+    fn clean(
+        &self,
+        rows: usize,
+        null: Option<f64>,
+        off_bottom_below_n: f64,
+    ) -> (Vec<LogSample>, ImportReport) {
         let clean = |v: Option<f64>| v.filter(|x| x.is_finite() && Some(*x) != null);
+        let si = |(v, f): &Converted, i: usize| clean(v[i]).map(f);
         let mut report = ImportReport {
-            rows: raw.rows,
+            rows,
             ..ImportReport::default()
         };
         let mut samples = Vec::new();
         let mut deepest = f64::NEG_INFINITY;
-        for i in 0..raw.rows {
-            let (Some(d), Some(w), Some(r)) = (clean(depth[i]), clean(wob[i]), clean(rpm[i]))
-            else {
+        for i in 0..rows {
+            let (Some(d), Some(w), Some(r)) = (
+                si(&self.depth, i),
+                si(&self.wob, i),
+                si(&self.rotary_speed, i),
+            ) else {
                 report.null_rows += 1;
                 continue;
             };
-            let (d, w, r) = (fd(d), fw(w), fr(r));
-            if w < spec.off_bottom_below_n {
+            if w < off_bottom_below_n {
                 report.off_bottom_rows += 1;
                 continue;
             }
@@ -369,15 +343,28 @@ impl LogData {
                 depth_m: d,
                 wob_n: w,
                 omega_rad_s: r,
-                rop_m_per_h: rop.as_ref().and_then(|(v, f)| clean(v[i]).map(f)),
-                torque_n_m: torque.as_ref().and_then(|(v, f)| clean(v[i]).map(f)),
-                lithology: lith
+                rop_m_per_h: self.rop.as_ref().and_then(|c| si(c, i)),
+                torque_n_m: self.torque.as_ref().and_then(|c| si(c, i)),
+                lithology: self
+                    .lithology
                     .as_ref()
                     .and_then(|v| v[i].clone())
                     .filter(|s| !s.is_empty()),
             });
         }
         report.used_rows = samples.len();
+        (samples, report)
+    }
+}
+
+impl LogData {
+    /// Reads, converts and cleans a log.
+    pub fn load(spec: &LogSpec) -> Result<Self> {
+        let path = &spec.path;
+        let (raw, file_null, decoding) = LogFormat::of(spec)?.read(path)?;
+        let mapped = Mapped::from_raw(spec, &raw)?;
+        let null = spec.null_value.or(file_null);
+        let (samples, report) = mapped.clean(raw.rows, null, spec.off_bottom_below_n);
         if samples.is_empty() {
             bail!("{}: no usable rows ({report})", path.display());
         }
@@ -385,6 +372,7 @@ impl LogData {
             path: path.clone(),
             samples,
             report,
+            decoding,
         })
     }
 
@@ -447,165 +435,6 @@ fn mode<'a>(sorted: &[&'a str]) -> Option<&'a str> {
         i += j;
     }
     best.map(|b| b.0)
-}
-
-fn read_csv(path: &Path) -> Result<RawTable> {
-    let (names, rows) = crate::well::read_csv_table(path)?;
-    let n = names.len();
-    let mut cols: Vec<Vec<Option<String>>> = vec![Vec::with_capacity(rows.len()); n];
-    for (i, r) in rows.iter().enumerate() {
-        if r.len() != n {
-            bail!(
-                "{}: row {} has {} fields, the header {n}",
-                path.display(),
-                i + 2,
-                r.len()
-            );
-        }
-        for (c, v) in r.iter().enumerate() {
-            let v = v.trim();
-            cols[c].push(
-                (!v.is_empty()
-                    && !v.eq_ignore_ascii_case("nan")
-                    && !v.eq_ignore_ascii_case("null"))
-                .then(|| v.to_owned()),
-            );
-        }
-    }
-    Ok(RawTable {
-        units: vec![None; n],
-        names,
-        rows: rows.len(),
-        columns: cols.into_iter().map(Raw::Text).collect(),
-    })
-}
-
-/// Reads LAS 2.0 (unwrapped): curves from ~C, data from ~A, NULL from ~W.
-fn read_las(path: &Path) -> Result<(RawTable, Option<f64>)> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut section = ' ';
-    let mut names = Vec::new();
-    let mut units = Vec::new();
-    let mut null = None;
-    let mut values: Vec<f64> = Vec::new();
-    for (ln, line) in text.lines().enumerate() {
-        let t = line.trim();
-        if t.is_empty() || t.starts_with('#') {
-            continue;
-        }
-        if let Some(rest) = t.strip_prefix('~') {
-            section = rest.chars().next().unwrap_or(' ').to_ascii_uppercase();
-            continue;
-        }
-        let header_line = || -> Option<(String, String, String)> {
-            let (mnem, rest) = t.split_once('.')?;
-            let (unit, rest) = rest.split_once(char::is_whitespace).unwrap_or((rest, ""));
-            let data = rest.split_once(':').map_or(rest, |x| x.0).trim();
-            Some((
-                mnem.trim().to_owned(),
-                unit.trim().to_owned(),
-                data.to_owned(),
-            ))
-        };
-        match section {
-            'V' => {
-                if let Some((m, _, d)) = header_line() {
-                    if m.eq_ignore_ascii_case("WRAP") && d.eq_ignore_ascii_case("YES") {
-                        bail!(
-                            "{}: wrapped LAS (WRAP YES) is not supported",
-                            path.display()
-                        );
-                    }
-                    if m.eq_ignore_ascii_case("VERS") && !d.starts_with('2') {
-                        bail!("{}: LAS version {d}: expected 2.0", path.display());
-                    }
-                }
-            }
-            'W' => {
-                if let Some((m, _, d)) = header_line() {
-                    if m.eq_ignore_ascii_case("NULL") {
-                        null = d.parse::<f64>().ok();
-                    }
-                }
-            }
-            'C' => {
-                let (m, u, _) = header_line().with_context(|| {
-                    format!("{}: line {}: malformed curve line", path.display(), ln + 1)
-                })?;
-                names.push(m);
-                units.push(Some(u));
-            }
-            'A' => {
-                for tok in t.split_whitespace() {
-                    values.push(tok.parse::<f64>().with_context(|| {
-                        format!(
-                            "{}: line {}: {tok:?} is not a number",
-                            path.display(),
-                            ln + 1
-                        )
-                    })?);
-                }
-            }
-            _ => {}
-        }
-    }
-    let n = names.len();
-    if n == 0 {
-        bail!("{}: no curves in a ~C section", path.display());
-    }
-    if values.len() % n != 0 {
-        bail!(
-            "{}: ~A holds {} values, not a multiple of the {n} curves",
-            path.display(),
-            values.len()
-        );
-    }
-    let rows = values.len() / n;
-    let columns = (0..n)
-        .map(|c| Raw::Num((0..rows).map(|r| Some(values[r * n + c])).collect()))
-        .collect();
-    Ok((
-        RawTable {
-            names,
-            units,
-            columns,
-            rows,
-        },
-        null,
-    ))
-}
-
-fn read_parquet(path: &Path) -> Result<RawTable> {
-    use polars::prelude::*;
-    let file =
-        std::fs::File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
-    let df = ParquetReader::new(file)
-        .finish()
-        .map_err(anyhow::Error::from)
-        .with_context(|| format!("{}: not a readable Parquet file", path.display()))?;
-    let mut names = Vec::new();
-    let mut columns = Vec::new();
-    for col in df.columns() {
-        names.push(col.name().to_string());
-        let s = col.as_materialized_series();
-        if s.dtype().is_primitive_numeric() {
-            let f = s.cast(&DataType::Float64)?;
-            columns.push(Raw::Num(f.f64()?.iter().collect()));
-        } else if s.dtype() == &DataType::String {
-            columns.push(Raw::Text(
-                s.str()?.iter().map(|v| v.map(str::to_owned)).collect(),
-            ));
-        } else {
-            columns.push(Raw::Text(vec![None; s.len()]));
-        }
-    }
-    Ok(RawTable {
-        units: vec![None; names.len()],
-        names,
-        columns,
-        rows: df.height(),
-    })
 }
 
 #[cfg(test)]

@@ -154,6 +154,21 @@ pub fn build_params(file: Option<&Path>, table: &Table, sets: &[String]) -> Resu
     Ok(p)
 }
 
+/// The name of an enum value as specs and tables write it (its serde
+/// name, for example `stribeck_floor`).
+pub fn name_of<T: serde::Serialize>(value: &T) -> String {
+    match Value::try_from(value) {
+        Ok(Value::String(s)) => s,
+        _ => unreachable!("name_of is for enums of unit variants"),
+    }
+}
+
+/// Parses an enum value from its serde name (for flags): the message lists
+/// the accepted names.
+pub fn parse_name<T: serde::de::DeserializeOwned>(s: &str) -> Result<T, String> {
+    T::deserialize(Value::String(s.to_owned())).map_err(|e| format!("{s:?}: {e}"))
+}
+
 /// Parameters from a table that is known to be well-formed apart from the
 /// swept values: used by grid axes over named parameters.
 pub fn params_with(base: &Table, sets: &[(&str, f64)]) -> Result<Params> {

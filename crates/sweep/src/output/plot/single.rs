@@ -12,7 +12,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use polars::prelude::*;
 
-use super::{SANS, Units, de, regime_label, render};
+use super::{SANS, Units, drawing_error, regime_label, render};
 
 /// Writes a time history as Parquet.
 pub fn write_trajectory(path: &Path, s: &[Sample]) -> Result<()> {
@@ -35,7 +35,7 @@ pub fn write_trajectory(path: &Path, s: &[Sample]) -> Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)?;
     }
-    crate::table::write_parquet(path, &mut df)
+    crate::output::table::write_parquet(path, &mut df)
 }
 
 struct Panel<'a> {
@@ -69,7 +69,7 @@ where
         .x_label_area_size(38)
         .y_label_area_size(70)
         .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(de)?;
+        .map_err(drawing_error)?;
     chart
         .configure_mesh()
         .x_desc(p.xlab.as_str())
@@ -80,28 +80,28 @@ where
         .y_labels(6)
         .light_line_style(RGBColor(238, 238, 238))
         .draw()
-        .map_err(de)?;
+        .map_err(drawing_error)?;
     chart
         .draw_series(
             p.shade.iter().map(|&(a, b)| {
                 Rectangle::new([(a, y0), (b, y1)], p.shade_color.mix(0.25).filled())
             }),
         )
-        .map_err(de)?;
+        .map_err(drawing_error)?;
     if !p.second.is_empty() {
         chart
             .draw_series(LineSeries::new(
                 p.second.iter().copied(),
                 RGBColor(230, 120, 0).stroke_width(1),
             ))
-            .map_err(de)?;
+            .map_err(drawing_error)?;
     }
     chart
         .draw_series(LineSeries::new(
             p.pts.iter().copied(),
             RGBColor(20, 60, 160).stroke_width(1),
         ))
-        .map_err(de)?;
+        .map_err(drawing_error)?;
     Ok(())
 }
 
@@ -250,7 +250,7 @@ pub fn single_case(
             (16, 10),
             (SANS, 18).into_font(),
         ))
-        .map_err(de)?;
+        .map_err(drawing_error)?;
         for (a, p) in body.split_evenly((2, 3)).iter().zip(panels) {
             draw_panel(a, p)?;
         }

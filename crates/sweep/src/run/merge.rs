@@ -6,8 +6,8 @@ use anyhow::{Context, Result, bail};
 use polars::prelude::*;
 use serde_json::{Value, json};
 
-use crate::exec::{iso_time, version_info, write_json};
-use crate::table::{read_parquet, write_parquet};
+use crate::output::manifest::{iso_time, version_info, write_json};
+use crate::output::table::{read_parquet, write_parquet};
 
 fn sorted_by_case(df: DataFrame) -> Result<DataFrame> {
     let ids: Vec<u64> = df.column("case_id")?.u64()?.into_no_null_iter().collect();

@@ -10,7 +10,8 @@ use anyhow::{Context, Result, bail};
 use drillsweep_model::{Criteria, SolverOptions, Window};
 use serde::{Deserialize, Serialize};
 
-use crate::well::WellSpec;
+use crate::input::axis::{AxisKind, AxisSpec, DEFAULT_CHUNK_CASES, DEFAULT_MAX_CASES};
+use crate::input::well::WellSpec;
 
 /// A whole sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -188,112 +189,37 @@ pub struct GridSpec {
 }
 
 fn default_max_cases() -> u64 {
-    1_000_000
+    DEFAULT_MAX_CASES
 }
 fn default_chunk() -> usize {
-    16
+    DEFAULT_CHUNK_CASES
 }
 
-/// One axis of a grid.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AxisSpec {
-    /// What the axis sweeps: `omega_mr_rpm`, `omega_mr_rad_s`, `f_b_n`,
-    /// `f_b_kn`, `f_b_klbf`, `f_b_kkgf`, `k_c_n_per_m`, `depth_m`, `depth_ft`,
-    /// or any numeric model parameter by its dotted path (`bit_rock.mu_e`).
-    pub name: String,
-    /// Explicit values.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub values: Option<Vec<f64>>,
-    /// Range start (with `stop` and `count`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub start: Option<f64>,
-    /// Range stop, included.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub stop: Option<f64>,
-    /// Number of values of the range (>= 1).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub count: Option<usize>,
-    /// Spacing of the range.
-    #[serde(default)]
-    pub spacing: Spacing,
-}
+/// Largest number of depths a depth sweep accepts (per direction).
+pub const MAX_DEPTHS: u64 = 1_000_000;
 
-/// Spacing of a range axis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum Spacing {
-    /// Evenly spaced.
-    #[default]
-    Linear,
-    /// Evenly spaced in log10 (for k_c).
-    Log,
-}
-
-impl AxisSpec {
-    /// The axis values, built from integer indices.
-    pub fn values(&self) -> Result<Vec<f64>> {
-        let v = match (&self.values, self.start, self.stop, self.count) {
-            (Some(v), None, None, None) => v.clone(),
-            (None, Some(a), Some(b), Some(n)) => {
-                if n == 0 {
-                    bail!("axis `{}`: count must be >= 1", self.name);
-                }
-                range(a, b, n, self.spacing).with_context(|| format!("axis `{}`", self.name))?
-            }
-            _ => bail!(
-                "axis `{}`: give either `values = [...]` or all of `start`, `stop` and `count`",
-                self.name
-            ),
-        };
-        if v.is_empty() {
-            bail!("axis `{}`: no values", self.name);
-        }
-        if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-            bail!("axis `{}`: value {x} is not finite", self.name);
-        }
-        Ok(v)
-    }
-}
-
-/// `n` values from `a` to `b` inclusive, `a + i (b - a)/(n - 1)`.
-pub fn range(a: f64, b: f64, n: usize, spacing: Spacing) -> Result<Vec<f64>> {
-    if !(a.is_finite() && b.is_finite()) {
-        bail!("range bounds must be finite");
-    }
-    let lin = |a: f64, b: f64| -> Vec<f64> {
-        if n == 1 {
-            vec![a]
-        } else {
-            (0..n)
-                .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
-                .collect()
-        }
-    };
-    Ok(match spacing {
-        Spacing::Linear => lin(a, b),
-        Spacing::Log => {
-            if a <= 0.0 || b <= 0.0 {
-                bail!("log spacing needs positive bounds");
-            }
-            lin(a.log10(), b.log10())
-                .into_iter()
-                .map(|e| 10f64.powf(e))
-                .collect()
-        }
-    })
-}
-
-/// Depths `from + i step` up to `to` (inclusive within 1e-9 step).
+/// Depths `from + i step` up to `to` (inclusive within 1e-9 step). Refuses
+/// more than [`MAX_DEPTHS`] depths before building any.
 pub fn depth_steps(from_m: f64, to_m: f64, step_m: f64) -> Result<Vec<f64>> {
+    let n = depth_count(from_m, to_m, step_m)?;
+    Ok((0..n).map(|i| from_m + i as f64 * step_m).collect())
+}
+
+/// The number of depths of [`depth_steps`], checked against [`MAX_DEPTHS`].
+pub fn depth_count(from_m: f64, to_m: f64, step_m: f64) -> Result<usize> {
     if !(step_m.is_finite() && step_m > 0.0) {
         bail!("depth.step_m = {step_m}: expected a finite number > 0");
     }
     if !(from_m.is_finite() && to_m.is_finite() && to_m >= from_m) {
         bail!("depth: expected finite from_m <= to_m, got {from_m} and {to_m}");
     }
-    let n = ((to_m - from_m) / step_m + 1e-9).floor() as usize + 1;
-    Ok((0..n).map(|i| from_m + i as f64 * step_m).collect())
+    let n = ((to_m - from_m) / step_m + 1e-9).floor() + 1.0;
+    if n.is_nan() || n > MAX_DEPTHS as f64 {
+        bail!(
+            "depth: {from_m} to {to_m} m every {step_m} m is {n:.3e} depths, more than the {MAX_DEPTHS} a sweep accepts; use a larger step_m or a shorter interval"
+        );
+    }
+    Ok(n as usize)
 }
 
 impl SweepSpec {
@@ -349,7 +275,7 @@ impl SweepSpec {
             }
         }
         if let Some(d) = &self.depth {
-            depth_steps(d.from_m, d.to_m, d.step_m)?;
+            depth_count(d.from_m, d.to_m, d.step_m)?;
         }
         if let Some(g) = &self.grid {
             if g.axis.is_empty() {
@@ -358,10 +284,11 @@ impl SweepSpec {
             if g.chunk_cases == 0 {
                 bail!("grid.chunk_cases: expected >= 1");
             }
+            // Counted before any axis builds its values.
             let mut total: u64 = 1;
             for a in &g.axis {
-                crate::plan::AxisKind::parse(&a.name)?;
-                total = total.saturating_mul(a.values()?.len() as u64);
+                AxisKind::parse(&a.name)?;
+                total = total.saturating_mul(a.len()?);
             }
             if total > g.max_cases {
                 bail!(
@@ -369,8 +296,63 @@ impl SweepSpec {
                     g.max_cases
                 );
             }
+            for a in &g.axis {
+                a.values()?;
+            }
         }
         Ok(())
+    }
+}
+
+/// The pieces of a grid given on the command line (`drillsweep grid`).
+#[derive(Debug, Clone)]
+pub struct QuickGrid {
+    /// Name of the grid.
+    pub name: String,
+    /// A parameter file.
+    pub params_file: Option<PathBuf>,
+    /// The window of every case.
+    pub window: WindowSpec,
+    /// Solver options.
+    pub solver: SolverOptions,
+    /// Initial state of every case.
+    pub start: StartSpec,
+    /// Largest number of cases accepted.
+    pub max_cases: u64,
+    /// The axes, `(name, text)` with the text as in [`AxisSpec::parse_cli`].
+    pub axes: Vec<(String, String)>,
+}
+
+impl QuickGrid {
+    /// The checked spec of the grid.
+    pub fn spec(self) -> Result<SweepSpec> {
+        if self.axes.is_empty() {
+            bail!(
+                "grid: give at least one axis (--rpm, --wob-klbf, --kc-n-per-m, --depth-m, --axis)"
+            );
+        }
+        let axis = self
+            .axes
+            .iter()
+            .map(|(n, v)| AxisSpec::parse_cli(n, v))
+            .collect::<Result<Vec<_>>>()?;
+        let spec = SweepSpec {
+            name: self.name,
+            params_file: self.params_file,
+            params: toml::Table::new(),
+            window: self.window,
+            solver: self.solver,
+            criteria: Criteria::default(),
+            depth: None,
+            grid: Some(GridSpec {
+                start: self.start,
+                max_cases: self.max_cases,
+                chunk_cases: DEFAULT_CHUNK_CASES,
+                axis,
+            }),
+        };
+        spec.check()?;
+        Ok(spec)
     }
 }
 
@@ -379,17 +361,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn ranges_come_from_indices() {
-        let v = range(60.0, 200.0, 15, Spacing::Linear).unwrap();
-        assert_eq!(v.len(), 15);
-        assert_eq!(v[0], 60.0);
-        assert_eq!(v[14], 200.0);
-        assert!((v[1] - 70.0).abs() < 1e-12);
-        let l = range(1e6, 1e8, 3, Spacing::Log).unwrap();
-        assert!((l[1] - 1e7).abs() < 1e-3);
+    fn depth_steps_come_from_indices() {
         let d = depth_steps(1470.0, 1810.0, 1.0).unwrap();
         assert_eq!(d.len(), 341);
         assert_eq!(*d.last().unwrap(), 1810.0);
         assert!(depth_steps(0.0, 1.0, -1.0).is_err());
+        assert!(depth_count(0.0, 1e300, 1.0).is_err());
+        assert!(depth_count(0.0, 1.0, 1e-9).is_err());
     }
 }

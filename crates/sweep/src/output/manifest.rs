@@ -1,0 +1,63 @@
+//! The manifest of a result folder (`manifest.json`): what ran, from which
+//! build, when, and whether it finished; written atomically.
+
+use std::path::Path;
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use anyhow::{Context, Result};
+use serde_json::{Value, json};
+
+/// Seconds since the Unix epoch as an ISO 8601 UTC time.
+pub fn iso_time(t: SystemTime) -> String {
+    let secs = t.duration_since(UNIX_EPOCH).map_or(0, |d| d.as_secs()) as i64;
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    // Civil from days (Howard Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    )
+}
+
+/// Writes a text file atomically (temporary name, then rename).
+pub fn write_text(path: &Path, text: &str) -> Result<()> {
+    let tmp = crate::output::table::tmp_path(path);
+    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename to {}", path.display()))?;
+    Ok(())
+}
+
+/// Writes JSON atomically.
+pub fn write_json(path: &Path, v: &Value) -> Result<()> {
+    write_text(path, &(serde_json::to_string_pretty(v)? + "\n"))
+}
+
+/// The version and commit of this build.
+pub fn version_info() -> Value {
+    json!({
+        "drillsweep_version": env!("CARGO_PKG_VERSION"),
+        "git_commit": option_env!("DRILLSWEEP_GIT_COMMIT").unwrap_or("unknown"),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn iso_times() {
+        assert_eq!(iso_time(UNIX_EPOCH), "1970-01-01T00:00:00Z");
+        let t = UNIX_EPOCH + std::time::Duration::from_secs(1_781_000_000);
+        assert_eq!(iso_time(t), "2026-06-09T10:13:20Z");
+    }
+}

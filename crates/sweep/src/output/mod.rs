@@ -1,0 +1,6 @@
+//! Outputs: the Parquet tables and their atomic writes, the manifest, and
+//! the pictures.
+
+pub mod manifest;
+pub mod plot;
+pub mod table;

@@ -1,0 +1,374 @@
+//! Runs a plan: batches of work fanned out over rayon workers, each batch's
+//! rows written as soon as it finishes (chunk files under `DIR/.chunks/`),
+//! resumable after a crash or a kill, shardable across machines.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::time::{Instant, SystemTime};
+
+use anyhow::{Context, Result, bail};
+use drillsweep_model::{Case, InitialState, simulate};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use serde_json::{Value, json};
+
+use crate::case::{CaseInput, CaseRow};
+use crate::output::manifest::{iso_time, version_info, write_json};
+use crate::output::table::{
+    cases_frame, concat_parquet, maxima_frame, maxima_rows, parquet_readable, write_chunk,
+};
+use crate::run::plan::{Batch, Plan};
+use crate::run::shard::Shard;
+
+/// How to run.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Output folder.
+    pub out: PathBuf,
+    /// Worker threads (None: all cores).
+    pub threads: Option<usize>,
+    /// The shard.
+    pub shard: Shard,
+    /// Continue an interrupted run.
+    pub resume: bool,
+    /// Replace what the folder holds.
+    pub force: bool,
+    /// No progress bar.
+    pub quiet: bool,
+}
+
+/// Counts of a finished run.
+#[derive(Debug, Clone, Copy)]
+pub struct Outcome {
+    /// Cases in this shard.
+    pub planned: u64,
+    /// Cases with a row.
+    pub done: u64,
+    /// Rows with status error.
+    pub failed: u64,
+}
+
+fn batch_cases(u: &Batch) -> u64 {
+    match u {
+        Batch::Cases(a, b) => b - a,
+        Batch::Chain { depths, .. } => depths.len() as u64,
+    }
+}
+
+/// Simulates one case, never panicking out: a failure is the row's error.
+pub fn run_case(plan: &Plan, input: CaseInput, start: InitialState, continued: bool) -> CaseRow {
+    let t = Instant::now();
+    let result = match &input.problem {
+        Some(p) => Err(p.clone()),
+        None => {
+            let case = Case {
+                params: input.params.clone(),
+                start,
+                window: if continued {
+                    plan.window.continued()
+                } else {
+                    plan.window.first()
+                },
+                solver: plan.solver.clone(),
+                criteria: plan.criteria.clone(),
+            };
+            match std::panic::catch_unwind(|| simulate(&case, None)) {
+                Ok(Ok(s)) => Ok(s),
+                Ok(Err(e)) => Err(e.to_string()),
+                Err(_) => Err("internal error: the simulation panicked".to_owned()),
+            }
+        }
+    };
+    CaseRow {
+        input,
+        result,
+        wall_ms: t.elapsed().as_secs_f64() * 1e3,
+    }
+}
+
+/// Runs one batch of work.
+pub fn run_batch(plan: &Plan, batch: &Batch) -> Vec<CaseRow> {
+    let first = plan.start.initial();
+    match batch {
+        Batch::Cases(a, b) => (*a..*b)
+            .map(|id| run_case(plan, plan.case(id), first, false))
+            .collect(),
+        Batch::Chain {
+            direction,
+            warmup,
+            depths,
+        } => {
+            let mut state: Option<InitialState> = None;
+            let mut rows = Vec::with_capacity(depths.len());
+            for (k, &i) in warmup.iter().chain(depths).enumerate() {
+                let input = plan.case(plan.depth_case_id(*direction, i));
+                let row = run_case(plan, input, state.unwrap_or(first), state.is_some());
+                // A failed case restarts the chain from the initial state.
+                state = row
+                    .result
+                    .as_ref()
+                    .ok()
+                    .map(|s| InitialState::Given(s.final_state));
+                if k >= warmup.len() {
+                    rows.push(row);
+                }
+            }
+            rows.sort_by_key(|r| r.input.id);
+            rows
+        }
+    }
+}
+
+fn chunk_path(dir: &Path, table: &str, batch: usize) -> PathBuf {
+    dir.join(format!("{table}-{batch:06}.parquet"))
+}
+
+/// What the output folder holds before a run.
+enum Folder {
+    /// Nothing of this run: start afresh.
+    Fresh,
+    /// Chunks of an interrupted run of the same plan: compute the rest.
+    Resuming,
+    /// A finished run of the same spec (`--resume`): nothing to do.
+    Complete(Outcome),
+}
+
+/// Decides what to do with the output folder, refusing to mix runs.
+fn inspect_folder(
+    out: &Path,
+    fingerprint: &Value,
+    resolved_spec: &Value,
+    opts: &RunOptions,
+) -> Result<Folder> {
+    let chunks = out.join(".chunks");
+    if opts.force {
+        if chunks.exists() {
+            std::fs::remove_dir_all(&chunks)
+                .with_context(|| format!("cannot remove {}", chunks.display()))?;
+        }
+        return Ok(Folder::Fresh);
+    }
+    if chunks.exists() {
+        if !opts.resume {
+            bail!(
+                "{} holds an unfinished run: pass --resume to continue it, or --force to start over",
+                out.display()
+            );
+        }
+        let old: Value = serde_json::from_str(
+            &std::fs::read_to_string(chunks.join("plan.json")).unwrap_or_default(),
+        )
+        .unwrap_or(Value::Null);
+        if old != *fingerprint {
+            bail!(
+                "{}: --resume with a different spec, parameters or shard than the interrupted run; use --force to start over",
+                out.display()
+            );
+        }
+        return Ok(Folder::Resuming);
+    }
+    if !out.join("cases.parquet").exists() {
+        return Ok(Folder::Fresh);
+    }
+    if !opts.resume {
+        bail!(
+            "{} already holds results: pass --force to replace them",
+            out.display()
+        );
+    }
+    let m: Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("manifest.json")).unwrap_or_default(),
+    )
+    .unwrap_or(Value::Null);
+    if m["status"] == "complete" && m["spec"] == *resolved_spec {
+        eprintln!("{}: already complete, nothing to resume", out.display());
+        let n = |k: &str| m["cases"][k].as_u64().unwrap_or(0);
+        return Ok(Folder::Complete(Outcome {
+            planned: n("planned"),
+            done: n("done"),
+            failed: n("failed"),
+        }));
+    }
+    bail!(
+        "{} holds results of a different spec or parameters: use --force to replace them",
+        out.display()
+    )
+}
+
+/// The progress bar (hidden when quiet or not on a terminal).
+fn progress_bar(quiet: bool, planned: u64, already: u64) -> ProgressBar {
+    let bar = if quiet || !std::io::stderr().is_terminal() {
+        ProgressBar::hidden()
+    } else {
+        let b = ProgressBar::with_draw_target(Some(planned), ProgressDrawTarget::stderr());
+        b.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} cases  {per_sec}  ETA {eta}  {msg}",
+            )
+            .expect("template"),
+        );
+        b
+    };
+    bar.set_position(already);
+    bar
+}
+
+/// Runs the `pending` batches on `pool`, each batch's chunks written as soon
+/// as it finishes.
+fn run_pending(
+    plan: &Plan,
+    pool: &rayon::ThreadPool,
+    chunks: &Path,
+    pending: &[usize],
+    bar: &ProgressBar,
+) -> Result<()> {
+    let failures = AtomicU64::new(0);
+    let extra = &plan.extra_columns;
+    let run_and_write = |u: usize| -> Result<()> {
+        let rows = run_batch(plan, &plan.batches[u]);
+        let failed = rows.iter().filter(|r| r.result.is_err()).count() as u64;
+        let mut m = maxima_frame(&maxima_rows(&rows))?;
+        write_chunk(&chunk_path(chunks, "maxima", u), &mut m)?;
+        let mut c = cases_frame(&rows, extra, plan.is_depth)?;
+        // The cases chunk is written last: its presence marks the batch done.
+        write_chunk(&chunk_path(chunks, "cases", u), &mut c)?;
+        let f = failures.fetch_add(failed, Ordering::Relaxed) + failed;
+        bar.inc(rows.len() as u64);
+        if f > 0 {
+            bar.set_message(format!("{f} failed"));
+        }
+        Ok(())
+    };
+    // Batches are handed out in order from a shared counter (dynamic
+    // scheduling): a thread takes the next batch whenever it is free, so the
+    // threads finish within one batch of each other.
+    // An error (a chunk that cannot be written) stops the other threads at
+    // their next batch.
+    let next = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
+    pool.install(|| {
+        (0..pool.current_num_threads())
+            .into_par_iter()
+            .try_for_each(|_| -> Result<()> {
+                while !stop.load(Ordering::Relaxed) {
+                    let Some(&u) = pending.get(next.fetch_add(1, Ordering::Relaxed)) else {
+                        break;
+                    };
+                    run_and_write(u).inspect_err(|_| stop.store(true, Ordering::Relaxed))?;
+                }
+                Ok(())
+            })
+    })
+}
+
+/// Concatenates this shard's chunks into the two tables; returns the rows
+/// and the failed rows.
+fn concat_chunks(
+    plan: &Plan,
+    pool: &rayon::ThreadPool,
+    chunks: &Path,
+    out: &Path,
+    mine: &[usize],
+) -> Result<(u64, u64)> {
+    let paths = |table: &str| -> Vec<PathBuf> {
+        mine.iter().map(|&i| chunk_path(chunks, table, i)).collect()
+    };
+    let extra = &plan.extra_columns;
+    let mut failed = 0u64;
+    // On the run's pool, so that --threads holds for the merge too.
+    let done = pool.install(|| -> Result<u64> {
+        let done = concat_parquet(
+            &paths("cases"),
+            &out.join("cases.parquet"),
+            cases_frame(&[], extra, plan.is_depth)?,
+            |df| {
+                failed += df
+                    .column("status")?
+                    .str()?
+                    .iter()
+                    .filter(|s| *s == Some("error"))
+                    .count() as u64;
+                Ok(())
+            },
+        )? as u64;
+        concat_parquet(
+            &paths("maxima"),
+            &out.join("maxima.parquet"),
+            maxima_frame(&[])?,
+            |_| Ok(()),
+        )?;
+        Ok(done)
+    })?;
+    Ok((done, failed))
+}
+
+/// Runs the plan into `opts.out`.
+pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outcome> {
+    let out = &opts.out;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let chunks = out.join(".chunks");
+    let fingerprint =
+        json!({ "spec": resolved_spec, "shard": [opts.shard.index, opts.shard.count] });
+    let resuming = match inspect_folder(out, &fingerprint, resolved_spec, opts)? {
+        Folder::Complete(o) => return Ok(o),
+        Folder::Resuming => true,
+        Folder::Fresh => false,
+    };
+    std::fs::create_dir_all(&chunks)
+        .with_context(|| format!("cannot create {}", chunks.display()))?;
+    write_json(&chunks.join("plan.json"), &fingerprint)?;
+    let started = SystemTime::now();
+    let mut manifest = json!({
+        "status": "running",
+        "version": version_info(),
+        "spec": resolved_spec,
+        "shard": { "index": opts.shard.index, "count": opts.shard.count },
+        "started_at": iso_time(started),
+    });
+    if let Some(log) = plan.well.as_ref().and_then(|w| w.log()) {
+        manifest["log_import"] =
+            json!({ "file": log.path.display().to_string(), "report": log.report });
+    }
+    write_json(&out.join("manifest.json"), &manifest)?;
+
+    let mine: Vec<usize> = (0..plan.batches.len())
+        .filter(|i| i % opts.shard.count == opts.shard.index)
+        .collect();
+    let planned: u64 = mine.iter().map(|&i| batch_cases(&plan.batches[i])).sum();
+    // On --resume a batch is done when both chunks read (a power loss can
+    // leave a renamed but empty file; such a batch runs again); a new run
+    // has no chunks to look at.
+    let done = |i: usize| {
+        resuming
+            && parquet_readable(&chunk_path(&chunks, "cases", i))
+            && parquet_readable(&chunk_path(&chunks, "maxima", i))
+    };
+    let pending: Vec<usize> = mine.iter().copied().filter(|&i| !done(i)).collect();
+    let already: u64 = planned
+        - pending
+            .iter()
+            .map(|&i| batch_cases(&plan.batches[i]))
+            .sum::<u64>();
+    let bar = progress_bar(opts.quiet, planned, already);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads.unwrap_or(0))
+        .build()
+        .context("cannot start the worker threads")?;
+    run_pending(plan, &pool, &chunks, &pending, &bar)?;
+    bar.finish_and_clear();
+
+    let (done, failed) = concat_chunks(plan, &pool, &chunks, out, &mine)?;
+    manifest["status"] = json!("complete");
+    manifest["cases"] = json!({ "planned": planned, "done": done, "failed": failed, "total_in_sweep": plan.total_cases });
+    manifest["finished_at"] = json!(iso_time(SystemTime::now()));
+    manifest["wall_s"] = json!(started.elapsed().map_or(0.0, |d| d.as_secs_f64()));
+    manifest["threads"] = json!(pool.current_num_threads());
+    write_json(&out.join("manifest.json"), &manifest)?;
+    std::fs::remove_dir_all(&chunks).ok();
+    Ok(Outcome {
+        planned,
+        done,
+        failed,
+    })
+}
