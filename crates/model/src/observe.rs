@@ -3,7 +3,8 @@
 //!
 //! Every accepted step is split in two halves; on each half the signs of the
 //! event functions are compared, and a sign change is located by root
-//! finding (Illinois regula falsi) on the step's Hermite interpolant:
+//! finding (Illinois regula falsi) on the step's interpolant (the method's
+//! own dense output, [`Step::at`]):
 //! - `v = x' = 0` from above: a local maximum of x;
 //! - `w - w_stick = 0`: entering or leaving stick (`phi' <= 4e-4 rad/s`);
 //! - `g = x - s0 sin(n_b phi) = 0`: loss or regain of contact (bit-bounce);
@@ -255,7 +256,7 @@ impl StepObserver for SummaryObserver {
         let rate_bound = 2.0
             * pts
                 .iter()
-                .map(|(_, y, _)| y[1].abs() + sys.s0 * sys.n_b * y[3].abs())
+                .map(|(_, y, _)| y[1].abs() + sys.s0_m * sys.n_b * y[3].abs())
                 .fold(0.0, f64::max);
         let reach = rate_bound * 0.5 * (s.t1 - a);
         let g_mid = if g_start.min(g_end) > reach {

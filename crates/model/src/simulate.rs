@@ -164,10 +164,10 @@ pub fn initial_state(p: &Params, start: &InitialState) -> (State, f64) {
     match start {
         InitialState::Rest => (State::new(x_s, 0.0, 0.0, 0.0), 0.0),
         InitialState::Rotating => {
-            let w = sys.omega;
+            let w = sys.omega_rad_s;
             let y = State::new(x_s, 0.0, 0.0, w);
             let tob = sys.forces(0.0, &y).tob_n_m;
-            let twist = -(tob + sys.c_t * w) / sys.props.k_t_n_m_per_rad;
+            let twist = -(tob + sys.c_t_n_m_s_per_rad * w) / sys.props.k_t_n_m_per_rad;
             (State::new(x_s, 0.0, twist, w), 0.0)
         }
         InitialState::Given(s) => (
@@ -180,9 +180,9 @@ pub fn initial_state(p: &Params, start: &InitialState) -> (State, f64) {
 /// The largest step for a case: a fraction of its shortest period.
 pub fn max_step_s(sys: &DrillString, fraction: f64) -> f64 {
     let p = &sys.props;
-    let w_axial = ((p.k_a_n_per_m + sys.k_c) / p.m_a_kg).sqrt();
+    let w_axial = ((p.k_a_n_per_m + sys.k_c_n_per_m) / p.m_a_kg).sqrt();
     let w_tors = (p.k_t_n_m_per_rad / p.i_t_kg_m2).sqrt();
-    let w_surface = sys.n_b * sys.omega;
+    let w_surface = sys.n_b * sys.omega_rad_s;
     let w_max = w_axial.max(w_tors).max(w_surface);
     fraction * 2.0 * PI / w_max
 }

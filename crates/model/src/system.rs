@@ -46,31 +46,31 @@ pub struct DrillString {
     /// Lumped string properties at the case's depth.
     pub props: StringProperties,
     /// Axial damping, N s/m.
-    pub c_a: f64,
+    pub c_a_n_s_per_m: f64,
     /// Torsional damping, N m s/rad.
-    pub c_t: f64,
+    pub c_t_n_m_s_per_rad: f64,
     /// Static axial pre-load F_0 = F_b (1 + k_a/k_c), N.
     pub f_0_n: f64,
     /// Rotary speed, rad/s.
-    pub omega: f64,
+    pub omega_rad_s: f64,
     /// Table angle at t = 0, rad.
     pub phi_mr0: f64,
     /// Rock stiffness, N/m.
-    pub k_c: f64,
+    pub k_c_n_per_m: f64,
     /// Surface amplitude, m.
-    pub s0: f64,
+    pub s0_m: f64,
     /// Peaks per revolution.
     pub n_b: f64,
     /// Band half-width, m.
-    pub eta: f64,
+    pub eta_m: f64,
     /// Friction arm 2/3 r_h, m.
-    pub r_f: f64,
+    pub r_f_m: f64,
     /// Cutting arm zeta sqrt(r_h delta_c), m.
-    pub r_cut: f64,
+    pub r_cut_m: f64,
     /// eps, s/rad.
-    pub eps: f64,
+    pub eps_s_per_rad: f64,
     /// tau, s/rad.
-    pub tau: f64,
+    pub tau_s_per_rad: f64,
     /// Static friction coefficient.
     pub mu_e: f64,
     /// Dynamic friction coefficient.
@@ -114,19 +114,19 @@ impl DrillString {
         let k_c = p.formation.k_c_n_per_m;
         Self {
             props,
-            c_a: p.damping.c_a_n_s_per_m,
-            c_t: p.damping.c_t_n_m_s_per_rad,
+            c_a_n_s_per_m: p.damping.c_a_n_s_per_m,
+            c_t_n_m_s_per_rad: p.damping.c_t_n_m_s_per_rad,
             f_0_n: p.operating.f_b_n * (1.0 + props.k_a_n_per_m / k_c),
-            omega,
+            omega_rad_s: omega,
             phi_mr0: phi_mr0_rad,
-            k_c,
-            s0: p.formation.s0_m,
+            k_c_n_per_m: k_c,
+            s0_m: p.formation.s0_m,
             n_b: f64::from(p.formation.n_b),
-            eta: p.smoothing.eta_m,
-            r_f: 2.0 / 3.0 * p.bit.radius_m,
-            r_cut: p.bit_rock.zeta * (p.bit.radius_m * delta_c_m).sqrt(),
-            eps: p.smoothing.eps_s_per_rad,
-            tau: p.smoothing.tau_s_per_rad,
+            eta_m: p.smoothing.eta_m,
+            r_f_m: 2.0 / 3.0 * p.bit.radius_m,
+            r_cut_m: p.bit_rock.zeta * (p.bit.radius_m * delta_c_m).sqrt(),
+            eps_s_per_rad: p.smoothing.eps_s_per_rad,
+            tau_s_per_rad: p.smoothing.tau_s_per_rad,
             mu_e: p.bit_rock.mu_e,
             mu_d: p.bit_rock.mu_d,
             friction: p.laws.friction,
@@ -141,7 +141,7 @@ impl DrillString {
     /// Rotary-table angle at time t, rad.
     #[inline]
     pub fn phi_mr(&self, t: f64) -> f64 {
-        self.phi_mr0 + self.omega * t
+        self.phi_mr0 + self.omega_rad_s * t
     }
 
     /// Bit angle phi at time t for state y, rad.
@@ -153,12 +153,12 @@ impl DrillString {
     /// Gap `g = x - s0 sin(n_b phi)`, m.
     #[inline]
     pub fn gap(&self, t: f64, y: &State) -> f64 {
-        y[0] - self.s0 * (self.n_b * self.phi(t, y)).sin()
+        y[0] - self.s0_m * (self.n_b * self.phi(t, y)).sin()
     }
 
     #[inline]
     fn weights(&self, g: f64) -> Weights {
-        let (k, e) = (self.k_c, self.eta);
+        let (k, e) = (self.k_c_n_per_m, self.eta_m);
         if g >= e {
             let w = k * g;
             Weights {
@@ -208,9 +208,10 @@ impl DrillString {
     /// their derivatives in w.
     #[inline]
     fn speed_terms(&self, w: f64) -> (f64, f64, f64, f64) {
-        let s = direction_factor(self.eps, w);
-        let ds = direction_factor_dw(self.eps, w);
-        let (m, dm) = friction_magnitude(self.friction, self.mu_e, self.mu_d, self.tau, w);
+        let s = direction_factor(self.eps_s_per_rad, w);
+        let ds = direction_factor_dw(self.eps_s_per_rad, w);
+        let (m, dm) =
+            friction_magnitude(self.friction, self.mu_e, self.mu_d, self.tau_s_per_rad, w);
         let (c, dc) = match self.cutting {
             CuttingTorque::Regularised => (s, ds),
             CuttingTorque::Printed => (1.0, 0.0),
@@ -226,7 +227,7 @@ impl DrillString {
         BitForces {
             gap_m: g,
             wob_n: wt.wob,
-            tob_n_m: wt.wf * self.r_f * mu + wt.wc * self.r_cut * c,
+            tob_n_m: wt.wf * self.r_f_m * mu + wt.wc * self.r_cut_m * c,
         }
     }
 
@@ -237,9 +238,9 @@ impl DrillString {
         let f = self.forces(t, y);
         Vector4::new(
             y[1],
-            (self.f_0_n - self.c_a * y[1] - p.k_a_n_per_m * y[0] - f.wob_n) * self.inv_m,
-            y[3] - self.omega,
-            (-self.c_t * y[3] - p.k_t_n_m_per_rad * y[2] - f.tob_n_m) * self.inv_i,
+            (self.f_0_n - self.c_a_n_s_per_m * y[1] - p.k_a_n_per_m * y[0] - f.wob_n) * self.inv_m,
+            y[3] - self.omega_rad_s,
+            (-self.c_t_n_m_s_per_rad * y[3] - p.k_t_n_m_per_rad * y[2] - f.tob_n_m) * self.inv_i,
         )
     }
 
@@ -253,8 +254,8 @@ impl DrillString {
     pub fn forces_from_motion(&self, y: &State, f: &State) -> (f64, f64) {
         let p = &self.props;
         (
-            self.f_0_n - self.c_a * y[1] - p.k_a_n_per_m * y[0] - p.m_a_kg * f[1],
-            -self.c_t * y[3] - p.k_t_n_m_per_rad * y[2] - p.i_t_kg_m2 * f[3],
+            self.f_0_n - self.c_a_n_s_per_m * y[1] - p.k_a_n_per_m * y[0] - p.m_a_kg * f[1],
+            -self.c_t_n_m_s_per_rad * y[3] - p.k_t_n_m_per_rad * y[2] - p.i_t_kg_m2 * f[3],
         )
     }
 
@@ -267,16 +268,17 @@ impl DrillString {
     #[inline]
     pub fn stiff_rate(&self, _t: f64, y: &State) -> f64 {
         let w = y[3];
-        let wt = self.weights(y[0] + self.s0);
-        let ds = direction_factor_dw(self.eps, w).abs();
-        let (m, dm) = friction_magnitude(self.friction, self.mu_e, self.mu_d, self.tau, w);
+        let wt = self.weights(y[0] + self.s0_m);
+        let ds = direction_factor_dw(self.eps_s_per_rad, w).abs();
+        let (m, dm) =
+            friction_magnitude(self.friction, self.mu_e, self.mu_d, self.tau_s_per_rad, w);
         // |d(s m)/dw| <= |ds| m + |dm| since |s| <= 1.
         let dmu = ds * m.abs() + dm.abs();
         let dc = match self.cutting {
             CuttingTorque::Regularised => ds,
             CuttingTorque::Printed => 0.0,
         };
-        (self.c_t + wt.wf * self.r_f * dmu + wt.wc * self.r_cut * dc) * self.inv_i
+        (self.c_t_n_m_s_per_rad + wt.wf * self.r_f_m * dmu + wt.wc * self.r_cut_m * dc) * self.inv_i
     }
 
     /// The right-hand side together with its analytic Jacobian `df/dy` and
@@ -285,28 +287,28 @@ impl DrillString {
         let p = &self.props;
         let phi = self.phi(t, y);
         let (sn, cs) = (self.n_b * phi).sin_cos();
-        let g = y[0] - self.s0 * sn;
+        let g = y[0] - self.s0_m * sn;
         // dg/dtheta and dg/dt (phi = theta + phi_mr0 + omega t).
-        let dg_dth = -self.s0 * self.n_b * cs;
-        let dg_dt = dg_dth * self.omega;
+        let dg_dth = -self.s0_m * self.n_b * cs;
+        let dg_dt = dg_dth * self.omega_rad_s;
         let wt = self.weights(g);
         let (mu, dmu, c, dc) = self.speed_terms(y[3]);
-        let tob = wt.wf * self.r_f * mu + wt.wc * self.r_cut * c;
-        let dtob_dg = wt.dwf * self.r_f * mu + wt.dwc * self.r_cut * c;
-        let dtob_dw = wt.wf * self.r_f * dmu + wt.wc * self.r_cut * dc;
+        let tob = wt.wf * self.r_f_m * mu + wt.wc * self.r_cut_m * c;
+        let dtob_dg = wt.dwf * self.r_f_m * mu + wt.dwc * self.r_cut_m * c;
+        let dtob_dw = wt.wf * self.r_f_m * dmu + wt.wc * self.r_cut_m * dc;
         let (m, i) = (p.m_a_kg, p.i_t_kg_m2);
         let f = Vector4::new(
             y[1],
-            (self.f_0_n - self.c_a * y[1] - p.k_a_n_per_m * y[0] - wt.wob) * self.inv_m,
-            y[3] - self.omega,
-            (-self.c_t * y[3] - p.k_t_n_m_per_rad * y[2] - tob) * self.inv_i,
+            (self.f_0_n - self.c_a_n_s_per_m * y[1] - p.k_a_n_per_m * y[0] - wt.wob) * self.inv_m,
+            y[3] - self.omega_rad_s,
+            (-self.c_t_n_m_s_per_rad * y[3] - p.k_t_n_m_per_rad * y[2] - tob) * self.inv_i,
         );
         #[rustfmt::skip]
         let j = Matrix4::new(
             0.0, 1.0, 0.0, 0.0,
-            (-p.k_a_n_per_m - wt.dwob) / m, -self.c_a / m, -wt.dwob * dg_dth / m, 0.0,
+            (-p.k_a_n_per_m - wt.dwob) / m, -self.c_a_n_s_per_m / m, -wt.dwob * dg_dth / m, 0.0,
             0.0, 0.0, 0.0, 1.0,
-            -dtob_dg / i, 0.0, (-p.k_t_n_m_per_rad - dtob_dg * dg_dth) / i, (-self.c_t - dtob_dw) / i,
+            -dtob_dg / i, 0.0, (-p.k_t_n_m_per_rad - dtob_dg * dg_dth) / i, (-self.c_t_n_m_s_per_rad - dtob_dw) / i,
         );
         let ft = Vector4::new(0.0, -wt.dwob * dg_dt / m, 0.0, -dtob_dg * dg_dt / i);
         (f, j, ft)
@@ -325,7 +327,7 @@ impl DrillString {
     /// Static axial equilibrium `x_s = F_b / k_c`, m (WOB = F_b without
     /// rotation, model notes item 5).
     pub fn static_x_m(&self) -> f64 {
-        (self.f_0_n) / (self.props.k_a_n_per_m + self.k_c)
+        (self.f_0_n) / (self.props.k_a_n_per_m + self.k_c_n_per_m)
     }
 }
 
@@ -388,12 +390,12 @@ mod tests {
     fn c1_blend_is_continuous_at_both_edges() {
         let p = Params::default();
         let s = DrillString::new(&p, 0.0);
-        let e = s.eta;
+        let e = s.eta_m;
         for g in [e, -e] {
             let a = s.weights(g - 1e-15);
             let b = s.weights(g + 1e-15);
-            assert!((a.wob - b.wob).abs() < 1e-6 * s.k_c * e);
-            assert!((a.dwob - b.dwob).abs() < 1e-6 * s.k_c);
+            assert!((a.wob - b.wob).abs() < 1e-6 * s.k_c_n_per_m * e);
+            assert!((a.dwob - b.dwob).abs() < 1e-6 * s.k_c_n_per_m);
         }
     }
 

@@ -77,7 +77,7 @@ fn without_contact_both_modes_match_their_analytic_solutions() {
         let sys = DrillString::new(&p, 0.0);
         let pr = sys.props;
         let x_eq = sys.f_0_n / pr.k_a_n_per_m;
-        let th_eq = -sys.c_t * sys.omega / pr.k_t_n_m_per_rad;
+        let th_eq = -sys.c_t_n_m_s_per_rad * sys.omega_rad_s / pr.k_t_n_m_per_rad;
         assert_eq!(rec.samples.len(), 46);
         for s in &rec.samples {
             assert!(
@@ -85,7 +85,15 @@ fn without_contact_both_modes_match_their_analytic_solutions() {
                 "contact at t = {}",
                 s.t_s
             );
-            let x = x_eq + damped(pr.m_a_kg, sys.c_a, pr.k_a_n_per_m, x0 - x_eq, 0.0, s.t_s);
+            let x = x_eq
+                + damped(
+                    pr.m_a_kg,
+                    sys.c_a_n_s_per_m,
+                    pr.k_a_n_per_m,
+                    x0 - x_eq,
+                    0.0,
+                    s.t_s,
+                );
             // x within 1e-8 m (amplitude 0.34 m: a relative 3e-8).
             assert!(
                 (s.x_m - x).abs() < 1e-8,
@@ -96,10 +104,10 @@ fn without_contact_both_modes_match_their_analytic_solutions() {
             let th = th_eq
                 + damped(
                     pr.i_t_kg_m2,
-                    sys.c_t,
+                    sys.c_t_n_m_s_per_rad,
                     pr.k_t_n_m_per_rad,
                     th0 - th_eq,
-                    w0 - sys.omega,
+                    w0 - sys.omega_rad_s,
                     s.t_s,
                 );
             let th_num = s.phi_rad - s.phi_mr_rad;
@@ -130,9 +138,12 @@ impl StepObserver for PowerBalance {
             let (v, th, w) = (y[1], y[2], y[3]);
             // Work in: the pre-load F_0 on the axial mass, and the rotary table's
             // torque -k_t theta times its speed omega.
-            let p_in = sys.f_0_n * v - sys.props.k_t_n_m_per_rad * th * sys.omega;
+            let p_in = sys.f_0_n * v - sys.props.k_t_n_m_per_rad * th * sys.omega_rad_s;
             // Out: viscous losses and the work done on the rock.
-            let p_out = sys.c_a * v * v + sys.c_t * w * w + f.wob_n * v + f.tob_n_m * w;
+            let p_out = sys.c_a_n_s_per_m * v * v
+                + sys.c_t_n_m_s_per_rad * w * w
+                + f.wob_n * v
+                + f.tob_n_m * w;
             self.work_in_j += wgt * h / 6.0 * p_in;
             self.dissipated_j += wgt * h / 6.0 * p_out;
             self.scale_j += wgt * h / 6.0 * (p_in.abs() + p_out.abs());
@@ -192,25 +203,27 @@ fn summary_distance(a: &Summary, b: &Summary) -> [f64; 4] {
 }
 
 #[test]
-fn summary_of_the_1500_m_case_converges_and_both_integrators_agree() {
+fn summary_of_the_1500_m_case_converges_and_all_integrators_agree() {
     // Tightening rtol from 1e-6 to 1e-7 moves the mean x maximum by less
     // than 1e-8 m (x_s is 3.3e-3 m), the severity by less than 1e-4, and the
-    // mean WOB and TOB by less than 1e-5 relative. The integrators agree to
+    // mean WOB and TOB by less than 1e-5 relative. The four methods agree to
     // the same bounds, but 1e-7 m on the mean x maximum.
     let p = PAPER_POINTS[0].apply(&Params::default());
     let bounds = [1e-8, 1e-4, 1e-5, 1e-5];
     let base = run(&p, InitialState::Rest, Method::Rodas4, 1e-6, 60.0, 40.0);
     let tight = run(&p, InitialState::Rest, Method::Rodas4, 1e-7, 60.0, 40.0);
-    let other = run(&p, InitialState::Rest, Method::Dopri5, 1e-6, 60.0, 40.0);
     assert_eq!(base.regime, tight.regime);
-    assert_eq!(base.regime, other.regime);
     assert_eq!(base.x_max_m.len(), tight.x_max_m.len());
     for (d, b) in summary_distance(&base, &tight).iter().zip(bounds) {
         assert!(*d < b, "tolerance: {d} >= {b}");
     }
     let bounds = [1e-7, 1e-4, 1e-5, 1e-5];
-    for (d, b) in summary_distance(&base, &other).iter().zip(bounds) {
-        assert!(*d < b, "integrators: {d} >= {b}");
+    for m in METHODS {
+        let other = run(&p, InitialState::Rest, m, 1e-6, 60.0, 40.0);
+        assert_eq!(base.regime, other.regime, "{m:?}");
+        for (d, b) in summary_distance(&base, &other).iter().zip(bounds) {
+            assert!(*d < b, "{m:?} against RODAS4: {d} >= {b}");
+        }
     }
 }
 
@@ -346,7 +359,7 @@ fn severity_and_smallest_gap_match_a_dense_recording() {
             let gap = rec
                 .samples
                 .iter()
-                .map(|r| r.x_m - sys.s0 * (sys.n_b * r.phi_rad).sin())
+                .map(|r| r.x_m - sys.s0_m * (sys.n_b * r.phi_rad).sin())
                 .fold(f64::INFINITY, f64::min);
             assert!(
                 s.min_gap_m >= gap - 1e-12 && s.min_gap_m - gap < 5e-7,

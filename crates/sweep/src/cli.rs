@@ -442,8 +442,8 @@ fn print_summary(case: &Case, s: &Summary, wall_ms: f64) {
         None => println!("MSE               none (no penetration)"),
     }
     println!(
-        "solver            {:?}: {} steps, {} rejected, {} rhs, {} jac, {:.1} ms",
-        case.solver.method,
+        "solver            {}: {} steps, {} rejected, {} rhs, {} jac, {:.1} ms",
+        crate::input::params_io::name_of(&case.solver.method),
         s.stats.steps,
         s.stats.rejected,
         s.stats.rhs_evals,

@@ -1,8 +1,9 @@
 //! Adaptive integrators for the drill-string equations, with dense output
 //! for event location.
 //!
-//! Two methods are offered (see the crate docs for the measurements that
-//! chose the default):
+//! Three methods are offered, and [`Method::Auto`] (the default) that picks
+//! per step between an explicit one and RODAS4 (see the crate docs for the
+//! measurements that chose it):
 //! - [`Method::Rodas4`]: the 6-stage, order-4(3), L-stable, stiffly accurate
 //!   Rosenbrock method of Hairer and Wanner (`rodas.f`, METH = 1), with the
 //!   analytic 4x4 Jacobian of [`DrillString::rhs_jac`] and an LU on
@@ -244,7 +245,7 @@ impl Step {
         let Some(c) = self.coefficients(k, t) else {
             return self.y1[k];
         };
-        let tail = c.t0 + c.s * (c.t1 + c.u * (c.t2 + c.s * c.t3));
+        let tail = c.tail0 + c.s * (c.tail1 + c.u * (c.tail2 + c.s * c.tail3));
         self.y0[k] + c.s * (c.d + c.u * (c.r3 + c.s * (c.r4 + c.u * tail)))
     }
 
@@ -257,11 +258,11 @@ impl Step {
         };
         let (s, u) = (c.s, c.u);
         // Nested products and their derivatives in s, innermost first.
-        let v = c.t2 + s * c.t3;
-        let dv = c.t3;
-        let uu = c.t1 + u * v;
+        let v = c.tail2 + s * c.tail3;
+        let dv = c.tail3;
+        let uu = c.tail1 + u * v;
         let duu = -v + u * dv;
-        let tt = c.t0 + s * uu;
+        let tt = c.tail0 + s * uu;
         let dtt = uu + s * duu;
         let r = c.r4 + u * tt;
         let dr = -tt + u * dtt;
@@ -283,7 +284,7 @@ impl Step {
         let s = (t - self.t0) / h;
         let d = self.y1[k] - self.y0[k];
         let r3 = h * self.f0[k] - d;
-        let [t0, t1, t2, t3] = self.tail.map(|v| v[k]);
+        let [tail0, tail1, tail2, tail3] = self.tail.map(|v| v[k]);
         Some(Coefficients {
             h,
             s,
@@ -291,15 +292,17 @@ impl Step {
             d,
             r3,
             r4: d - h * self.f1[k] - r3,
-            t0,
-            t1,
-            t2,
-            t3,
+            tail0,
+            tail1,
+            tail2,
+            tail3,
         })
     }
 }
 
-/// See [`Step::coefficients`].
+/// See [`Step::coefficients`]: the step `h` (s), the position `s` and
+/// `u = 1 - s`, the Hermite terms `d, r3, r4` and the method's dense-output
+/// terms `tail0..tail3` of one component (not times).
 struct Coefficients {
     h: f64,
     s: f64,
@@ -307,10 +310,10 @@ struct Coefficients {
     d: f64,
     r3: f64,
     r4: f64,
-    t0: f64,
-    t1: f64,
-    t2: f64,
-    t3: f64,
+    tail0: f64,
+    tail1: f64,
+    tail2: f64,
+    tail3: f64,
 }
 
 /// Receives every accepted step, in order.

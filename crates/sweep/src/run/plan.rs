@@ -11,7 +11,9 @@ use drillsweep_model::{Criteria, Params, SolverOptions};
 use crate::case::{CaseInput, Direction};
 use crate::input::axis::{AxisKind, DEFAULT_CHUNK_CASES};
 use crate::input::params_io::params_with;
-use crate::input::spec::{Continuation, StartSpec, SweepSpec, WindowSpec, depth_steps};
+use crate::input::spec::{
+    Continuation, DepthSpec, GridSpec, StartSpec, SweepSpec, WindowSpec, depth_steps,
+};
 use crate::input::well::{Well, WellPoint};
 
 /// A batch of work: the cases one worker runs in one go and writes
@@ -91,117 +93,63 @@ impl Plan {
             kind: Kind::Grid { axes: Vec::new() },
         };
         if let Some(g) = &spec.grid {
-            let mut axes = Vec::new();
-            for a in &g.axis {
-                let k = AxisKind::parse(&a.name)?;
-                if !k.is_base_column() {
-                    plan.extra_columns.push(k.column().to_owned());
-                }
-                axes.push((k, a.values()?));
-            }
-            let total: u64 = axes.iter().map(|a| a.1.len() as u64).product();
-            let chunk = g.chunk_cases as u64;
-            plan.batches = (0..total.div_ceil(chunk))
-                .map(|i| Batch::Cases(i * chunk, ((i + 1) * chunk).min(total)))
-                .collect();
-            plan.total_cases = total;
-            plan.start = g.start;
-            plan.kind = Kind::Grid { axes };
+            plan.plan_grid(g)?;
         } else if let Some(d) = &spec.depth {
-            let well = d.well.load()?;
-            let (depths, mut points): (Vec<f64>, Vec<WellPoint>) = if d.at_log_samples {
-                let log = well
-                    .log()
-                    .context("depth.at_log_samples needs a [depth.well.log]")?;
-                let mut z: Vec<f64> = log
-                    .samples
-                    .iter()
-                    .map(|s| s.depth_m)
-                    .filter(|z| (d.from_m..=d.to_m).contains(z))
-                    .collect();
-                z.dedup();
-                if z.is_empty() {
-                    bail!(
-                        "depth.at_log_samples: no log samples between {} and {} m",
-                        d.from_m,
-                        d.to_m
-                    );
-                }
-                // Each depth's bin holds exactly its own samples.
-                let pts = z.iter().map(|&x| well.at(x, 0.0)).collect();
-                (z, pts)
-            } else {
-                let z = depth_steps(d.from_m, d.to_m, d.step_m)?;
-                let half = d.step_m / 2.0;
-                let pts = z.iter().map(|&x| well.at(x, half)).collect();
-                (z, pts)
-            };
-            if well.estimates_k_c() {
-                for p in &mut points {
-                    p.k_c_n_per_m =
-                        estimate_k_c(&plan.base, p.f_b_n, p.omega_rad_s).map(|e| e.k_c_n_per_m);
-                }
-            }
-            let n = depths.len();
-            let dirs = match d.continuation {
-                Continuation::Forward => vec![Direction::Forward],
-                Continuation::Backward => vec![Direction::Backward],
-                Continuation::Both => vec![Direction::Forward, Direction::Backward],
-                Continuation::Independent => vec![Direction::Independent],
-            };
-            let seg = if d.segment_cases == 0 {
-                n
-            } else {
-                d.segment_cases
-            };
-            for (di, dir) in dirs.iter().enumerate() {
-                let off = (di * n) as u64;
-                match dir {
-                    Direction::Independent => {
-                        let chunk = DEFAULT_CHUNK_CASES as u64;
-                        for i in 0..(n as u64).div_ceil(chunk) {
-                            plan.batches.push(Batch::Cases(
-                                off + i * chunk,
-                                off + ((i + 1) * chunk).min(n as u64),
-                            ));
-                        }
-                    }
-                    Direction::Forward => {
-                        for s in (0..n).step_by(seg) {
-                            let e = (s + seg).min(n);
-                            let w0 = s.saturating_sub(d.overlap_cases);
-                            plan.batches.push(Batch::Chain {
-                                direction: *dir,
-                                warmup: (w0..s).collect(),
-                                depths: (s..e).collect(),
-                            });
-                        }
-                    }
-                    Direction::Backward => {
-                        // Segments listed shallow first (case-id order); each runs deep to shallow.
-                        for s in (0..n).step_by(seg) {
-                            let e = (s + seg).min(n);
-                            let w1 = (e + d.overlap_cases).min(n);
-                            plan.batches.push(Batch::Chain {
-                                direction: *dir,
-                                warmup: (e..w1).rev().collect(),
-                                depths: (s..e).rev().collect(),
-                            });
-                        }
-                    }
-                }
-            }
-            plan.total_cases = (n * dirs.len()) as u64;
-            plan.start = d.start;
-            plan.is_depth = true;
-            plan.well = Some(well);
-            plan.kind = Kind::Depth {
-                depths,
-                points,
-                dirs,
-            };
+            plan.plan_depths(d)?;
         }
         Ok(plan)
+    }
+
+    /// A grid: chunks of consecutive case ids.
+    fn plan_grid(&mut self, g: &GridSpec) -> Result<()> {
+        let mut axes = Vec::new();
+        for a in &g.axis {
+            let k = AxisKind::parse(&a.name)?;
+            if !k.is_base_column() {
+                self.extra_columns.push(k.column().to_owned());
+            }
+            axes.push((k, a.values()?));
+        }
+        let total: u64 = axes.iter().map(|a| a.1.len() as u64).product();
+        self.batches = chunks(0, total, g.chunk_cases as u64);
+        self.total_cases = total;
+        self.start = g.start;
+        self.kind = Kind::Grid { axes };
+        Ok(())
+    }
+
+    /// A depth sweep: the depths and what the well says at each, then the
+    /// batches of each direction.
+    fn plan_depths(&mut self, d: &DepthSpec) -> Result<()> {
+        let well = d.well.load()?;
+        let (depths, mut points) = depths_and_points(d, &well)?;
+        if well.estimates_k_c() {
+            for p in &mut points {
+                p.k_c_n_per_m =
+                    estimate_k_c(&self.base, p.f_b_n, p.omega_rad_s).map(|e| e.k_c_n_per_m);
+            }
+        }
+        let n = depths.len();
+        let dirs = match d.continuation {
+            Continuation::Forward => vec![Direction::Forward],
+            Continuation::Backward => vec![Direction::Backward],
+            Continuation::Both => vec![Direction::Forward, Direction::Backward],
+            Continuation::Independent => vec![Direction::Independent],
+        };
+        for (di, dir) in dirs.iter().enumerate() {
+            self.batches
+                .extend(depth_batches(*dir, (di * n) as u64, n, d));
+        }
+        self.total_cases = (n * dirs.len()) as u64;
+        self.start = d.start;
+        self.is_depth = true;
+        self.well = Some(well);
+        self.kind = Kind::Depth {
+            depths,
+            points,
+            dirs,
+        };
+        Ok(())
     }
 
     /// Case id of depth index `i` in direction `dir`.
@@ -302,6 +250,85 @@ impl Plan {
                 }
             }
         }
+    }
+}
+
+/// Batches of at most `chunk` consecutive ids from `first` on, `n` in all.
+fn chunks(first: u64, n: u64, chunk: u64) -> Vec<Batch> {
+    (0..n.div_ceil(chunk))
+        .map(|i| Batch::Cases(first + i * chunk, first + ((i + 1) * chunk).min(n)))
+        .collect()
+}
+
+/// The depths of a depth sweep and what the well says at each: a regular
+/// step with the log's median over each step, or every logged depth with
+/// exactly its own samples.
+fn depths_and_points(d: &DepthSpec, well: &Well) -> Result<(Vec<f64>, Vec<WellPoint>)> {
+    if d.at_log_samples {
+        let log = well
+            .log()
+            .context("depth.at_log_samples needs a [depth.well.log]")?;
+        let mut z: Vec<f64> = log
+            .samples
+            .iter()
+            .map(|s| s.depth_m)
+            .filter(|z| (d.from_m..=d.to_m).contains(z))
+            .collect();
+        z.dedup();
+        if z.is_empty() {
+            bail!(
+                "depth.at_log_samples: no log samples between {} and {} m",
+                d.from_m,
+                d.to_m
+            );
+        }
+        let pts = z.iter().map(|&x| well.at(x, 0.0)).collect();
+        Ok((z, pts))
+    } else {
+        let z = depth_steps(d.from_m, d.to_m, d.step_m)?;
+        let half = d.step_m / 2.0;
+        let pts = z.iter().map(|&x| well.at(x, half)).collect();
+        Ok((z, pts))
+    }
+}
+
+/// The batches of one direction of a depth sweep over `n` depths whose
+/// case ids start at `first`: chunks of independent cases, or continuation
+/// segments of `segment_cases` depths, each after its warm-up.
+fn depth_batches(dir: Direction, first: u64, n: usize, d: &DepthSpec) -> Vec<Batch> {
+    let seg = if d.segment_cases == 0 {
+        n
+    } else {
+        d.segment_cases
+    };
+    match dir {
+        Direction::Independent => chunks(first, n as u64, DEFAULT_CHUNK_CASES as u64),
+        Direction::Forward => (0..n)
+            .step_by(seg)
+            .map(|s| {
+                let e = (s + seg).min(n);
+                let w0 = s.saturating_sub(d.overlap_cases);
+                Batch::Chain {
+                    direction: dir,
+                    warmup: (w0..s).collect(),
+                    depths: (s..e).collect(),
+                }
+            })
+            .collect(),
+        // Segments listed shallow first (case-id order); each runs deep to
+        // shallow.
+        Direction::Backward => (0..n)
+            .step_by(seg)
+            .map(|s| {
+                let e = (s + seg).min(n);
+                let w1 = (e + d.overlap_cases).min(n);
+                Batch::Chain {
+                    direction: dir,
+                    warmup: (e..w1).rev().collect(),
+                    depths: (s..e).rev().collect(),
+                }
+            })
+            .collect(),
     }
 }
 

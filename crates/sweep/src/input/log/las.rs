@@ -3,9 +3,11 @@
 //! read the same as unwrapped ones: the data section is taken as one stream
 //! of numbers, cut into rows of as many values as there are curves.
 //!
-//! The crate `las_rs` (0.2) reads LAS 1.2 to 3.0; this reader is kept
-//! because it is about a hundred lines, reports the line of a bad value and
-//! adds no dependency tree (see docs/sweeps.md).
+//! The maintained crate `las_rs` 0.2.1 was tried on the shipped test log
+//! and a wrapped copy of it, and read both correctly; but it turns a file
+//! without its ~A section into empty curves, a short last row and a
+//! non-number into NaN, all without a word, where this reader names the
+//! file and the line (docs/sweeps.md, "Drilling logs"). So this reader stays.
 
 use std::path::Path;
 
