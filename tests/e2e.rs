@@ -839,8 +839,10 @@ fn volve_logs_import_and_sweep_where_the_data_is_present() {
 #[test]
 fn the_calibrated_parameter_file_gives_the_documented_best_match() {
     // FIXME: the paper reports stick-slip at 1800 m; the closest set the
-    // calibration found (docs/calibration.md) gives three of four, normal
-    // there. This pins the documented best match.
+    // calibration found (docs/calibration.md) gives three of four in the
+    // paper's fixed window, normal there. This pins the documented best
+    // match in that window; settled from rest the same set gives two of four
+    // (docs/steady-states.md): its "three of four" is a start-up transient.
     let d = tmp("calibrated");
     let params =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/params/calibrated-paper.toml");
@@ -870,6 +872,8 @@ fn the_calibrated_parameter_file_gives_the_documented_best_match() {
                 wob,
                 "--kc-n-per-m",
                 kc,
+                "--window",
+                "fixed",
                 "--json",
                 "--no-plot",
             ],

@@ -13,7 +13,7 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use drillsweep_model::reference::PAPER_POINTS;
 use drillsweep_model::simulate::initial_state;
-use drillsweep_model::{Case, DrillString, InitialState, Method, Params, simulate};
+use drillsweep_model::{Case, DrillString, InitialState, Method, Params, Window, simulate};
 
 fn short() -> bool {
     std::env::var_os("DRILLSWEEP_BENCH_SHORT").is_some()
@@ -56,8 +56,7 @@ fn cases(c: &mut Criterion) {
             let mut case = Case::new(pt.apply(&Params::default()), InitialState::Rest);
             case.solver.method = method;
             if short() {
-                case.window.duration_s = 20.0;
-                case.window.transient_s = 10.0;
+                case.window = Window::fixed(20.0, 10.0);
             }
             // The work behind the time, printed once per benchmark.
             let st = simulate(&case, None).unwrap().stats;

@@ -6,6 +6,7 @@ fn main() {
     for method in [Method::Auto, Method::Rodas4, Method::Dopri5, Method::Dop853] {
         for rtol in [3e-5, 1e-6] {
             let mut case = Case::new(p.clone(), InitialState::Rest);
+            case.window = Window::paper();
             case.solver.method = method;
             case.solver.rtol = rtol;
             let t = Instant::now();

@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use drillsweep_model::reference::PAPER_POINTS;
-use drillsweep_model::{Case, InitialState, Method, Params, simulate};
+use drillsweep_model::{Case, InitialState, Method, Params, Window, simulate};
 
 fn main() {
     let base = Params::default();
@@ -29,6 +29,7 @@ fn main() {
         ] {
             for method in [Method::Auto, Method::Rodas4, Method::Dopri5, Method::Dop853] {
                 let mut case = Case::new(pt.apply(&base), start);
+                case.window = Window::paper();
                 case.solver.method = method;
                 let t = Instant::now();
                 let r = simulate(&case, None);

@@ -8,10 +8,9 @@
 //! tables or the command line.
 //!
 //! ```
-//! use drillsweep_model::{Case, InitialState, Params, simulate};
+//! use drillsweep_model::{Case, InitialState, Params, Window, simulate};
 //! let mut case = Case::new(Params::default(), InitialState::Rotating);
-//! case.window.duration_s = 20.0;
-//! case.window.transient_s = 10.0;
+//! case.window = Window::fixed(20.0, 10.0);
 //! let s = simulate(&case, None).unwrap();
 //! println!("{} with {} maxima of x", s.regime.as_str(), s.x_max_m.len());
 //! ```
@@ -22,7 +21,9 @@ pub mod integrate;
 pub mod observe;
 pub mod params;
 pub mod reference;
+pub mod settle;
 pub mod simulate;
+pub mod stability;
 pub mod string;
 pub mod system;
 pub mod units;
@@ -30,6 +31,8 @@ pub mod units;
 pub use integrate::{Method, SolveError, SolverOptions, SolverStats};
 pub use observe::{Criteria, Recorder, Regime, Sample};
 pub use params::{ParamError, Params};
+pub use settle::{AttractorKind, Settle, Settling, WindowMode};
 pub use simulate::{BitState, Case, InitialState, SimError, Summary, Window, simulate};
+pub use stability::RotationStability;
 pub use string::StringProperties;
 pub use system::DrillString;

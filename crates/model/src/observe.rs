@@ -56,6 +56,9 @@ pub enum Regime {
     BitBounce,
     /// Both.
     StickSlipAndBitBounce,
+    /// Not classified: the motion had not settled by the cap of the settled
+    /// window (still a transient; its fractions describe the last window).
+    Unsettled,
 }
 
 impl Regime {
@@ -76,6 +79,7 @@ impl Regime {
             Self::StickSlip => "stick_slip",
             Self::BitBounce => "bit_bounce",
             Self::StickSlipAndBitBounce => "stick_slip_and_bit_bounce",
+            Self::Unsettled => "unsettled",
         }
     }
 
@@ -86,6 +90,7 @@ impl Regime {
             Self::StickSlip,
             Self::BitBounce,
             Self::StickSlipAndBitBounce,
+            Self::Unsettled,
         ]
         .into_iter()
         .find(|r| r.as_str() == s)
@@ -417,5 +422,6 @@ mod tests {
             assert_eq!(Regime::parse(r.as_str()), Some(r));
             assert_eq!(Regime::from_flags(r.has_stick(), r.has_bounce()), r);
         }
+        assert_eq!(Regime::parse("unsettled"), Some(Regime::Unsettled));
     }
 }

@@ -8,6 +8,8 @@ use crate::bitrock::rop_eq8_m_per_s;
 use crate::integrate::{SolveError, SolverOptions, SolverStats, StepObserver, integrate};
 use crate::observe::{Criteria, Recorder, Regime, SummaryObserver};
 use crate::params::{ParamError, Params};
+use crate::settle::{AttractorKind, SectionObserver, Settle, Settling, Verdict, WindowMode};
+use crate::stability::{RotationStability, rotation_stability};
 use crate::system::{DrillString, State};
 use crate::units::m_per_s_to_m_per_h;
 
@@ -41,21 +43,45 @@ pub enum InitialState {
     Given(BitState),
 }
 
-/// The simulated time window.
+/// What is simulated of a case and which part is summarised.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Window {
-    /// Total simulated time, s.
+    /// Settled (default) or fixed.
+    #[serde(default)]
+    pub mode: WindowMode,
+    /// Fixed mode: total simulated time, s (paper: 200 s).
     pub duration_s: f64,
-    /// Transient discarded before the steady-state window, s.
+    /// Fixed mode: transient discarded before the summary, s (paper: 150 s).
     pub transient_s: f64,
+    /// Settled mode: the settling detection.
+    #[serde(default)]
+    pub settle: Settle,
 }
 
 impl Default for Window {
+    /// The settled mode with its defaults.
     fn default() -> Self {
         Self {
-            duration_s: 200.0,
-            transient_s: 150.0,
+            mode: WindowMode::Settled,
+            ..Self::paper()
+        }
+    }
+}
+
+impl Window {
+    /// The paper's window: 200 s, summarised from 150 s (fixed mode).
+    pub fn paper() -> Self {
+        Self::fixed(200.0, 150.0)
+    }
+
+    /// A fixed window of `duration_s`, summarised after `transient_s`.
+    pub fn fixed(duration_s: f64, transient_s: f64) -> Self {
+        Self {
+            mode: WindowMode::Fixed,
+            duration_s,
+            transient_s,
+            settle: Settle::default(),
         }
     }
 }
@@ -155,6 +181,11 @@ pub struct Summary {
     pub stats: SolverStats,
     /// State at the end of the run (for continuation).
     pub final_state: BitState,
+    /// What the settling detection found, and the summarised window.
+    pub settling: Settling,
+    /// The steady-rotation solution and its Floquet stability (None where
+    /// Newton shooting finds no smooth rotation).
+    pub rotation: Option<RotationStability>,
 }
 
 /// The initial state vector and table angle of a start.
@@ -190,13 +221,19 @@ pub fn max_step_s(sys: &DrillString, fraction: f64) -> f64 {
 fn check_case(case: &Case) -> Result<(), SimError> {
     case.params.validate()?;
     let w = &case.window;
-    if !(w.duration_s.is_finite() && w.duration_s > 0.0) {
-        return Err(SimError::Window("duration_s must be a finite number > 0"));
-    }
-    if !(w.transient_s.is_finite() && w.transient_s >= 0.0 && w.transient_s < w.duration_s) {
-        return Err(SimError::Window(
-            "transient_s must be >= 0 and less than duration_s",
-        ));
+    match w.mode {
+        WindowMode::Fixed => {
+            if !(w.duration_s.is_finite() && w.duration_s > 0.0) {
+                return Err(SimError::Window("duration_s must be a finite number > 0"));
+            }
+            if !(w.transient_s.is_finite() && w.transient_s >= 0.0 && w.transient_s < w.duration_s)
+            {
+                return Err(SimError::Window(
+                    "transient_s must be >= 0 and less than duration_s",
+                ));
+            }
+        }
+        WindowMode::Settled => w.settle.check().map_err(SimError::Window)?,
     }
     let s = &case.solver;
     if !(s.rtol.is_finite() && s.rtol > 0.0 && s.rtol < 1.0) {
@@ -217,30 +254,233 @@ fn check_case(case: &Case) -> Result<(), SimError> {
     Ok(())
 }
 
-/// Runs one case and reduces it to its steady-state summary. With a
-/// recorder, also records the time history (the recorder chooses its own
-/// interval and start).
+/// Runs one case and reduces it to its steady-state summary: in the
+/// settled mode on a window of whole periods after the motion settled (see
+/// [`crate::settle`]), in the fixed mode on `[transient_s, duration_s]`.
+/// With a recorder, also records the time history (the recorder chooses its
+/// own interval and start).
 pub fn simulate(case: &Case, recorder: Option<&mut Recorder>) -> Result<Summary, SimError> {
     check_case(case)?;
     let p = &case.params;
     let (y0, phi_mr0) = initial_state(p, &case.start);
     let sys = DrillString::new(p, phi_mr0);
-    let h_max = max_step_s(&sys, case.solver.max_step_period_fraction);
-    let w = case.window;
-    let mut obs = SummaryObserver::new(w.transient_s, &case.criteria, p.rop.c1, p.rop.c2_m_per_s);
+    let run = Run {
+        sys: &sys,
+        case,
+        h_max: max_step_s(&sys, case.solver.max_step_period_fraction),
+    };
     let mut stats = SolverStats::default();
-    let mut observers = (&mut obs, MaybeRecord(recorder));
-    let y_end = integrate(
-        &sys,
-        &case.solver,
-        h_max,
-        0.0,
-        y0,
-        w.duration_s,
-        &mut observers,
-        &mut stats,
-    )?;
-    Ok(summarise(&sys, p, &obs, stats, y_end, w.duration_s))
+    let mut rec = MaybeRecord(recorder);
+    let (obs, settling, y_end, t_end) = match case.window.mode {
+        WindowMode::Fixed => run.fixed(y0, &mut rec, &mut stats)?,
+        WindowMode::Settled => run.settled(y0, &mut rec, &mut stats)?,
+    };
+    let rotation = rotation_stability(p, case.criteria.stick_speed_rad_s);
+    let mut s = summarise(&sys, p, &obs, stats, y_end, t_end);
+    if settling.kind == AttractorKind::Unsettled {
+        s.regime = Regime::Unsettled;
+    }
+    s.settling = settling;
+    s.rotation = rotation;
+    Ok(s)
+}
+
+/// One case being run: the compiled system, the case and its step cap.
+struct Run<'a> {
+    sys: &'a DrillString,
+    case: &'a Case,
+    h_max: f64,
+}
+
+/// A run's summary observer, what settled, and the final state and time.
+type RunResult = (SummaryObserver, Settling, State, f64);
+
+impl Run<'_> {
+    fn observer(&self, from_s: f64) -> SummaryObserver {
+        let p = &self.case.params;
+        SummaryObserver::new(from_s, &self.case.criteria, p.rop.c1, p.rop.c2_m_per_s)
+    }
+
+    /// Integrates from `(t0, y0)` to `t1` (or until `obs` is done).
+    fn integrate(
+        &self,
+        t0: f64,
+        y0: State,
+        t1: f64,
+        obs: &mut impl StepObserver,
+        stats: &mut SolverStats,
+    ) -> Result<(f64, State), SimError> {
+        Ok(integrate(
+            self.sys,
+            &self.case.solver,
+            self.h_max,
+            t0,
+            y0,
+            t1,
+            obs,
+            stats,
+        )?)
+    }
+
+    /// The paper's way: one run, the summary over its end.
+    fn fixed(
+        &self,
+        y0: State,
+        rec: &mut MaybeRecord<'_>,
+        stats: &mut SolverStats,
+    ) -> Result<RunResult, SimError> {
+        let w = self.case.window;
+        let mut obs = self.observer(w.transient_s);
+        let (t, y) = self.integrate(0.0, y0, w.duration_s, &mut (&mut obs, &mut *rec), stats)?;
+        let settling = Settling {
+            kind: AttractorKind::NotJudged,
+            settle_time_s: None,
+            period_s: None,
+            returns: 0,
+            lyapunov_per_s: None,
+            window_from_s: w.transient_s,
+            window_to_s: t,
+        };
+        Ok((obs, settling, y, t))
+    }
+
+    /// Until settled (or the cap), then the summary over whole periods (or,
+    /// at the cap, over the Lyapunov test's run).
+    fn settled(
+        &self,
+        y0: State,
+        rec: &mut MaybeRecord<'_>,
+        stats: &mut SolverStats,
+    ) -> Result<RunResult, SimError> {
+        let st = self.case.window.settle;
+        let mut section = SectionObserver::new(self.sys, &st, 0.0);
+        let (t1, y1) = self.integrate(
+            0.0,
+            y0,
+            st.max_duration_s,
+            &mut (&mut section, &mut *rec),
+            stats,
+        )?;
+        let returns = section.points.len() as u64;
+        let forcing_s = 2.0 * PI / (self.sys.n_b * self.sys.omega_rad_s);
+        let (kind, settle_time_s, period_s) = match section.verdict {
+            Some(Verdict::Periodic {
+                returns,
+                period_s,
+                at_s,
+            }) => (
+                AttractorKind::Periodic { returns },
+                Some(at_s),
+                Some(period_s),
+            ),
+            Some(Verdict::Quiet { at_s }) if self.sys.s0_m == 0.0 => {
+                (AttractorKind::Equilibrium, Some(at_s), None)
+            }
+            Some(Verdict::Quiet { at_s }) => (
+                AttractorKind::Periodic { returns: 1 },
+                Some(at_s),
+                Some(forcing_s),
+            ),
+            Some(Verdict::Stationary { at_s }) => {
+                return self.irregular(t1, y1, Some(at_s), returns, rec, stats);
+            }
+            None if !section.still_drifting() => {
+                return self.irregular(t1, y1, None, returns, rec, stats);
+            }
+            None => (AttractorKind::Unsettled, None, None),
+        };
+        // The fewest whole periods (or forcing periods) that reach the
+        // shortest summary window.
+        let unit = period_s.unwrap_or(forcing_s);
+        let t_end = t1 + (st.min_summary_s / unit).ceil().max(1.0) * unit;
+        let mut obs = self.observer(t1);
+        let (t, y) = self.integrate(t1, y1, t_end, &mut (&mut obs, &mut *rec), stats)?;
+        let settling = Settling {
+            kind,
+            settle_time_s,
+            period_s,
+            returns,
+            lyapunov_per_s: None,
+            window_from_s: t1,
+            window_to_s: t,
+        };
+        Ok((obs, settling, y, t))
+    }
+
+    /// A motion without a period: the Lyapunov test tells chaotic from
+    /// quasi-periodic, and its run is the summary.
+    fn irregular(
+        &self,
+        t1: f64,
+        y1: State,
+        settle_time_s: Option<f64>,
+        returns: u64,
+        rec: &mut MaybeRecord<'_>,
+        stats: &mut SolverStats,
+    ) -> Result<RunResult, SimError> {
+        let st = self.case.window.settle;
+        let (obs, lyap, t, y) = self.lyapunov(t1, y1, rec, stats)?;
+        let kind = if lyap > st.chaos_rate_per_s {
+            AttractorKind::Chaotic
+        } else {
+            AttractorKind::QuasiPeriodic
+        };
+        let settling = Settling {
+            kind,
+            settle_time_s: settle_time_s.or(Some(t1)),
+            period_s: None,
+            returns,
+            lyapunov_per_s: Some(lyap),
+            window_from_s: t1,
+            window_to_s: t,
+        };
+        Ok((obs, settling, y, t))
+    }
+
+    /// A finite-size Lyapunov exponent over [`Settle::chaos_test_s`] from
+    /// `(t0, y0)`, with the summary of the reference run: a neighbour
+    /// `1e-3` away in the norm scaled by the static penetration, the
+    /// in-contact axial frequency, the static wind-up and the table speed
+    /// (far above the integrator's error), renormalised every 5 s; the
+    /// exponent is the mean log growth per second.
+    fn lyapunov(
+        &self,
+        t0: f64,
+        y0: State,
+        rec: &mut MaybeRecord<'_>,
+        stats: &mut SolverStats,
+    ) -> Result<(SummaryObserver, f64, f64, State), SimError> {
+        const DELTA: f64 = 1e-3;
+        const EVERY_S: f64 = 5.0;
+        let sys = self.sys;
+        let pr = &sys.props;
+        let x_s = sys.static_x_m().abs().max(1e-9);
+        let w_axial = ((pr.k_a_n_per_m + sys.k_c_n_per_m) / pr.m_a_kg).sqrt();
+        let (yr, _) = initial_state(&self.case.params, &InitialState::Rotating);
+        let scale = State::new(
+            x_s,
+            x_s * w_axial,
+            yr[2].abs().max(1e-6),
+            sys.omega_rad_s.abs().max(1e-6),
+        );
+        let st = self.case.window.settle;
+        let n = (st.chaos_test_s / EVERY_S).ceil().max(1.0) as usize;
+        let mut obs = self.observer(t0);
+        let (mut t, mut y) = (t0, y0);
+        let mut yp = y0 + scale * (DELTA / 2.0);
+        let mut sum = 0.0;
+        for i in 0..n {
+            let t_next = t0 + (i + 1) as f64 * EVERY_S;
+            let (_, y1) = self.integrate(t, y, t_next, &mut (&mut obs, &mut *rec), stats)?;
+            let (_, p1) = self.integrate(t, yp, t_next, &mut MaybeRecord(None), stats)?;
+            let d = (p1 - y1).component_div(&scale).norm();
+            let d = d.max(f64::MIN_POSITIVE);
+            sum += (d / DELTA).ln();
+            yp = y1 + (p1 - y1) * (DELTA / d);
+            (t, y) = (t_next, y1);
+        }
+        Ok((obs, sum / (t - t0), t, y))
+    }
 }
 
 /// A recorder when one was asked for.
@@ -305,5 +545,15 @@ fn summarise(
             phi_dot_rad_s: y_end[3],
             phi_mr_rad: sys.phi_mr(t_end).rem_euclid(2.0 * PI),
         },
+        settling: Settling {
+            kind: AttractorKind::NotJudged,
+            settle_time_s: None,
+            period_s: None,
+            returns: 0,
+            lyapunov_per_s: None,
+            window_from_s: f64::NAN,
+            window_to_s: t_end,
+        },
+        rotation: None,
     }
 }

@@ -156,6 +156,16 @@ impl DrillString {
         y[0] - self.s0_m * (self.n_b * self.phi(t, y)).sin()
     }
 
+    /// The gap and its rate `g' = x' - s0 n_b cos(n_b phi) w` at (t, y).
+    #[inline]
+    pub fn gap_and_rate(&self, t: f64, y: &State) -> (f64, f64) {
+        let (sn, cs) = (self.n_b * self.phi(t, y)).sin_cos();
+        (
+            y[0] - self.s0_m * sn,
+            y[1] - self.s0_m * self.n_b * cs * y[3],
+        )
+    }
+
     #[inline]
     fn weights(&self, g: f64) -> Weights {
         let (k, e) = (self.k_c_n_per_m, self.eta_m);

@@ -6,7 +6,7 @@ use drillsweep_model::simulate::{initial_state, max_step_s};
 use drillsweep_model::system::State;
 use drillsweep_model::{
     BitState, Case, DrillString, InitialState, Method, Params, Recorder, SimError, SolverOptions,
-    SolverStats, Summary, simulate,
+    SolverStats, Summary, Window, simulate,
 };
 
 const METHODS: [Method; 4] = [Method::Auto, Method::Rodas4, Method::Dopri5, Method::Dop853];
@@ -22,8 +22,7 @@ fn stick_slip_case() -> Params {
 fn recorded_run(p: &Params, method: Method) -> (Summary, Recorder) {
     let mut case = Case::new(p.clone(), InitialState::Rest);
     case.solver.method = method;
-    case.window.duration_s = 40.0;
-    case.window.transient_s = 20.0;
+    case.window = Window::fixed(40.0, 20.0);
     let mut rec = Recorder::new(20.0, 1e-4);
     let s = simulate(&case, Some(&mut rec)).unwrap();
     (s, rec)
@@ -33,8 +32,7 @@ fn run(p: &Params, start: InitialState, method: Method, rtol: f64, dur: f64, tr:
     let mut case = Case::new(p.clone(), start);
     case.solver.method = method;
     case.solver.rtol = rtol;
-    case.window.duration_s = dur;
-    case.window.transient_s = tr;
+    case.window = Window::fixed(dur, tr);
     simulate(&case, None).unwrap()
 }
 
@@ -70,8 +68,7 @@ fn without_contact_both_modes_match_their_analytic_solutions() {
         let mut case = Case::new(p.clone(), start);
         case.solver.method = method;
         case.solver.rtol = 1e-9;
-        case.window.duration_s = 0.45;
-        case.window.transient_s = 0.0;
+        case.window = Window::fixed(0.45, 0.0);
         let mut rec = Recorder::new(0.0, 0.01);
         simulate(&case, Some(&mut rec)).unwrap();
         let sys = DrillString::new(&p, 0.0);
@@ -169,7 +166,7 @@ fn energy_balance_closes_over_a_smooth_run() {
             scale_j: 0.0,
         };
         let mut stats = SolverStats::default();
-        let y1 = integrate(
+        let (_, y1) = integrate(
             &sys,
             &opts,
             max_step_s(&sys, 0.25),
@@ -273,8 +270,7 @@ fn stuck_bit_never_turns_backwards() {
     // backwards, which shows the check can fail.
     let p = stick_slip_case();
     let mut case = Case::new(p.clone(), InitialState::Rest);
-    case.window.duration_s = 60.0;
-    case.window.transient_s = 10.0;
+    case.window = Window::fixed(60.0, 10.0);
     let mut rec = Recorder::new(10.0, 1e-3);
     let s = simulate(&case, Some(&mut rec)).unwrap();
     assert!(s.stick && s.stick_events >= 3, "{s:?}");
@@ -402,7 +398,10 @@ fn bad_input_is_an_error_naming_the_field() {
         e => panic!("unexpected {e}"),
     }
     let mut case = Case::new(Params::default(), InitialState::Rest);
-    case.window.transient_s = 500.0;
+    case.window = Window::fixed(200.0, 500.0);
+    assert!(matches!(simulate(&case, None), Err(SimError::Window(_))));
+    case.window = Window::default();
+    case.window.settle.tolerance = f64::NAN;
     assert!(matches!(simulate(&case, None), Err(SimError::Window(_))));
 }
 

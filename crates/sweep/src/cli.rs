@@ -7,7 +7,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
 use drillsweep_model::observe::Recorder;
 use drillsweep_model::units::{kkgf_to_n, klbf_to_n, rad_s_to_rpm, rpm_to_rad_s};
-use drillsweep_model::{Case, Method, Summary, Window, simulate};
+use drillsweep_model::{Case, Method, Summary, WindowMode, simulate};
 use serde_json::json;
 
 use crate::input::axis::DEFAULT_MAX_CASES;
@@ -17,6 +17,9 @@ use crate::output::plot::{self, Units};
 use crate::run::exec::RunOptions;
 use crate::run::plan::Plan;
 use crate::run::shard::Shard;
+
+/// Largest number of samples `simulate` records (64 bytes each).
+const MAX_RECORDED_SAMPLES: f64 = 2e7;
 
 /// Drill-string vibration sweeps: stick-slip and bit-bounce over depth and
 /// operating parameters (the model of Vasconcellos and Savi).
@@ -64,12 +67,26 @@ struct CalibrateArgs {
 /// parameters.
 #[derive(Args, Debug, Clone)]
 struct SimFlags {
-    /// Simulated time, s.
-    #[arg(long, default_value_t = 200.0)]
-    duration_s: f64,
-    /// Transient discarded before the steady-state window, s.
-    #[arg(long, default_value_t = 150.0)]
-    transient_s: f64,
+    /// How each case is summarised: `settled` (integrate until the motion
+    /// has settled on its attractor, then summarise whole periods) or
+    /// `fixed` (the paper's window). Default: settled, unless --duration-s
+    /// or --transient-s is given.
+    #[arg(long, value_parser = parse_name::<WindowMode>)]
+    window: Option<WindowMode>,
+    /// Fixed window: simulated time, s (default 200).
+    #[arg(long, allow_negative_numbers = true)]
+    duration_s: Option<f64>,
+    /// Fixed window: transient discarded before the summary, s (default 150).
+    #[arg(long, allow_negative_numbers = true)]
+    transient_s: Option<f64>,
+    /// Settled window: the longest simulated time before the motion is
+    /// judged unsettled, s (default 2000).
+    #[arg(long, allow_negative_numbers = true)]
+    max_duration_s: Option<f64>,
+    /// Settled window: tolerance of the settling detection (scaled
+    /// distance, default 1e-3).
+    #[arg(long, allow_negative_numbers = true)]
+    settle_tolerance: Option<f64>,
     /// Initial state: `rest` (the table starts turning a still bit) or
     /// `rotating` (turning at the table speed, wound up to the static torque).
     #[arg(long, value_enum, default_value_t = StartSpec::Rest)]
@@ -289,6 +306,26 @@ fn report_plots(r: Result<Vec<PathBuf>>) {
     }
 }
 
+impl SimFlags {
+    /// The window the flags ask for (the rule of [`WindowSpec::mode`]).
+    fn window_spec(&self) -> Result<WindowSpec> {
+        let mut w = WindowSpec {
+            mode: self.window,
+            duration_s: self.duration_s,
+            transient_s: self.transient_s,
+            ..WindowSpec::default()
+        };
+        if let Some(m) = self.max_duration_s {
+            w.settle.max_duration_s = m;
+        }
+        if let Some(t) = self.settle_tolerance {
+            w.settle.tolerance = t;
+        }
+        w.check()?;
+        Ok(w)
+    }
+}
+
 fn apply_solver(case: &mut Case, sim: &SimFlags) {
     if let Some(m) = sim.method {
         case.solver.method = m;
@@ -322,17 +359,33 @@ fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
     }
     p.validate()?;
     let mut case = Case::new(p, a.sim.start.initial());
-    case.window = Window {
-        duration_s: a.sim.duration_s,
-        transient_s: a.sim.transient_s,
-    };
+    case.window = a.sim.window_spec()?.first();
     apply_solver(&mut case, &a.sim);
     let want_record = a.trajectory.is_some() || !a.no_plot;
+    let fixed = case.window.mode == WindowMode::Fixed;
+    // The longest run the window can make, for the recording's size.
+    let longest_s = if fixed {
+        case.window.duration_s
+    } else {
+        let st = &case.window.settle;
+        st.max_duration_s + st.chaos_test_s.max(st.min_summary_s)
+    };
     if !(a.record_dt_s.is_finite() && a.record_dt_s > 0.0) {
         bail!("--record-dt-s {}: expected a number > 0", a.record_dt_s);
     }
+    if want_record && longest_s / a.record_dt_s > MAX_RECORDED_SAMPLES {
+        bail!(
+            "--record-dt-s {}: up to {:.0} s recorded would be {:.2e} samples, more than the {MAX_RECORDED_SAMPLES:.0e} accepted (about {} MB); use a larger interval",
+            a.record_dt_s,
+            longest_s,
+            longest_s / a.record_dt_s,
+            MAX_RECORDED_SAMPLES as u64 * 64 / 1_000_000
+        );
+    }
+    // The fixed window's summary starts at a known time; the settled one's
+    // is found on the way, so everything is recorded.
     let mut rec = Recorder::new(
-        if a.trajectory.is_some() {
+        if a.trajectory.is_some() || !fixed {
             0.0
         } else {
             case.window.transient_s
@@ -356,7 +409,7 @@ fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
     if !a.no_plot {
         std::fs::create_dir_all(&a.plot_dir)
             .with_context(|| format!("cannot create {}", a.plot_dir.display()))?;
-        let from = case.window.transient_s;
+        let from = s.settling.window_from_s;
         let steady: Vec<_> = rec
             .samples
             .iter()
@@ -369,8 +422,17 @@ fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
 }
 
 fn summary_json(case: &Case, s: &Summary, wall_ms: f64) -> serde_json::Value {
+    let st = &s.settling;
     json!({
         "regime": s.regime.as_str(),
+        "settled": st.kind.is_settled(),
+        "attractor_kind": st.kind.name(),
+        "settle_time_s": st.settle_time_s,
+        "period_s": st.period_s,
+        "section_returns": st.returns,
+        "lyapunov_per_s": st.lyapunov_per_s,
+        "summary_window_s": [st.window_from_s, st.window_to_s],
+        "rotation": s.rotation,
         "stick": s.stick,
         "bounce": s.bounce,
         "stick_fraction": s.stick_fraction,
@@ -410,6 +472,33 @@ fn print_summary(case: &Case, s: &Summary, wall_ms: f64) {
         p.formation.lithology
     );
     println!("regime            {}", s.regime.as_str());
+    let st = &s.settling;
+    let opt = |v: Option<f64>| v.map_or("none".to_owned(), |v| format!("{v:.3} s"));
+    println!(
+        "attractor         {} (settled {}; settle time {}, period {}, {} section returns)",
+        st.kind.name(),
+        st.kind.is_settled(),
+        opt(st.settle_time_s),
+        opt(st.period_s),
+        st.returns
+    );
+    if let Some(l) = st.lyapunov_per_s {
+        println!("lyapunov          {l:.4} 1/s (finite-size)");
+    }
+    println!(
+        "summary window    {:.2} to {:.2} s",
+        st.window_from_s, st.window_to_s
+    );
+    match &s.rotation {
+        Some(r) => println!(
+            "steady rotation   {} (largest Floquet multiplier {:.5})",
+            if r.stable { "stable" } else { "unstable" },
+            r.max_multiplier
+        ),
+        None => println!(
+            "steady rotation   not found (Newton shooting did not converge to smooth rotation)"
+        ),
+    }
     println!(
         "stick fraction    {:.4}  ({} stick events)",
         s.stick_fraction, s.stick_events
@@ -561,11 +650,7 @@ fn grid_cmd(a: GridArgs) -> Result<ExitCode> {
     let spec = QuickGrid {
         name: a.name.clone(),
         params_file: a.sim.params.clone(),
-        window: WindowSpec {
-            duration_s: a.sim.duration_s,
-            transient_s: a.sim.transient_s,
-            ..WindowSpec::default()
-        },
+        window: a.sim.window_spec()?,
         solver,
         start: a.sim.start,
         max_cases: a.max_cases,

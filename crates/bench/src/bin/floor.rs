@@ -25,7 +25,9 @@ use std::time::Instant;
 use drillsweep_model::integrate::{ErrorScale, Explicit};
 use drillsweep_model::reference::{PAPER_POINTS, stick_slip_reference};
 use drillsweep_model::simulate::initial_state;
-use drillsweep_model::{Case, DrillString, InitialState, Method, Params, Summary, simulate};
+use drillsweep_model::{
+    Case, DrillString, InitialState, Method, Params, Summary, Window, simulate,
+};
 
 /// One solver configuration.
 #[derive(Clone, Copy)]
@@ -181,18 +183,23 @@ fn main() {
     let mut cases: Vec<(&str, Case, [f64; 4])> = PAPER_POINTS
         .iter()
         .map(|pt| {
-            let case = Case::new(pt.apply(&base), InitialState::Rest);
+            let mut case = Case::new(pt.apply(&base), InitialState::Rest);
+            case.window = Window::paper();
             (pt.name, case, STATED)
         })
         .collect();
+    let paper = |p: Params| Case {
+        window: Window::paper(),
+        ..Case::new(p, InitialState::Rest)
+    };
     cases.push((
         "stick_slip_reference",
-        Case::new(stick_slip_reference(&base), InitialState::Rest),
+        paper(stick_slip_reference(&base)),
         STATED,
     ));
     cases.push((
         "bit_bounce_reference",
-        Case::new(bit_bounce_reference(&base), InitialState::Rest),
+        paper(bit_bounce_reference(&base)),
         [f64::INFINITY; 4],
     ));
     // runs[case][config]

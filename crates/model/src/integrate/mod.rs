@@ -326,6 +326,12 @@ pub trait StepObserver {
     fn needed_from_s(&self) -> f64 {
         f64::NEG_INFINITY
     }
+
+    /// Whether the observer has seen enough: the integration stops after
+    /// the step that made this true (settling detection).
+    fn done(&self) -> bool {
+        false
+    }
 }
 
 impl<A: StepObserver, B: StepObserver> StepObserver for (A, B) {
@@ -341,6 +347,10 @@ impl<A: StepObserver, B: StepObserver> StepObserver for (A, B) {
     fn needed_from_s(&self) -> f64 {
         self.0.needed_from_s().min(self.1.needed_from_s())
     }
+
+    fn done(&self) -> bool {
+        self.0.done() || self.1.done()
+    }
 }
 
 impl<O: StepObserver + ?Sized> StepObserver for &mut O {
@@ -350,6 +360,10 @@ impl<O: StepObserver + ?Sized> StepObserver for &mut O {
 
     fn needed_from_s(&self) -> f64 {
         (**self).needed_from_s()
+    }
+
+    fn done(&self) -> bool {
+        (**self).done()
     }
 }
 
@@ -444,7 +458,8 @@ impl Stepper {
 }
 
 /// Integrates `sys` from `(t0, y0)` to `t_end`, calling `obs` on every
-/// accepted step. `h_max` is the largest step, s. Returns the final state.
+/// accepted step, or until `obs` is [`StepObserver::done`]. `h_max` is the
+/// largest step, s. Returns the final time and state.
 ///
 /// One driver serves all methods: each step is taken by Dormand-Prince 5,
 /// DOP853 or RODAS4 (as the method says, or for [`Method::Auto`] by the
@@ -460,7 +475,7 @@ pub fn integrate(
     t_end: f64,
     obs: &mut impl StepObserver,
     stats: &mut SolverStats,
-) -> Result<State, SolveError> {
+) -> Result<(f64, State), SolveError> {
     let ctl = Control::new(opts);
     // The stepper of non-stiff steps (all steps but for Rodas4 and Auto).
     let explicit = match opts.method {
@@ -573,13 +588,16 @@ pub fn integrate(
             h = (h * stepper.accepted_factor(ln_err, ln_err_prev, rejected_last)).min(h_max);
             ln_err_prev = ln_err.max(LN_ERR_FLOOR);
             rejected_last = false;
+            if observed && obs.done() {
+                break;
+            }
         } else {
             stats.rejected += 1;
             h *= stepper.rejected_factor(ln_err);
             rejected_last = true;
         }
     }
-    Ok(y)
+    Ok((t, y))
 }
 
 /// ln(1e-4): the smallest previous error the PI control remembers (Hairer's

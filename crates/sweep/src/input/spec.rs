@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use drillsweep_model::{Criteria, SolverOptions, Window};
+use drillsweep_model::{Criteria, Settle, SolverOptions, Window, WindowMode};
 use serde::{Deserialize, Serialize};
 
 use crate::input::axis::{AxisKind, AxisSpec, DEFAULT_CHUNK_CASES, DEFAULT_MAX_CASES};
@@ -44,51 +44,105 @@ pub struct SweepSpec {
     pub grid: Option<GridSpec>,
 }
 
-/// The simulated window, with an optional shorter one for cases continued
-/// from the previous depth.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// The window of each case: settled (the default) or fixed, with an
+/// optional shorter fixed window for cases continued from the previous
+/// depth.
+///
+/// `mode` defaults to `settled`, unless `duration_s` or `transient_s` is
+/// given, which asks for the fixed window (so that specs written for it
+/// keep their meaning). `[window] mode = "fixed"` alone is the paper's
+/// preset: 200 s from the start, summarised from 150 s.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct WindowSpec {
-    /// Total simulated time of a case, s.
-    pub duration_s: f64,
-    /// Transient discarded before the steady-state window, s.
-    pub transient_s: f64,
-    /// Duration of a case continued from the previous depth, s (default:
-    /// `duration_s`).
+    /// `settled` or `fixed` (default: see above).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mode: Option<WindowMode>,
+    /// Fixed mode: total simulated time of a case, s (default 200).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration_s: Option<f64>,
+    /// Fixed mode: transient discarded before the summary, s (default 150).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transient_s: Option<f64>,
+    /// Fixed mode: duration of a case continued from the previous depth, s
+    /// (default: `duration_s`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub continued_duration_s: Option<f64>,
-    /// Transient of a continued case, s (default: `transient_s`).
+    /// Fixed mode: transient of a continued case, s (default:
+    /// `transient_s`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub continued_transient_s: Option<f64>,
-}
-
-impl Default for WindowSpec {
-    fn default() -> Self {
-        let w = Window::default();
-        Self {
-            duration_s: w.duration_s,
-            transient_s: w.transient_s,
-            continued_duration_s: None,
-            continued_transient_s: None,
-        }
-    }
+    /// Settled mode: the settling detection (`[window.settle]`).
+    #[serde(default)]
+    pub settle: Settle,
 }
 
 impl WindowSpec {
+    /// The mode: as given, or fixed when a duration or transient is given.
+    pub fn mode(&self) -> WindowMode {
+        self.mode
+            .unwrap_or(if self.duration_s.is_some() || self.transient_s.is_some() {
+                WindowMode::Fixed
+            } else {
+                WindowMode::Settled
+            })
+    }
+
+    fn window(&self, duration_s: f64, transient_s: f64) -> Window {
+        Window {
+            mode: self.mode(),
+            duration_s,
+            transient_s,
+            settle: self.settle,
+        }
+    }
+
     /// The window of a case started from the sweep's initial state.
     pub fn first(&self) -> Window {
-        Window {
-            duration_s: self.duration_s,
-            transient_s: self.transient_s,
-        }
+        let paper = Window::paper();
+        self.window(
+            self.duration_s.unwrap_or(paper.duration_s),
+            self.transient_s.unwrap_or(paper.transient_s),
+        )
     }
 
     /// The window of a case continued from the previous depth.
     pub fn continued(&self) -> Window {
-        Window {
-            duration_s: self.continued_duration_s.unwrap_or(self.duration_s),
-            transient_s: self.continued_transient_s.unwrap_or(self.transient_s),
+        let first = self.first();
+        self.window(
+            self.continued_duration_s.unwrap_or(first.duration_s),
+            self.continued_transient_s.unwrap_or(first.transient_s),
+        )
+    }
+
+    /// Checks the window; messages name the field.
+    pub fn check(&self) -> Result<()> {
+        if self.mode() == WindowMode::Fixed {
+            for (name, w) in [
+                ("window", self.first()),
+                ("window (continued)", self.continued()),
+            ] {
+                let (dur, tr) = (w.duration_s, w.transient_s);
+                if !(dur.is_finite() && dur > 0.0) {
+                    bail!("{name}: duration_s = {dur}: expected a finite number > 0");
+                }
+                if !(tr.is_finite() && tr >= 0.0 && tr < dur) {
+                    bail!(
+                        "{name}: transient_s = {tr}: expected >= 0 and less than duration_s ({dur})"
+                    );
+                }
+            }
+        } else {
+            if self.duration_s.is_some() || self.transient_s.is_some() {
+                bail!(
+                    "window: duration_s and transient_s belong to mode = \"fixed\"; the settled mode is set in [window.settle] (max_duration_s, tolerance, ...)"
+                );
+            }
+            self.settle
+                .check()
+                .map_err(|e| anyhow::anyhow!("window.{e}"))?;
         }
+        Ok(())
     }
 }
 
@@ -258,22 +312,7 @@ impl SweepSpec {
             (None, None) => bail!("missing [depth] or [grid] table: the spec sweeps nothing"),
             _ => {}
         }
-        let w = &self.window;
-        for (name, dur, tr) in [
-            ("window", w.duration_s, w.transient_s),
-            (
-                "window (continued)",
-                w.continued().duration_s,
-                w.continued().transient_s,
-            ),
-        ] {
-            if !(dur.is_finite() && dur > 0.0) {
-                bail!("{name}: duration_s = {dur}: expected a finite number > 0");
-            }
-            if !(tr.is_finite() && tr >= 0.0 && tr < dur) {
-                bail!("{name}: transient_s = {tr}: expected >= 0 and less than duration_s ({dur})");
-            }
-        }
+        self.window.check()?;
         if let Some(d) = &self.depth {
             depth_count(d.from_m, d.to_m, d.step_m)?;
         }

@@ -204,7 +204,9 @@ impl WellSpec {
             label_specs.extend(read_label_csv(f)?);
         }
         for l in &label_specs {
-            let r = Regime::parse(&l.regime).with_context(|| {
+            let r = Regime::parse(&l.regime)
+                .filter(|r| *r != Regime::Unsettled)
+                .with_context(|| {
                 format!(
                     "label {} to {} m: regime {:?}: expected normal, stick_slip, bit_bounce or stick_slip_and_bit_bounce",
                     l.from_m, l.to_m, l.regime

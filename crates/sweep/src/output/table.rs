@@ -10,8 +10,8 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use drillsweep_model::Summary;
 use drillsweep_model::units::rad_s_to_rpm;
+use drillsweep_model::{AttractorKind, Summary};
 use polars::prelude::*;
 
 use crate::case::CaseRow;
@@ -128,6 +128,39 @@ pub fn cases_frame(rows: &[CaseRow], extra: &[String], well: bool) -> Result<Dat
         col(
             "regime",
             per_summary(rows, |s| Some(s.regime.as_str().to_owned())),
+        ),
+        col(
+            "settled",
+            per_summary(rows, |s| {
+                (s.settling.kind != AttractorKind::NotJudged).then(|| s.settling.kind.is_settled())
+            }),
+        ),
+        col(
+            "attractor_kind",
+            per_summary(rows, |s| Some(s.settling.kind.name())),
+        ),
+        col(
+            "settle_time_s",
+            per_summary(rows, |s| s.settling.settle_time_s),
+        ),
+        col("period_s", per_summary(rows, |s| s.settling.period_s)),
+        col(
+            "section_returns",
+            per_summary(rows, |s| Some(s.settling.returns)),
+        ),
+        col(
+            "lyapunov_per_s",
+            per_summary(rows, |s| s.settling.lyapunov_per_s),
+        ),
+        col("window_from_s", ok(|s| s.settling.window_from_s)),
+        col("window_to_s", ok(|s| s.settling.window_to_s)),
+        col(
+            "rotation_stable",
+            per_summary(rows, |s| s.rotation.map(|r| r.stable)),
+        ),
+        col(
+            "rotation_max_multiplier",
+            per_summary(rows, |s| s.rotation.map(|r| r.max_multiplier)),
         ),
         col("stick", okb(|s| s.stick)),
         col("bounce", okb(|s| s.bounce)),

@@ -1,0 +1,434 @@
+//! Settling detection: has the motion reached its attractor, and what is it?
+//!
+//! # The section
+//! The Poincaré section is the bit speed crossing the table speed upward,
+//! `w = omega_mr` with `w' > 0`; its points are the gap `g = x - s0 sin(n_b
+//! phi)`, its rate `g'` and the twist `theta` there (the gap rather than x:
+//! in contact x follows the surface profile, whose phase at the crossing
+//! drifts for a cycle that is not locked to it). Why this section:
+//! - every motion but an equilibrium crosses it: the twist `theta` is
+//!   bounded, and `theta' = w - omega_mr`, so `w - omega_mr` changes sign
+//!   on every cycle of every oscillation, smooth or stick-slip;
+//! - it is not tied to the forcing: a stick-slip cycle is not locked to the
+//!   surface period `2 pi / (n_b omega_mr)` (the stroboscopic map would
+//!   draw a cloud of it), but it crosses the section once per cycle;
+//! - a forced smooth response, locked to the surface, crosses it once per
+//!   forcing period, so its return time is the forcing period.
+//!
+//! The located x maxima would also serve, but an axial oscillation has
+//! several maxima per stick-slip cycle (one per axial period), which makes
+//! the period-k search longer and a mis-counted maximum a false transient.
+//!
+//! # Period-k returns
+//! Section points are compared in the norm scaled by the static penetration
+//! `x_s` (g), `x_s` times the in-contact axial frequency (g') and the static
+//! wind-up (theta). At each return, for k = 1 to
+//! [`Settle::max_period_returns`] and for each of the k phases, the
+//! subsequence of points k returns apart gives four successive distances
+//! `d_0..d_3`; `rho = (d_0/d_3)^(1/3)` (at most 0.99) estimates the
+//! contraction per k returns, and `e = d_0 (1 + rho/(1 - rho))` the
+//! distance left to the fixed point of the k-th return map (a geometric
+//! tail). The motion is settled on a period-k orbit, for the smallest such
+//! k, when `e` is below [`Settle::tolerance`] on every phase. The period is
+//! the time of those k returns; k counts section returns, not forcing
+//! periods (a forced response with three bit-speed wiggles per surface
+//! period is `period_3` with the surface period).
+//!
+//! # Without a return
+//! Where `|w - omega_mr|` stays below `tolerance * omega_mr` for two
+//! torsional periods (no return, or returns at round-off level), the motion
+//! is an equilibrium (with `s0 = 0`, steady rotation), or, with a surface
+//! profile, a forced response too small to resolve, summarised over whole
+//! forcing periods.
+//!
+//! # Settled without a period
+//! Where the section points stop drifting without closing (the last 32
+//! returns and the 32 before them have the same mean, within the
+//! tolerance, and the same extent, within the tolerance plus 5 %, in every
+//! coordinate), the motion is on a torus or a chaotic attractor: a
+//! finite-size Lyapunov exponent (`crate::simulate`) tells **chaotic**
+//! (above [`Settle::chaos_rate_per_s`]) from **quasi-periodic**, and its
+//! run is the summary window.
+//!
+//! # At the cap
+//! Where neither is found by [`Settle::max_duration_s`], the last third of
+//! the section points says what the motion is: still drifting (successive
+//! distances shrinking or growing by more than 2 % per return on a
+//! log-linear fit), **unsettled**: its regime column says `unsettled`, and
+//! its fractions describe the [`Settle::min_summary_s`] after the cap;
+//! otherwise the Lyapunov test decides as above. A torus traced slowly (a
+//! stick-slip cycle nearly locked to the surface period, its phase slipping
+//! by a few thousandths of a cycle per return) is recognised only here,
+//! at the cost of the whole cap.
+
+use serde::{Deserialize, Serialize};
+
+use crate::integrate::{Step, StepObserver};
+use crate::observe::find_root;
+use crate::system::{DrillString, State};
+
+/// How each case is summarised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum WindowMode {
+    /// Integrate until the motion has settled on its attractor (or up to
+    /// the cap), then summarise a window of whole periods. **Default.**
+    #[default]
+    Settled,
+    /// The paper's way: a fixed duration, the summary over its end (the
+    /// paper's preset: 150 to 200 s from rest).
+    Fixed,
+}
+
+/// Settings of the settled mode.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Settle {
+    /// Longest simulated time before the motion is judged by what it is
+    /// (unsettled, quasi-periodic or chaotic), s. Default 2,000 s: the
+    /// slowest transient of the paper points (1600 m from rest) settles
+    /// near 400 s, the stick-slip of the 170-case grid within 600 s
+    /// (docs/steady-states.md).
+    pub max_duration_s: f64,
+    /// Scaled distance to the fixed point of the k-th return map below
+    /// which the motion is settled (dimensionless, relative to the static
+    /// penetration and wind-up). Default 1e-3: the summaries it gives agree
+    /// with those of 2,000 s runs (docs/steady-states.md).
+    pub tolerance: f64,
+    /// Largest k of the period-k search. Default 8.
+    pub max_period_returns: u32,
+    /// Shortest summary window, s: the window is the fewest whole periods
+    /// that reach it. Default 20 s.
+    pub min_summary_s: f64,
+    /// Length of the run after the cap that measures the finite-size
+    /// Lyapunov exponent and summarises an unsettled motion, s. Default 200 s.
+    pub chaos_test_s: f64,
+    /// Finite-size Lyapunov exponent above which a motion without a period
+    /// is chaotic, 1/s. Default 0.02 1/s: about the torsional damping rate
+    /// at 1 % of critical, and five times the resolution 1/200 s of the test.
+    pub chaos_rate_per_s: f64,
+}
+
+impl Default for Settle {
+    fn default() -> Self {
+        Self {
+            max_duration_s: 2000.0,
+            tolerance: 1e-3,
+            max_period_returns: 8,
+            min_summary_s: 20.0,
+            chaos_test_s: 200.0,
+            chaos_rate_per_s: 0.02,
+        }
+    }
+}
+
+impl Settle {
+    /// Checks the settings; the message names the field.
+    pub fn check(&self) -> Result<(), &'static str> {
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        if !pos(self.max_duration_s) {
+            return Err("settle.max_duration_s must be a finite number > 0");
+        }
+        if !(pos(self.tolerance) && self.tolerance < 1.0) {
+            return Err("settle.tolerance must be in (0, 1)");
+        }
+        if !(1..=64).contains(&self.max_period_returns) {
+            return Err("settle.max_period_returns must be 1 to 64");
+        }
+        if !pos(self.min_summary_s) {
+            return Err("settle.min_summary_s must be a finite number > 0");
+        }
+        if !pos(self.chaos_test_s) {
+            return Err("settle.chaos_test_s must be a finite number > 0");
+        }
+        if !(self.chaos_rate_per_s.is_finite() && self.chaos_rate_per_s >= 0.0) {
+            return Err("settle.chaos_rate_per_s must be a finite number >= 0");
+        }
+        Ok(())
+    }
+}
+
+/// What kind of attractor a case's motion is on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AttractorKind {
+    /// Steady rotation without a surface profile (no oscillation left).
+    Equilibrium,
+    /// A periodic orbit returning after `returns` section crossings
+    /// (`periodic` for one, `period_k` for k).
+    Periodic {
+        /// Section returns per period.
+        returns: u32,
+    },
+    /// Bounded, neither contracting nor diverging: a torus.
+    QuasiPeriodic,
+    /// Nearby motions diverge (finite-size Lyapunov exponent above the
+    /// threshold).
+    Chaotic,
+    /// Neither periodic nor stationary by the cap: still a transient.
+    Unsettled,
+    /// Not judged: the fixed window of the paper.
+    NotJudged,
+}
+
+impl AttractorKind {
+    /// The name in tables: `equilibrium`, `periodic`, `period_2`, ...,
+    /// `quasi_periodic`, `chaotic`, `unsettled`, `not_judged`.
+    pub fn name(self) -> String {
+        match self {
+            Self::Equilibrium => "equilibrium".into(),
+            Self::Periodic { returns: 1 } => "periodic".into(),
+            Self::Periodic { returns } => format!("period_{returns}"),
+            Self::QuasiPeriodic => "quasi_periodic".into(),
+            Self::Chaotic => "chaotic".into(),
+            Self::Unsettled => "unsettled".into(),
+            Self::NotJudged => "not_judged".into(),
+        }
+    }
+
+    /// Whether the motion was found on its attractor (anything but
+    /// unsettled, or not judged).
+    pub fn is_settled(self) -> bool {
+        !matches!(self, Self::Unsettled | Self::NotJudged)
+    }
+}
+
+/// What the settling detection found.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Settling {
+    /// The kind of attractor.
+    pub kind: AttractorKind,
+    /// Time at which the motion was judged settled, s (None: not settled).
+    pub settle_time_s: Option<f64>,
+    /// Period, s (None where there is none).
+    pub period_s: Option<f64>,
+    /// Section returns seen before the summary window.
+    pub returns: u64,
+    /// Finite-size Lyapunov exponent, 1/s (measured only at the cap).
+    pub lyapunov_per_s: Option<f64>,
+    /// Start of the summary window, s.
+    pub window_from_s: f64,
+    /// End of the summary window, s.
+    pub window_to_s: f64,
+}
+
+/// The verdict of a [`SectionObserver`] when it stopped the integration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Verdict {
+    /// A period-k orbit (k returns of `period_s` in all), judged at `at_s`.
+    Periodic {
+        /// Section returns per period.
+        returns: u32,
+        /// Period, s.
+        period_s: f64,
+        /// When it was judged, s.
+        at_s: f64,
+    },
+    /// No oscillation left to resolve, judged at `at_s`.
+    Quiet {
+        /// When it was judged, s.
+        at_s: f64,
+    },
+    /// The section points stopped drifting without closing (a torus or a
+    /// chaotic attractor), judged at `at_s`.
+    Stationary {
+        /// When it was judged, s.
+        at_s: f64,
+    },
+}
+
+/// Watches the section and stops the integration when the motion has
+/// settled.
+#[derive(Debug, Clone)]
+pub struct SectionObserver {
+    omega: f64,
+    inv_scale: [f64; 3],
+    tolerance: f64,
+    max_k: usize,
+    quiet_span_s: f64,
+    /// Section points: time and scaled `(g, g', theta)`.
+    pub points: Vec<(f64, [f64; 3])>,
+    /// Largest `|w - omega_mr|` since `quiet_since_s`.
+    amplitude: f64,
+    quiet_since_s: f64,
+    /// The verdict, once reached.
+    pub verdict: Option<Verdict>,
+}
+
+/// Largest contraction ratio per k returns the geometric tail assumes: a
+/// slower contraction (less than 1 % per k returns) is taken as 1 %, so its
+/// distance left is underestimated (by 1.7 times at 0.994, the slowest seen
+/// on the paper points).
+const RHO_MAX: f64 = 0.99;
+
+/// Successive distances of a k-subsequence that estimate its contraction.
+const TAIL: usize = 4;
+
+/// Section returns per block of the stationarity test.
+pub const STATIONARY_RETURNS: usize = 32;
+
+impl SectionObserver {
+    /// An observer for `sys` started at `t0_s`.
+    pub fn new(sys: &DrillString, settle: &Settle, t0_s: f64) -> Self {
+        let p = &sys.props;
+        let x_s = sys.static_x_m().abs().max(1e-9);
+        let w_axial = ((p.k_a_n_per_m + sys.k_c_n_per_m) / p.m_a_kg).sqrt();
+        let w_tors = (p.k_t_n_m_per_rad / p.i_t_kg_m2).sqrt();
+        // The static wind-up, as in the rotating start.
+        let y = State::new(x_s, 0.0, 0.0, sys.omega_rad_s);
+        let tob = sys.forces(0.0, &y).tob_n_m;
+        let wind = ((tob + sys.c_t_n_m_s_per_rad * sys.omega_rad_s) / p.k_t_n_m_per_rad)
+            .abs()
+            .max(1e-6);
+        Self {
+            omega: sys.omega_rad_s,
+            inv_scale: [1.0 / x_s, 1.0 / (x_s * w_axial), 1.0 / wind],
+            tolerance: settle.tolerance,
+            max_k: settle.max_period_returns.max(1) as usize,
+            quiet_span_s: 2.0 * 2.0 * std::f64::consts::PI / w_tors,
+            points: Vec::new(),
+            amplitude: 0.0,
+            quiet_since_s: t0_s,
+            verdict: None,
+        }
+    }
+
+    fn distance(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    }
+
+    /// The smallest k whose k-th return map has converged, on every one of
+    /// its k phases, with the period.
+    fn periodic(&self) -> Option<(u32, f64)> {
+        let n = self.points.len();
+        for k in 1..=self.max_k {
+            // Each phase j < k needs TAIL + 1 points k returns apart.
+            if n < (TAIL + 1) * k + k - 1 {
+                break;
+            }
+            let converged = (0..k).all(|j| self.distance_left(n - 1 - j, k) < self.tolerance);
+            if converged {
+                return Some((k as u32, self.points[n - 1].0 - self.points[n - 1 - k].0));
+            }
+        }
+        None
+    }
+
+    /// The distance left to the fixed point of the k-th return map, from
+    /// the point `last` back: the newest step `d_0` plus its geometric tail
+    /// with the contraction `rho = (d_0 / d_TAIL)^(1/TAIL)` (capped at
+    /// [`RHO_MAX`]).
+    fn distance_left(&self, last: usize, k: usize) -> f64 {
+        let q = |i: usize| &self.points[last - i * k].1;
+        let d: Vec<f64> = (0..TAIL).map(|i| Self::distance(q(i), q(i + 1))).collect();
+        let (d0, dt) = (d[0], d[TAIL - 1]);
+        let rho = if dt > 0.0 {
+            (d0 / dt).powf(1.0 / (TAIL - 1) as f64)
+        } else {
+            0.0
+        };
+        if rho > 1.0 {
+            // Growing: leaving an unstable orbit, or noise; not settled.
+            return f64::INFINITY;
+        }
+        let rho = rho.min(RHO_MAX);
+        d0 * (1.0 + rho / (1.0 - rho))
+    }
+
+    /// Whether the section points have stopped drifting without closing:
+    /// the last [`STATIONARY_RETURNS`] points and the ones before them have
+    /// the same mean (within the tolerance) and the same extent (within the
+    /// tolerance plus 5 %) in every coordinate.
+    fn stationary(&self) -> bool {
+        let n = self.points.len();
+        let m = STATIONARY_RETURNS;
+        if n < 2 * m {
+            return false;
+        }
+        let stats = |block: &[(f64, [f64; 3])], c: usize| {
+            let (mut lo, mut hi, mut sum) = (f64::INFINITY, f64::NEG_INFINITY, 0.0);
+            for (_, p) in block {
+                lo = lo.min(p[c]);
+                hi = hi.max(p[c]);
+                sum += p[c];
+            }
+            (sum / block.len() as f64, hi - lo)
+        };
+        let (a, b) = (&self.points[n - 2 * m..n - m], &self.points[n - m..]);
+        (0..3).all(|c| {
+            let ((ma, ra), (mb, rb)) = (stats(a, c), stats(b, c));
+            (ma - mb).abs() < self.tolerance && (ra - rb).abs() < self.tolerance + 0.05 * ra.max(rb)
+        })
+    }
+}
+
+impl SectionObserver {
+    /// Whether the section points of the last third still drift: their
+    /// successive distances shrink (a transient approaching an orbit) or
+    /// grow (one leaving an unstable orbit) by more than 2 % per return on a
+    /// log-linear fit; with fewer than 8 points there, yes.
+    pub fn still_drifting(&self) -> bool {
+        let n = self.points.len();
+        let tail = &self.points[n - n / 3..];
+        if tail.len() < 8 {
+            return true;
+        }
+        let ln_d: Vec<f64> = tail
+            .windows(2)
+            .map(|w| Self::distance(&w[0].1, &w[1].1).max(1e-300).ln())
+            .collect();
+        let m = ln_d.len() as f64;
+        let mean_i = (m - 1.0) / 2.0;
+        let mean_y = ln_d.iter().sum::<f64>() / m;
+        let (mut sxy, mut sxx) = (0.0, 0.0);
+        for (i, y) in ln_d.iter().enumerate() {
+            sxy += (i as f64 - mean_i) * (y - mean_y);
+            sxx += (i as f64 - mean_i).powi(2);
+        }
+        (sxy / sxx).abs() > -(0.98f64).ln()
+    }
+}
+
+impl StepObserver for SectionObserver {
+    fn step(&mut self, sys: &DrillString, s: &Step) {
+        if self.verdict.is_some() {
+            return;
+        }
+        let (w0, w1) = (s.y0[3] - self.omega, s.y1[3] - self.omega);
+        self.amplitude = self.amplitude.max(w0.abs()).max(w1.abs());
+        let m = 0.5 * (s.t0 + s.t1);
+        let wm = s.component_at(3, m) - self.omega;
+        self.amplitude = self.amplitude.max(wm.abs());
+        for (a, b, fa, fb) in [(s.t0, m, w0, wm), (m, s.t1, wm, w1)] {
+            if fa < 0.0 && fb >= 0.0 {
+                let t = find_root(a, b, fa, fb, |t| s.component_at(3, t) - self.omega);
+                let y = s.at(t);
+                let sc = self.inv_scale;
+                let (g, dg) = sys.gap_and_rate(t, &y);
+                self.points.push((t, [g * sc[0], dg * sc[1], y[2] * sc[2]]));
+                if let Some((returns, period_s)) = self.periodic() {
+                    self.verdict = Some(Verdict::Periodic {
+                        returns,
+                        period_s,
+                        at_s: t,
+                    });
+                    return;
+                }
+                if self.stationary() {
+                    self.verdict = Some(Verdict::Stationary { at_s: t });
+                    return;
+                }
+            }
+        }
+        if self.amplitude >= self.tolerance * self.omega {
+            self.amplitude = 0.0;
+            self.quiet_since_s = s.t1;
+        } else if s.t1 - self.quiet_since_s >= self.quiet_span_s {
+            self.verdict = Some(Verdict::Quiet { at_s: s.t1 });
+        }
+    }
+
+    fn done(&self) -> bool {
+        self.verdict.is_some()
+    }
+}

@@ -1,0 +1,90 @@
+//! Stability of smooth drilling: the Floquet multipliers of the
+//! steady-rotation solution against the analytic criterion.
+
+use drillsweep_model::reference::with_operating_point;
+use drillsweep_model::simulate::{InitialState, initial_state};
+use drillsweep_model::stability::rotation_stability;
+use drillsweep_model::system::State;
+use drillsweep_model::units::rad_s_to_rpm;
+use drillsweep_model::{DrillString, Params};
+
+/// 1800 m shale at 10 klbf without a surface profile (s0 = 0): steady
+/// rotation is an equilibrium.
+fn case(rpm: f64) -> Params {
+    let mut p = with_operating_point(&Params::default(), 1800.0, rpm, 10.0, 1.09e7, "shale");
+    p.formation.s0_m = 0.0;
+    p
+}
+
+/// The torsional damping of steady rotation, `c_t + dTOB/dw` at w =
+/// omega_mr, N m s/rad: with s0 = 0 the axial motion does not feel the
+/// torsion, so the torsional mode is unstable exactly where this is
+/// negative. The slope of the torque on bit (friction and cutting) is a
+/// central difference of the forces, independent of the Jacobian the
+/// shooting uses.
+fn effective_damping(rpm: f64) -> f64 {
+    let p = case(rpm);
+    let sys = DrillString::new(&p, 0.0);
+    let (y, _) = initial_state(&p, &InitialState::Rotating);
+    let w = y[3];
+    let h = 1e-6 * w;
+    let tob = |w: f64| sys.forces(0.0, &State::new(y[0], 0.0, y[2], w)).tob_n_m;
+    sys.c_t_n_m_s_per_rad + (tob(w + h) - tob(w - h)) / (2.0 * h)
+}
+
+fn bisect(mut lo: f64, mut hi: f64, unstable: impl Fn(f64) -> bool) -> f64 {
+    assert!(unstable(lo) && !unstable(hi), "no boundary in [{lo}, {hi}] rpm");
+    for _ in 0..50 {
+        let mid = 0.5 * (lo + hi);
+        if unstable(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn floquet_boundary_of_smooth_rotation_matches_the_analytic_criterion() {
+    let analytic = bisect(5.0, 200.0, |rpm| effective_damping(rpm) < 0.0);
+    let floquet = bisect(5.0, 200.0, |rpm| {
+        let r = rotation_stability(&case(rpm), 4e-4).expect("steady rotation found");
+        !r.stable
+    });
+    // The figure for this point: near 33 rpm.
+    assert!((20.0..50.0).contains(&analytic), "analytic boundary {analytic} rpm");
+    let rel = (floquet - analytic).abs() / analytic;
+    eprintln!("boundary: analytic {analytic:.4} rpm, Floquet {floquet:.4} rpm");
+    assert!(
+        rel < 0.01,
+        "Floquet {floquet:.3} rpm against analytic {analytic:.3} rpm ({:.2} %)",
+        100.0 * rel
+    );
+}
+
+#[test]
+fn multipliers_are_the_exponentials_of_the_eigenvalues_at_an_equilibrium() {
+    // Well above the boundary, with s0 = 0, the largest multiplier is
+    // exp(Re(lambda) T) of the least damped eigenvalue of the Jacobian at
+    // the equilibrium, over one surface period T.
+    let p = case(120.0);
+    let sys = DrillString::new(&p, 0.0);
+    let (y, _) = initial_state(&p, &InitialState::Rotating);
+    let (_, j, _) = sys.rhs_jac(0.0, &y);
+    let re_max = j
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let period = 2.0 * std::f64::consts::PI / (sys.n_b * sys.omega_rad_s);
+    let want = (re_max * period).exp();
+    let r = rotation_stability(&p, 4e-4).unwrap();
+    assert!(r.stable, "{r:?}");
+    assert!(
+        (r.max_multiplier - want).abs() < 1e-6,
+        "{} against {want} (rpm {})",
+        r.max_multiplier,
+        rad_s_to_rpm(sys.omega_rad_s)
+    );
+}
