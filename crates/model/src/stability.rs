@@ -78,7 +78,7 @@ pub fn rotation_stability(p: &Params, stick_speed_rad_s: f64) -> Option<Rotation
     let sys = DrillString::new(p, 0.0);
     let (mut y, _) = initial_state(p, &InitialState::Rotating);
     let w_forcing = sys.n_b * sys.omega_rad_s;
-    if !(w_forcing > 0.0) {
+    if w_forcing.is_nan() || w_forcing <= 0.0 {
         return None;
     }
     let period = 2.0 * PI / w_forcing;

@@ -33,7 +33,10 @@ fn effective_damping(rpm: f64) -> f64 {
 }
 
 fn bisect(mut lo: f64, mut hi: f64, unstable: impl Fn(f64) -> bool) -> f64 {
-    assert!(unstable(lo) && !unstable(hi), "no boundary in [{lo}, {hi}] rpm");
+    assert!(
+        unstable(lo) && !unstable(hi),
+        "no boundary in [{lo}, {hi}] rpm"
+    );
     for _ in 0..50 {
         let mid = 0.5 * (lo + hi);
         if unstable(mid) {
@@ -53,7 +56,10 @@ fn floquet_boundary_of_smooth_rotation_matches_the_analytic_criterion() {
         !r.stable
     });
     // The figure for this point: near 33 rpm.
-    assert!((20.0..50.0).contains(&analytic), "analytic boundary {analytic} rpm");
+    assert!(
+        (20.0..50.0).contains(&analytic),
+        "analytic boundary {analytic} rpm"
+    );
     let rel = (floquet - analytic).abs() / analytic;
     eprintln!("boundary: analytic {analytic:.4} rpm, Floquet {floquet:.4} rpm");
     assert!(

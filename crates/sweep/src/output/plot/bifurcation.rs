@@ -17,6 +17,9 @@ struct CaseInfo {
     regime: Option<String>,
     lithology: String,
     label: Option<String>,
+    /// Whether steady rotation is linearly stable here (None: not found,
+    /// or a table without the column).
+    rotation_stable: Option<bool>,
 }
 
 struct Data {
@@ -63,6 +66,10 @@ fn load(dir: &Path, spec: &serde_json::Value, units: Units) -> Result<Data> {
     } else {
         vec![None; ids.len()]
     };
+    let rotation: Vec<Option<bool>> = match c.column("rotation_stable") {
+        Ok(col) => col.bool()?.iter().collect(),
+        Err(_) => vec![None; ids.len()],
+    };
     let mut index = HashMap::new();
     let mut cases = Vec::new();
     for i in 0..ids.len() {
@@ -73,6 +80,7 @@ fn load(dir: &Path, spec: &serde_json::Value, units: Units) -> Result<Data> {
             regime: regime[i].clone(),
             lithology: lith[i].clone(),
             label: label[i].clone(),
+            rotation_stable: rotation[i],
         });
     }
     let m = read_parquet(&dir.join("maxima.parquet"))?;
@@ -153,6 +161,20 @@ where
                 ));
             }
         }
+        if d.cases.iter().any(|c| c.rotation_stable.is_some()) {
+            s.push((
+                "rotation",
+                Box::new(|c: &CaseInfo| {
+                    c.rotation_stable.map(|stable| {
+                        if stable {
+                            RGBColor(200, 230, 200)
+                        } else {
+                            RGBColor(220, 30, 30)
+                        }
+                    })
+                }),
+            ));
+        }
         s
     };
     let strip_h = 26 * strips.len() as u32 + 40;
@@ -215,7 +237,17 @@ where
             .filter(|p| p.3.as_deref() == regime && p.2 == "backward")
             .map(|p| (dconv(d, p.0), p.1))
             .collect();
-        if !fwd.is_empty() {
+        if !fwd.is_empty() && regime == Some("unsettled") {
+            // Maxima of a transient: crosses, not the points of an attractor.
+            chart
+                .draw_series(
+                    fwd.iter()
+                        .map(|&(x, y)| Cross::new((x, y), 3, color.stroke_width(1))),
+                )
+                .map_err(drawing_error)?
+                .label(regime_label("unsettled"))
+                .legend(move |(x, y)| Cross::new((x, y), 4, color.stroke_width(1)));
+        } else if !fwd.is_empty() {
             chart
                 .draw_series(
                     fwd.iter()
@@ -331,7 +363,7 @@ where
     let (_, lh) = bottom.dim_in_pixel();
     bottom
         .draw(&Text::new(
-            "strips: lithology; regimes reported by the rig and predicted (grey normal, green stick-slip, blue bit-bounce, purple both, red failed or no log data)",
+            "strips: lithology; rig and model regimes (grey normal, green stick-slip, blue bit-bounce, purple both, orange unsettled, red failed); steady rotation stable (pale green) or unstable (red)",
             (92, lh as i32 - 18),
             (SANS, 13).into_font(),
         ))

@@ -49,6 +49,7 @@ pub(crate) fn regime_color(regime: Option<&str>) -> RGBColor {
         Some("stick_slip") => RGBColor(0, 150, 60),
         Some("bit_bounce") => RGBColor(30, 90, 220),
         Some("stick_slip_and_bit_bounce") => RGBColor(160, 40, 170),
+        Some("unsettled") => RGBColor(240, 150, 0),
         Some(_) => RGBColor(200, 200, 200),
         None => RGBColor(220, 30, 30),
     }
@@ -61,16 +62,19 @@ pub(crate) fn regime_label(regime: &str) -> &'static str {
         "stick_slip" => "stick-slip",
         "bit_bounce" => "bit-bounce",
         "stick_slip_and_bit_bounce" => "stick-slip and bit-bounce",
+        "unsettled" => "unsettled at the cap",
         _ => "failed",
     }
 }
 
-/// The four regimes in legend order.
-pub(crate) const REGIMES: [&str; 4] = [
+/// The regimes in legend order (`unsettled`: no attractor found by the
+/// cap of the settled window).
+pub(crate) const REGIMES: [&str; 5] = [
     "normal",
     "stick_slip",
     "bit_bounce",
     "stick_slip_and_bit_bounce",
+    "unsettled",
 ];
 
 /// Renders `draw` into `stem.png` and `stem.svg`.
