@@ -24,6 +24,7 @@ pub mod reference;
 pub mod settle;
 pub mod simulate;
 pub mod stability;
+pub mod start;
 pub mod string;
 pub mod system;
 pub mod units;

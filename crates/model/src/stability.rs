@@ -25,7 +25,7 @@ use nalgebra::Matrix4;
 use serde::{Deserialize, Serialize};
 
 use crate::params::Params;
-use crate::simulate::{InitialState, initial_state};
+use crate::start::{InitialState, initial_state};
 use crate::system::{DrillString, State};
 
 /// The steady-rotation solution of a case and its stability.
