@@ -7,12 +7,37 @@ use polars::prelude::*;
 
 const BIN: &str = env!("CARGO_BIN_EXE_drillsweep");
 
+/// A test's temporary folder, removed when the test passes (kept, for a
+/// look, when it fails).
+struct Tmp(PathBuf);
+
+impl std::ops::Deref for Tmp {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for Tmp {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for Tmp {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
 /// A fresh temporary folder for one test.
-fn tmp(name: &str) -> PathBuf {
+fn tmp(name: &str) -> Tmp {
     let d = std::env::temp_dir().join(format!("drillsweep-e2e-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    d
+    Tmp(d)
 }
 
 fn run(args: &[&str], cwd: &Path) -> Output {
@@ -275,7 +300,8 @@ fn three_shards_merged_equal_one_run() {
     let o = Command::new(BIN)
         .args(["run", "g.toml", "--out", "slurm1", "--quiet", "--no-plot"])
         .env("SLURM_ARRAY_TASK_ID", "1")
-        .env("SLURM_ARRAY_TASK_COUNT", "3")
+        .env("SLURM_ARRAY_TASK_COUNT", "1")
+        .env("DRILLSWEEP_SHARD_COUNT", "3")
         .current_dir(&d)
         .output()
         .unwrap();
@@ -313,8 +339,13 @@ fn a_killed_run_resumed_equals_an_uninterrupted_one() {
         .replace("chunk_cases = 2", "chunk_cases = 1");
     write_spec(&d, "g.toml", &spec);
     sweep(&d, "g.toml", "whole", &["--threads", "2"]);
-    let mut child = Command::new(BIN)
-        .args([
+    // The run pauses itself after three batches (a test-only switch) and is
+    // killed there: the kill comes at a point the program reached, whatever
+    // the machine's speed.
+    let chunks = d.join("cut/.chunks");
+    kill_at(
+        &d,
+        &[
             "run",
             "g.toml",
             "--out",
@@ -323,27 +354,10 @@ fn a_killed_run_resumed_equals_an_uninterrupted_one() {
             "--no-plot",
             "--threads",
             "1",
-        ])
-        .current_dir(&d)
-        .spawn()
-        .unwrap();
-    let chunks = d.join("cut/.chunks");
-    let t0 = std::time::Instant::now();
-    loop {
-        let n = std::fs::read_dir(&chunks)
-            .map(|r| {
-                r.filter_map(|e| e.ok())
-                    .filter(|e| e.file_name().to_string_lossy().starts_with("cases-"))
-                    .count()
-            })
-            .unwrap_or(0);
-        if n >= 3 || t0.elapsed().as_secs() > 60 {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
-    child.kill().unwrap(); // SIGKILL
-    child.wait().unwrap();
+        ],
+        "batches:3",
+        &chunks,
+    );
     assert!(
         !d.join("cut/cases.parquet").exists(),
         "the run was killed before it finished"
@@ -387,6 +401,267 @@ fn a_killed_run_resumed_equals_an_uninterrupted_one() {
     assert!(
         read(&d.join("cut/maxima.parquet")).equals_missing(&read(&d.join("whole/maxima.parquet")))
     );
+}
+
+/// Runs `args` in `d` with `DRILLSWEEP_TEST_PAUSE=pause`, waits for the
+/// run to say it paused (`chunks/paused`), and kills it (SIGKILL).
+fn kill_at(d: &Path, args: &[&str], pause: &str, chunks: &Path) {
+    let mut child = Command::new(BIN)
+        .args(args)
+        .env("DRILLSWEEP_TEST_PAUSE", pause)
+        .current_dir(d)
+        .spawn()
+        .unwrap();
+    let marker = chunks.join("paused");
+    while !marker.exists() {
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("the run ended ({status}) before it paused at {pause}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    std::fs::remove_file(&marker).unwrap();
+}
+
+#[test]
+fn a_run_killed_in_its_final_write_is_complete_and_clean() {
+    let d = tmp("kill-final");
+    write_spec(&d, "g.toml", GRID_SPEC);
+    sweep(&d, "g.toml", "whole", &[]);
+    let chunks = d.join("cut/.chunks");
+    kill_at(
+        &d,
+        &["run", "g.toml", "--out", "cut", "--quiet", "--no-plot"],
+        "cleanup",
+        &chunks,
+    );
+    // A temporary file as a kill in an atomic write leaves one.
+    std::fs::write(d.join("cut/cases.parquet.tmp999999"), b"partial").unwrap();
+    // --resume finishes the run from its chunks (nothing is computed
+    // again) and clears what the kill left; a second --resume finds it
+    // complete.
+    sweep(&d, "g.toml", "cut", &["--resume"]);
+    let o = sweep(&d, "g.toml", "cut", &["--resume"]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("already complete"));
+    assert!(!d.join("cut/.chunks").exists());
+    assert!(!d.join("cut/cases.parquet.tmp999999").exists());
+    assert!(
+        without_wall(&d.join("cut/cases.parquet"))
+            .equals_missing(&without_wall(&d.join("whole/cases.parquet")))
+    );
+    // Another shard cannot resume into a finished shard's folder.
+    let o = run(
+        &[
+            "run",
+            "g.toml",
+            "--out",
+            "cut",
+            "--shard",
+            "1/2",
+            "--resume",
+            "--quiet",
+            "--no-plot",
+        ],
+        &d,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("finished shard 0/1"));
+}
+
+/// One bad input: the arguments, and what the message must name.
+struct Bad {
+    args: &'static [&'static str],
+    needles: &'static [&'static str],
+}
+
+#[test]
+fn bad_input_is_refused_before_the_run_with_a_message_naming_it() {
+    let d = tmp("bad-input");
+    const G: [&str; 9] = [
+        "grid",
+        "--kc-n-per-m",
+        "6e6",
+        "--depth-m",
+        "1800",
+        "--quiet",
+        "--no-plot",
+        "--out",
+        "g",
+    ];
+    let cases = [
+        // Crashes and unbounded work.
+        Bad {
+            args: &["--rpm=1:2:4000000000000000000", "--wob-klbf", "4"],
+            needles: &["max_cases"],
+        },
+        Bad {
+            args: &["--rpm=1:2:1000000000", "--wob-klbf", "4"],
+            needles: &["1000000000 cases"],
+        },
+        Bad {
+            args: &["--rpm", "100", "--wob-klbf", "4", "--threads", "100000"],
+            needles: &["--threads 100000"],
+        },
+        // Wrong successes.
+        Bad {
+            args: &["--rpm", "100", "--omega-rad-s=10", "--wob-klbf", "4"],
+            needles: &["--rpm", "--omega-rad-s"],
+        },
+        Bad {
+            args: &["--rpm", "100", "--wob-klbf", "4", "--wob-n=10000"],
+            needles: &["--wob-klbf", "--wob-n"],
+        },
+        Bad {
+            args: &["--rpm", "100", "--wob-klbf", "4", "--rtol", "0"],
+            needles: &["rtol"],
+        },
+        Bad {
+            args: &["--rpm", "100", "--wob-klbf", "4", "--rtol", "nan"],
+            needles: &["rtol"],
+        },
+        Bad {
+            args: &["--rpm", "100", "--wob-klbf", "4", "--rtol", "10"],
+            needles: &["rtol"],
+        },
+        Bad {
+            args: &["--rpm", "100", "--wob-klbf", "4", "--name", ".."],
+            needles: &["name", "\"..\""],
+        },
+        Bad {
+            args: &[
+                "--rpm",
+                "100",
+                "--wob-klbf",
+                "4",
+                "--duration-s",
+                "1e9",
+                "--transient-s",
+                "10",
+            ],
+            needles: &["duration_s"],
+        },
+        // Negative numbers reach the range check.
+        Bad {
+            args: &["--rpm", "-1", "--wob-klbf", "4"],
+            needles: &["omega_mr_rpm", "-1"],
+        },
+    ];
+    for c in cases {
+        let mut args: Vec<&str> = G.to_vec();
+        args.extend_from_slice(c.args);
+        let o = run(&args, &d);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{:?} gave {:?}: {err}",
+            c.args,
+            o.status
+        );
+        assert!(!err.contains("panicked"), "{err}");
+        for n in c.needles {
+            assert!(err.contains(n), "{:?}: message {err:?} lacks {n:?}", c.args);
+        }
+        assert!(!d.join("g/cases.parquet").exists(), "{:?} ran", c.args);
+    }
+    let o = run(
+        &[
+            "simulate",
+            "--record-dt-s",
+            "1e-9",
+            "--trajectory",
+            "t.parquet",
+        ],
+        &d,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--record-dt-s"));
+    // Specs: a depth sweep without a case limit, a criterion that can
+    // never fire, a solver setting that fails every case, overlapping
+    // intervals, a depth the string cannot reach.
+    for (spec, needles) in [
+        (DEPTH_SPEC.replace("step_m = 1.0", "step_m = 1e-9"), &["depths"][..]),
+        (DEPTH_SPEC.replace("from_m = 1500.0\nto_m = 1506.0", "from_m = 0.0\nto_m = 1e300"), &["depths"][..]),
+        (DEPTH_SPEC.replace("[depth]", "[criteria]\nstick_speed_rad_s = -1.0\n[depth]"), &["criteria.stick_speed_rad_s"][..]),
+        (DEPTH_SPEC.replace("[depth]", "[criteria]\nstick_speed_rad_s = nan\n[depth]"), &["criteria.stick_speed_rad_s"][..]),
+        (DEPTH_SPEC.replace("[depth]", "[solver]\nmax_step_period_fraction = 0.0\n[depth]"), &["max_step_period_fraction"][..]),
+        (DEPTH_SPEC.replace("from_m = 1500.0\nto_m = 1506.0", "from_m = -10.0\nto_m = 1506.0"), &["depth.from_m", "operating.depth_m"][..]),
+        (
+            DEPTH_SPEC.replace("rpm = 163.1\n", "rpm = 163.1\n[[depth.well.intervals]]\nfrom_m = 1500.0\nto_m = 1700.0\nlithology = \"basalt\"\nk_c_n_per_m = 1e8\nwob_klbf = 4.0\nrpm = 100.0\n"),
+            &["overlap", "basalt"][..],
+        ),
+    ] {
+        fails_with(&d, &spec, needles);
+    }
+}
+
+#[test]
+fn merges_refuse_missing_shards_and_occupied_folders() {
+    let d = tmp("merge-holes");
+    write_spec(&d, "g.toml", GRID_SPEC);
+    for k in 0..3 {
+        let shard = format!("{k}/3");
+        sweep(&d, "g.toml", &format!("s{k}"), &["--shard", &shard]);
+    }
+    let o = run(&["merge", "s0", "s2", "--out", "m", "--no-plot"], &d);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("shards 1/3 of the sweep are missing"));
+    ok(
+        &["merge", "s0", "s2", "--out", "m", "--no-plot", "--partial"],
+        &d,
+    );
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("m/manifest.json")).unwrap()).unwrap();
+    assert_eq!(m["status"], "partial");
+    let o = run(&["merge", "s0", "s1", "s2", "--out", "m", "--no-plot"], &d);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
+    ok(
+        &[
+            "merge",
+            "s0",
+            "s1",
+            "s2",
+            "--out",
+            "m",
+            "--no-plot",
+            "--force",
+        ],
+        &d,
+    );
+}
+
+#[test]
+fn logs_from_spreadsheets_read_with_a_byte_order_mark_or_latin1() {
+    let d = tmp("bom");
+    let text = std::fs::read_to_string(data("log.csv")).unwrap();
+    let mut bom = b"\xEF\xBB\xBF".to_vec();
+    bom.extend_from_slice(text.as_bytes());
+    std::fs::write(d.join("bom.csv"), &bom).unwrap();
+    let mut latin = b"# caf\xE9 au lait, written by a rig's spreadsheet\n".to_vec();
+    latin.extend_from_slice(text.as_bytes());
+    std::fs::write(d.join("latin.csv"), &latin).unwrap();
+    let cols = r#"{ depth = "MD m", wob = "WOB klbf", rotary_speed = "RPM" }"#;
+    let units = r#"{ depth = "m", wob = "klbf", rotary_speed = "rpm" }"#;
+    write_spec(
+        &d,
+        "plain.toml",
+        &log_spec(&data("log.csv"), cols, units, ""),
+    );
+    sweep(&d, "plain.toml", "plain", &[]);
+    let want = without_wall(&d.join("plain/cases.parquet"));
+    for (file, note) in [("bom.csv", "byte-order mark"), ("latin.csv", "Latin-1")] {
+        let p = d.join(file).display().to_string();
+        write_spec(&d, "s.toml", &log_spec(&p, cols, units, ""));
+        let out = format!("out-{file}");
+        let o = sweep(&d, "s.toml", &out, &[]);
+        assert!(String::from_utf8_lossy(&o.stderr).contains(note), "{file}");
+        assert!(
+            without_wall(&d.join(format!("{out}/cases.parquet"))).equals_missing(&want),
+            "{file}"
+        );
+    }
 }
 
 fn fails_with(d: &Path, spec: &str, needles: &[&str]) {

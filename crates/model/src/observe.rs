@@ -44,6 +44,19 @@ impl Default for Criteria {
     }
 }
 
+impl Criteria {
+    /// Checks the thresholds; the message names the field.
+    pub fn check(&self) -> Result<(), &'static str> {
+        if !(self.stick_speed_rad_s.is_finite() && self.stick_speed_rad_s >= 0.0) {
+            return Err("stick_speed_rad_s must be a finite number >= 0");
+        }
+        if !self.bounce_gap_m.is_finite() {
+            return Err("bounce_gap_m must be a finite number");
+        }
+        Ok(())
+    }
+}
+
 /// Regime of a steady state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

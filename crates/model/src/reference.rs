@@ -111,3 +111,14 @@ pub fn with_operating_point(
 pub fn stick_slip_reference(base: &Params) -> Params {
     with_operating_point(base, 1500.0, 40.0, 15.0, 6e6, "shale")
 }
+
+/// The bit-bounce reference: the 1600 m paper point with a rougher rock
+/// surface (s0 = 0.2 mm), which loses contact about a quarter of the time.
+/// Its motion is chaotic (the mean x maximum moves by 2e-5 m between RODAS4
+/// at rtol 1e-9 and 1e-10), so tests pin its regime and counts, not its
+/// maxima.
+pub fn bit_bounce_reference(base: &Params) -> Params {
+    let mut p = PAPER_POINTS[2].apply(base);
+    p.formation.s0_m = 2e-4;
+    p
+}

@@ -97,6 +97,9 @@ pub enum SimError {
     /// A solver option is invalid.
     #[error("solver: {0}")]
     Solver(&'static str),
+    /// A classification threshold is invalid.
+    #[error("criteria: {0}")]
+    Criteria(&'static str),
     /// The integration failed.
     #[error("integration failed: {0}")]
     Solve(#[from] SolveError),
@@ -169,39 +172,45 @@ pub fn max_step_s(sys: &DrillString, fraction: f64) -> f64 {
     fraction * 2.0 * PI / w_max
 }
 
-fn check_case(case: &Case) -> Result<(), SimError> {
-    case.params.validate()?;
-    let w = &case.window;
-    match w.mode {
-        WindowMode::Fixed => {
-            if !(w.duration_s.is_finite() && w.duration_s > 0.0) {
-                return Err(SimError::Window("duration_s must be a finite number > 0"));
+/// Longest simulated time a window may ask for, s (about 28 hours of
+/// drilling: a guard against typos such as `1e9`).
+pub const MAX_SIMULATED_S: f64 = 1e5;
+
+impl Window {
+    /// Checks the window; the message names the field.
+    pub fn check(&self) -> Result<(), &'static str> {
+        match self.mode {
+            WindowMode::Fixed => {
+                if !(self.duration_s.is_finite()
+                    && self.duration_s > 0.0
+                    && self.duration_s <= MAX_SIMULATED_S)
+                {
+                    return Err("duration_s must be a number > 0 and at most 1e5 s");
+                }
+                if !(self.transient_s.is_finite()
+                    && self.transient_s >= 0.0
+                    && self.transient_s < self.duration_s)
+                {
+                    return Err("transient_s must be >= 0 and less than duration_s");
+                }
+                Ok(())
             }
-            if !(w.transient_s.is_finite() && w.transient_s >= 0.0 && w.transient_s < w.duration_s)
-            {
-                return Err(SimError::Window(
-                    "transient_s must be >= 0 and less than duration_s",
-                ));
+            WindowMode::Settled => {
+                self.settle.check()?;
+                if self.settle.max_duration_s > MAX_SIMULATED_S {
+                    return Err("settle.max_duration_s must be at most 1e5 s");
+                }
+                Ok(())
             }
         }
-        WindowMode::Settled => w.settle.check().map_err(SimError::Window)?,
     }
-    let s = &case.solver;
-    if !(s.rtol.is_finite() && s.rtol > 0.0 && s.rtol < 1.0) {
-        return Err(SimError::Solver("rtol must be in (0, 1)"));
-    }
-    let atol = [s.atol_x_m, s.atol_v_m_s, s.atol_twist_rad, s.atol_w_rad_s];
-    if atol.iter().any(|a| !(a.is_finite() && *a > 0.0)) {
-        return Err(SimError::Solver(
-            "absolute tolerances must be finite and > 0",
-        ));
-    }
-    if !(s.max_step_period_fraction.is_finite() && s.max_step_period_fraction > 0.0) {
-        return Err(SimError::Solver("max_step_period_fraction must be > 0"));
-    }
-    if !(s.initial_step_s.is_finite() && s.initial_step_s > 0.0) {
-        return Err(SimError::Solver("initial_step_s must be > 0"));
-    }
+}
+
+fn check_case(case: &Case) -> Result<(), SimError> {
+    case.params.validate()?;
+    case.window.check().map_err(SimError::Window)?;
+    case.solver.check().map_err(SimError::Solver)?;
+    case.criteria.check().map_err(SimError::Criteria)?;
     Ok(())
 }
 

@@ -426,3 +426,74 @@ fn continuation_from_a_final_state_is_seamless() {
     assert!((a.phi_dot_rad_s - b.phi_dot_rad_s).abs() < 1e-6 * a.phi_dot_rad_s.abs());
     assert!((a.phi_mr_rad - b.phi_mr_rad).abs() < 1e-9);
 }
+
+#[test]
+fn bit_bounce_reference_loses_contact_as_a_dense_recording_shows() {
+    // The located contact losses and the bounce fraction against a 0.1 ms
+    // recording of the same run (the gap sampled, its sign changes
+    // counted): the same count, the fraction to 1e-3.
+    let p = drillsweep_model::reference::bit_bounce_reference(&Params::default());
+    let mut case = Case::new(p, InitialState::Rest);
+    case.window = Window::fixed(40.0, 20.0);
+    let mut rec = Recorder::new(20.0, 1e-4);
+    let s = simulate(&case, Some(&mut rec)).unwrap();
+    assert!(s.bounce, "the reference must bounce: {s:?}");
+    let sys = DrillString::new(&case.params, 0.0);
+    let gaps: Vec<f64> = rec
+        .samples
+        .iter()
+        .map(|x| x.x_m - sys.s0_m * (sys.n_b * x.phi_rad).sin())
+        .collect();
+    let losses = gaps
+        .windows(2)
+        .filter(|w| w[0] > 0.0 && w[1] <= 0.0)
+        .count() as u64;
+    let off = gaps.iter().filter(|g| **g <= 0.0).count() as f64 / gaps.len() as f64;
+    assert!(s.contact_losses > 10, "{}", s.contact_losses);
+    assert!(
+        s.contact_losses.abs_diff(losses) <= 1,
+        "located {} against recorded {losses}",
+        s.contact_losses
+    );
+    assert!(
+        (s.bounce_fraction - off).abs() < 1e-3,
+        "bounce fraction {} against recorded {off}",
+        s.bounce_fraction
+    );
+}
+
+#[test]
+fn solver_work_of_the_reference_cases_is_pinned() {
+    // Steps, rejected steps, right-hand-side and Jacobian evaluations of the
+    // paper's window with the default solver: a change to the integrator
+    // shows here. Update the numbers when a change is meant.
+    use drillsweep_model::reference::bit_bounce_reference;
+    let base = Params::default();
+    let mut cases: Vec<(&str, Params)> = PAPER_POINTS
+        .iter()
+        .map(|pt| (pt.name, pt.apply(&base)))
+        .collect();
+    cases.push(("stick_slip_reference", stick_slip_case()));
+    cases.push(("bit_bounce_reference", bit_bounce_reference(&base)));
+    let got: Vec<(&str, [u64; 4])> = cases
+        .into_iter()
+        .map(|(name, p)| {
+            let mut case = Case::new(p, InitialState::Rest);
+            case.window = Window::paper();
+            let st = simulate(&case, None).unwrap().stats;
+            (name, [st.steps, st.rejected, st.rhs_evals, st.jac_evals])
+        })
+        .collect();
+    let want = PINNED_WORK;
+    assert_eq!(got, want, "solver work changed");
+}
+
+/// See [`solver_work_of_the_reference_cases_is_pinned`].
+const PINNED_WORK: [(&str, [u64; 4]); 6] = [
+    ("normal_1500m", [1928, 264, 27780, 25]),
+    ("stick_slip_1800m", [2252, 496, 34629, 25]),
+    ("bit_bounce_1600m", [2602, 424, 38034, 25]),
+    ("both_1580m", [6361, 149, 82860, 25]),
+    ("stick_slip_reference", [4377, 1111, 49866, 2842]),
+    ("bit_bounce_reference", [5496, 4098, 119186, 27]),
+];

@@ -111,25 +111,25 @@ struct SimFlags {
 #[derive(Args, Debug)]
 struct SimulateArgs {
     /// Bit depth, m.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     depth_m: Option<f64>,
     /// Rotary-table speed, rpm.
-    #[arg(long, conflicts_with = "omega_rad_s")]
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "omega_rad_s")]
     rpm: Option<f64>,
     /// Rotary-table speed, rad/s.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     omega_rad_s: Option<f64>,
     /// Nominal weight on bit, klbf.
-    #[arg(long, conflicts_with_all = ["wob_n", "wob_kkgf"])]
+    #[arg(long, allow_negative_numbers = true, conflicts_with_all = ["wob_n", "wob_kkgf"])]
     wob_klbf: Option<f64>,
     /// Nominal weight on bit, N.
-    #[arg(long, conflicts_with = "wob_kkgf")]
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "wob_kkgf")]
     wob_n: Option<f64>,
     /// Nominal weight on bit, kkgf (tonne-force).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     wob_kkgf: Option<f64>,
     /// Rock contact stiffness k_c, N/m.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     kc_n_per_m: Option<f64>,
     #[command(flatten)]
     sim: SimFlags,
@@ -161,9 +161,9 @@ struct ExecFlags {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
-    /// Run shard K of N (0-based), for example `--shard 0/4`. Also read from
-    /// SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT or from
-    /// JOB_COMPLETION_INDEX with DRILLSWEEP_SHARD_COUNT.
+    /// Run shard K of N (0-based), for example `--shard 0/4`. Also read
+    /// from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX (K) with
+    /// DRILLSWEEP_SHARD_COUNT (N).
     #[arg(long, value_name = "K/N")]
     shard: Option<String>,
     /// Continue an interrupted run in the output folder.
@@ -191,14 +191,17 @@ struct RunArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
     /// Depth sweeps: start at this depth instead of the spec's, m.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     from_m: Option<f64>,
     /// Depth sweeps: stop at this depth instead of the spec's, m.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     to_m: Option<f64>,
     /// Depth sweeps: use this step instead of the spec's, m.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     step_m: Option<f64>,
+    /// Print the spec's name (its output folder under results/) and stop.
+    #[arg(long)]
+    print_name: bool,
     #[command(flatten)]
     exec: ExecFlags,
 }
@@ -209,25 +212,25 @@ struct GridArgs {
     #[arg(long, default_value = "grid")]
     name: String,
     /// Rotary speed axis, rpm: `120`, `60,90,120` or `start:stop:count`.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "omega_rad_s")]
     rpm: Option<String>,
     /// Rotary speed axis, rad/s.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     omega_rad_s: Option<String>,
     /// WOB axis, klbf.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, conflicts_with_all = ["wob_n", "wob_kkgf"])]
     wob_klbf: Option<String>,
     /// WOB axis, N.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "wob_kkgf")]
     wob_n: Option<String>,
     /// WOB axis, kkgf.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     wob_kkgf: Option<String>,
     /// Rock stiffness axis, N/m.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     kc_n_per_m: Option<String>,
     /// Depth axis, m.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     depth_m: Option<String>,
     /// Any other axis: `--axis bit_rock.mu_e=0.4:0.9:6`. Repeatable.
     #[arg(long = "axis", value_name = "PARAM=VALUES")]
@@ -249,6 +252,13 @@ struct MergeArgs {
     /// Merged output folder.
     #[arg(long)]
     out: PathBuf,
+    /// Merge even if shards of the sweep are missing (the manifest then
+    /// says `partial`).
+    #[arg(long)]
+    partial: bool,
+    /// Replace results already in the output folder.
+    #[arg(long)]
+    force: bool,
     /// Do not draw the plots.
     #[arg(long)]
     no_plot: bool,
@@ -274,7 +284,7 @@ pub fn main() -> Result<ExitCode> {
         Command::Run(a) => run_cmd(a),
         Command::Grid(a) => grid_cmd(a),
         Command::Merge(a) => {
-            crate::run::merge::merge(&a.dirs, &a.out)?;
+            crate::run::merge::merge(&a.dirs, &a.out, a.partial, a.force)?;
             if !a.no_plot {
                 report_plots(plot::plot_dir(&a.out, Units::Si));
             }
@@ -608,6 +618,10 @@ fn execute(spec: &SweepSpec, sets: &[String], exec: &ExecFlags) -> Result<ExitCo
 
 fn run_cmd(a: RunArgs) -> Result<ExitCode> {
     let mut spec = SweepSpec::load(&a.spec)?;
+    if a.print_name {
+        println!("{}", spec.name);
+        return Ok(ExitCode::SUCCESS);
+    }
     if a.from_m.is_some() || a.to_m.is_some() || a.step_m.is_some() {
         let d = spec
             .depth

@@ -23,7 +23,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use drillsweep_model::integrate::{ErrorScale, Explicit};
-use drillsweep_model::reference::{PAPER_POINTS, stick_slip_reference};
+use drillsweep_model::reference::{PAPER_POINTS, bit_bounce_reference, stick_slip_reference};
 use drillsweep_model::simulate::initial_state;
 use drillsweep_model::{
     Case, DrillString, InitialState, Method, Params, Summary, Window, simulate,
@@ -152,16 +152,6 @@ fn configs() -> Vec<Config> {
         }
     }
     out
-}
-
-/// A bit-bounce reference: the 1600 m point with a rougher rock surface
-/// (s0 = 0.2 mm); it loses contact a quarter of the time. Its motion is
-/// chaotic (the mean x maximum moves by 2e-5 m between Rodas4 at rtol 1e-9
-/// and 1e-10), so only its regime is a constraint.
-fn bit_bounce_reference(base: &Params) -> Params {
-    let mut p = PAPER_POINTS[2].apply(base);
-    p.formation.s0_m = 2e-4;
-    p
 }
 
 struct Run {

@@ -125,6 +125,34 @@ impl Default for SolverOptions {
 }
 
 impl SolverOptions {
+    /// Checks the options; the message names the field.
+    pub fn check(&self) -> Result<(), &'static str> {
+        if !(self.rtol.is_finite() && self.rtol > 0.0 && self.rtol < 1.0) {
+            return Err("rtol must be in (0, 1)");
+        }
+        let atol = [
+            self.atol_x_m,
+            self.atol_v_m_s,
+            self.atol_twist_rad,
+            self.atol_w_rad_s,
+        ];
+        if atol.iter().any(|a| !(a.is_finite() && *a > 0.0)) {
+            return Err(
+                "absolute tolerances (atol_x_m, atol_v_m_s, atol_twist_rad, atol_w_rad_s) must be finite and > 0",
+            );
+        }
+        if !(self.max_step_period_fraction.is_finite() && self.max_step_period_fraction > 0.0) {
+            return Err("max_step_period_fraction must be a finite number > 0");
+        }
+        if !(self.initial_step_s.is_finite() && self.initial_step_s > 0.0) {
+            return Err("initial_step_s must be a finite number > 0");
+        }
+        if self.max_steps == 0 {
+            return Err("max_steps must be >= 1");
+        }
+        Ok(())
+    }
+
     fn atol(&self) -> State {
         State::new(
             self.atol_x_m,

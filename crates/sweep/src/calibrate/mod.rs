@@ -57,7 +57,7 @@ pub fn calibrate(
     let out = out.unwrap_or_else(|| Path::new("results").join(&spec.name));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
+        .num_threads(crate::run::exec::check_threads(threads)?)
         .build()
         .context("cannot start the worker threads")?;
     let problem = Problem {

@@ -123,8 +123,11 @@ impl WindowSpec {
                 ("window (continued)", self.continued()),
             ] {
                 let (dur, tr) = (w.duration_s, w.transient_s);
-                if !(dur.is_finite() && dur > 0.0) {
-                    bail!("{name}: duration_s = {dur}: expected a finite number > 0");
+                let longest = drillsweep_model::simulate::MAX_SIMULATED_S;
+                if !(dur.is_finite() && dur > 0.0 && dur <= longest) {
+                    bail!(
+                        "{name}: duration_s = {dur}: expected a number > 0 and at most {longest:e} s"
+                    );
                 }
                 if !(tr.is_finite() && tr >= 0.0 && tr < dur) {
                     bail!(
@@ -138,7 +141,7 @@ impl WindowSpec {
                     "window: duration_s and transient_s belong to mode = \"fixed\"; the settled mode is set in [window.settle] (max_duration_s, tolerance, ...)"
                 );
             }
-            self.settle
+            self.first()
                 .check()
                 .map_err(|e| anyhow::anyhow!("window.{e}"))?;
         }
@@ -301,9 +304,10 @@ impl SweepSpec {
 
     /// Structural checks that serde cannot express.
     pub fn check(&self) -> Result<()> {
-        if self.name.trim().is_empty() || self.name.contains(['/', '\\']) {
+        let plain = |c: char| c.is_ascii_alphanumeric() || "-_.".contains(c);
+        if self.name.is_empty() || self.name.starts_with('.') || !self.name.chars().all(plain) {
             bail!(
-                "name = {:?}: expected a non-empty name without slashes",
+                "name = {:?}: expected a folder name of letters, digits, '-', '_' and '.', not starting with '.'",
                 self.name
             );
         }
@@ -313,6 +317,12 @@ impl SweepSpec {
             _ => {}
         }
         self.window.check()?;
+        self.solver
+            .check()
+            .map_err(|e| anyhow::anyhow!("solver.{e}"))?;
+        self.criteria
+            .check()
+            .map_err(|e| anyhow::anyhow!("criteria.{e}"))?;
         if let Some(d) = &self.depth {
             depth_count(d.from_m, d.to_m, d.step_m)?;
         }

@@ -56,6 +56,20 @@ fn batch_cases(u: &Batch) -> u64 {
     }
 }
 
+/// Most worker threads accepted (a guard against typos: a thread each is
+/// started at once).
+pub const MAX_THREADS: usize = 1024;
+
+/// The number of threads for rayon (0: all cores), refusing 0 and more
+/// than [`MAX_THREADS`].
+pub fn check_threads(threads: Option<usize>) -> Result<usize> {
+    match threads {
+        None => Ok(0),
+        Some(n) if (1..=MAX_THREADS).contains(&n) => Ok(n),
+        Some(n) => bail!("--threads {n}: expected 1 to {MAX_THREADS}"),
+    }
+}
+
 /// Simulates one case, never panicking out: a failure is the row's error.
 pub fn run_case(plan: &Plan, input: CaseInput, start: InitialState, continued: bool) -> CaseRow {
     let t = Instant::now();
@@ -142,6 +156,7 @@ fn inspect_folder(
     opts: &RunOptions,
 ) -> Result<Folder> {
     let chunks = out.join(".chunks");
+    remove_leftovers(out)?;
     if opts.force {
         if chunks.exists() {
             std::fs::remove_dir_all(&chunks)
@@ -181,6 +196,18 @@ fn inspect_folder(
         &std::fs::read_to_string(out.join("manifest.json")).unwrap_or_default(),
     )
     .unwrap_or(Value::Null);
+    let same_shard =
+        m["shard"]["index"] == opts.shard.index && m["shard"]["count"] == opts.shard.count;
+    if m["status"] == "complete" && m["spec"] == *resolved_spec && !same_shard {
+        bail!(
+            "{} holds the finished shard {}/{}, not {}/{}: give each shard its own --out",
+            out.display(),
+            m["shard"]["index"],
+            m["shard"]["count"],
+            opts.shard.index,
+            opts.shard.count
+        );
+    }
     if m["status"] == "complete" && m["spec"] == *resolved_spec {
         eprintln!("{}: already complete, nothing to resume", out.display());
         let n = |k: &str| m["cases"][k].as_u64().unwrap_or(0);
@@ -194,6 +221,62 @@ fn inspect_folder(
         "{} holds results of a different spec or parameters: use --force to replace them",
         out.display()
     )
+}
+
+/// Removes what a kill can leave behind: temporary files of atomic writes
+/// (`NAME.tmpPID`, never renamed), and the chunks of a run that finished
+/// (its manifest says complete; the kill came while they were removed).
+fn remove_leftovers(out: &Path) -> Result<()> {
+    let Ok(entries) = std::fs::read_dir(out) else {
+        return Ok(());
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let is_tmp = name
+            .rsplit_once(".tmp")
+            .is_some_and(|(_, pid)| !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()));
+        if is_tmp || name.starts_with(".chunks.done") {
+            let p = e.path();
+            let r = if p.is_dir() {
+                std::fs::remove_dir_all(&p)
+            } else {
+                std::fs::remove_file(&p)
+            };
+            r.with_context(|| format!("cannot remove the leftover {}", p.display()))?;
+        }
+    }
+    Ok(())
+}
+
+/// Moments at which the end-to-end tests stop a run to kill it.
+#[derive(PartialEq)]
+enum TestPause {
+    /// When this many batches have been written.
+    AfterBatches(usize),
+    /// After the final tables and the complete manifest, before the chunks
+    /// are removed.
+    BeforeCleanup,
+}
+
+/// For the kill tests only: with `DRILLSWEEP_TEST_PAUSE=batches:N` (or
+/// `cleanup`) the run writes `DIR/.chunks/paused` at that moment and waits
+/// there to be killed, so that a test kills it at a point the program
+/// creates, not at a time it guesses.
+fn test_pause(chunks: &Path, at: TestPause) {
+    let Ok(want) = std::env::var("DRILLSWEEP_TEST_PAUSE") else {
+        return;
+    };
+    let hit = match (&at, want.split_once(':')) {
+        (TestPause::AfterBatches(n), Some(("batches", k))) => k.parse() == Ok(*n),
+        (TestPause::BeforeCleanup, None) => want == "cleanup",
+        _ => false,
+    };
+    if hit {
+        std::fs::write(chunks.join("paused"), b"").ok();
+        loop {
+            std::thread::sleep(std::time::Duration::from_secs(1));
+        }
+    }
 }
 
 /// The progress bar (hidden when quiet or not on a terminal).
@@ -224,6 +307,7 @@ fn run_pending(
     bar: &ProgressBar,
 ) -> Result<()> {
     let failures = AtomicU64::new(0);
+    let finished = AtomicUsize::new(0);
     let extra = &plan.extra_columns;
     let run_and_write = |u: usize| -> Result<()> {
         let rows = run_batch(plan, &plan.batches[u]);
@@ -234,6 +318,10 @@ fn run_pending(
         // The cases chunk is written last: its presence marks the batch done.
         write_chunk(&chunk_path(chunks, "cases", u), &mut c)?;
         let f = failures.fetch_add(failed, Ordering::Relaxed) + failed;
+        test_pause(
+            chunks,
+            TestPause::AfterBatches(finished.fetch_add(1, Ordering::SeqCst) + 1),
+        );
         bar.inc(rows.len() as u64);
         if f > 0 {
             bar.set_message(format!("{f} failed"));
@@ -352,7 +440,7 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
             .sum::<u64>();
     let bar = progress_bar(opts.quiet, planned, already);
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.threads.unwrap_or(0))
+        .num_threads(check_threads(opts.threads)?)
         .build()
         .context("cannot start the worker threads")?;
     run_pending(plan, &pool, &chunks, &pending, &bar)?;
@@ -365,7 +453,14 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
     manifest["wall_s"] = json!(started.elapsed().map_or(0.0, |d| d.as_secs_f64()));
     manifest["threads"] = json!(pool.current_num_threads());
     write_json(&out.join("manifest.json"), &manifest)?;
-    std::fs::remove_dir_all(&chunks).ok();
+    // Renamed first (atomic), then removed: a kill during the removal
+    // leaves a `.chunks.done` folder that the next run clears, never a
+    // `.chunks` folder without its plan.
+    test_pause(&chunks, TestPause::BeforeCleanup);
+    let done_dir = out.join(format!(".chunks.done{}", std::process::id()));
+    std::fs::rename(&chunks, &done_dir)
+        .with_context(|| format!("cannot rename {}", chunks.display()))?;
+    std::fs::remove_dir_all(&done_dir).ok();
     Ok(Outcome {
         planned,
         done,

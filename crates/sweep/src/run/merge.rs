@@ -9,6 +9,24 @@ use serde_json::{Value, json};
 use crate::output::manifest::{iso_time, version_info, write_json};
 use crate::output::table::{read_parquet, write_parquet};
 
+/// The shards `K/N` of the sweep that the manifests' shard entries lack
+/// (every entry must have the same N).
+fn missing_shards(shards: &[Value]) -> Vec<String> {
+    let count = shards
+        .iter()
+        .filter_map(|s| s["count"].as_u64())
+        .max()
+        .unwrap_or(1);
+    (0..count)
+        .filter(|k| {
+            !shards
+                .iter()
+                .any(|s| s["index"].as_u64() == Some(*k) && s["count"].as_u64() == Some(count))
+        })
+        .map(|k| format!("{k}/{count}"))
+        .collect()
+}
+
 fn sorted_by_case(df: DataFrame) -> Result<DataFrame> {
     let ids: Vec<u64> = df.column("case_id")?.u64()?.into_no_null_iter().collect();
     let mut order: Vec<IdxSize> = (0..ids.len() as IdxSize).collect();
@@ -18,8 +36,16 @@ fn sorted_by_case(df: DataFrame) -> Result<DataFrame> {
 
 /// Merges the `cases.parquet` and `maxima.parquet` of several shard folders
 /// into `out`, sorted by case id. The shards must come from the same spec
-/// and parameters, and no case may appear twice.
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
+/// and parameters, no case may appear twice, every shard of the sweep must
+/// be there (unless `partial`: the manifest then says `partial`), and `out`
+/// must not hold other results (unless `force`).
+pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool, force: bool) -> Result<()> {
+    if !force && out.join("cases.parquet").exists() {
+        bail!(
+            "{} already holds results: pass --force to replace them",
+            out.display()
+        );
+    }
     let mut spec: Option<Value> = None;
     let mut cases: Option<DataFrame> = None;
     let mut maxima: Option<DataFrame> = None;
@@ -80,6 +106,15 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
     if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
         bail!("case {} appears in more than one shard", w[0]);
     }
+    let missing = missing_shards(&shards);
+    if !missing.is_empty() && !partial {
+        bail!(
+            "shards {} of the sweep are missing ({} given); merge them all, or pass --partial",
+            missing.join(", "),
+            dirs.len()
+        );
+    }
+
     let failed = cases
         .column("status")?
         .str()?
@@ -92,7 +127,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
     write_json(
         &out.join("manifest.json"),
         &json!({
-            "status": "complete",
+            "status": if missing.is_empty() { "complete" } else { "partial" },
+            "missing_shards": missing,
             "version": version_info(),
             "spec": spec,
             "merged_from": dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>(),

@@ -108,7 +108,18 @@ impl Plan {
             if !k.is_base_column() {
                 self.extra_columns.push(k.column().to_owned());
             }
-            axes.push((k, a.values()?));
+            let values = a.values()?;
+            // Each value of a typed axis must make valid parameters on its
+            // own: refused here, not as a table of error rows.
+            if !matches!(k, AxisKind::Param(_)) {
+                for &v in &values {
+                    let mut p = self.base.clone();
+                    apply_axis(&mut p, &k, v);
+                    p.validate()
+                        .with_context(|| format!("grid axis `{}` value {v}", a.name))?;
+                }
+            }
+            axes.push((k, values));
         }
         let total: u64 = axes.iter().map(|a| a.1.len() as u64).product();
         self.batches = chunks(0, total, g.chunk_cases as u64);
@@ -121,6 +132,14 @@ impl Plan {
     /// A depth sweep: the depths and what the well says at each, then the
     /// batches of each direction.
     fn plan_depths(&mut self, d: &DepthSpec) -> Result<()> {
+        // The string must reach the deepest and shallowest depth: refused
+        // before any case, not as a table of error rows.
+        for (field, z) in [("from_m", d.from_m), ("to_m", d.to_m)] {
+            let mut p = self.base.clone();
+            p.operating.depth_m = z;
+            p.validate()
+                .with_context(|| format!("depth.{field} = {z} m"))?;
+        }
         let well = d.well.load()?;
         let (depths, mut points) = depths_and_points(d, &well)?;
         if well.estimates_k_c() {
@@ -198,18 +217,7 @@ impl Plan {
                 let mut extra = Vec::new();
                 for (k, (kind, vals)) in axes.iter().enumerate() {
                     let v = vals[idx[k]];
-                    match kind {
-                        AxisKind::OmegaRpm => p.operating.omega_mr_rad_s = rpm_to_rad_s(v),
-                        AxisKind::OmegaRadS => p.operating.omega_mr_rad_s = v,
-                        AxisKind::FbN => p.operating.f_b_n = v,
-                        AxisKind::FbKn => p.operating.f_b_n = kn_to_n(v),
-                        AxisKind::FbKlbf => p.operating.f_b_n = klbf_to_n(v),
-                        AxisKind::FbKkgf => p.operating.f_b_n = kkgf_to_n(v),
-                        AxisKind::KcNPerM => p.formation.k_c_n_per_m = v,
-                        AxisKind::DepthM => p.operating.depth_m = v,
-                        AxisKind::DepthFt => p.operating.depth_m = ft_to_m(v),
-                        AxisKind::Param(_) => {}
-                    }
+                    apply_axis(&mut p, kind, v);
                     if !kind.is_base_column() {
                         extra.push(v);
                     }
@@ -250,6 +258,22 @@ impl Plan {
                 }
             }
         }
+    }
+}
+
+/// Sets what a typed axis sweeps (named parameters go through the table).
+fn apply_axis(p: &mut Params, kind: &AxisKind, v: f64) {
+    match kind {
+        AxisKind::OmegaRpm => p.operating.omega_mr_rad_s = rpm_to_rad_s(v),
+        AxisKind::OmegaRadS => p.operating.omega_mr_rad_s = v,
+        AxisKind::FbN => p.operating.f_b_n = v,
+        AxisKind::FbKn => p.operating.f_b_n = kn_to_n(v),
+        AxisKind::FbKlbf => p.operating.f_b_n = klbf_to_n(v),
+        AxisKind::FbKkgf => p.operating.f_b_n = kkgf_to_n(v),
+        AxisKind::KcNPerM => p.formation.k_c_n_per_m = v,
+        AxisKind::DepthM => p.operating.depth_m = v,
+        AxisKind::DepthFt => p.operating.depth_m = ft_to_m(v),
+        AxisKind::Param(_) => {}
     }
 }
 

@@ -35,33 +35,34 @@ impl Shard {
         Ok(Self { index: k, count: n })
     }
 
-    /// From the environment of a Slurm job array (`SLURM_ARRAY_TASK_ID`,
-    /// `SLURM_ARRAY_TASK_COUNT`, `SLURM_ARRAY_TASK_MIN`) or a Kubernetes
-    /// indexed Job (`JOB_COMPLETION_INDEX` with `DRILLSWEEP_SHARD_COUNT`).
+    /// From the environment of a Slurm job array or a Kubernetes indexed
+    /// Job: the shard index is the task's own index (`SLURM_ARRAY_TASK_ID`,
+    /// `JOB_COMPLETION_INDEX`), the count is `DRILLSWEEP_SHARD_COUNT`. The
+    /// count never comes from the array that happens to be running: a
+    /// resubmitted task (`sbatch --array=1`) or a stepped array
+    /// (`--array=0-6:2`) would otherwise run another sweep.
     pub fn from_env() -> Result<Option<Self>> {
-        let get = |k: &str| std::env::var(k).ok().filter(|v| !v.is_empty());
-        let num = |k: &str, v: String| -> Result<usize> {
-            v.trim()
-                .parse()
-                .with_context(|| format!("environment {k}={v:?}: not a whole number"))
+        Self::from_vars(|k| std::env::var(k).ok())
+    }
+
+    /// [`Shard::from_env`] with the variables given by `get`.
+    pub fn from_vars(get: impl Fn(&str) -> Option<String>) -> Result<Option<Self>> {
+        let get = |k: &str| get(k).filter(|v| !v.trim().is_empty());
+        let Some((var, id)) = ["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"]
+            .into_iter()
+            .find_map(|k| get(k).map(|v| (k, v)))
+        else {
+            return Ok(None);
         };
-        if let (Some(id), Some(count)) = (get("SLURM_ARRAY_TASK_ID"), get("SLURM_ARRAY_TASK_COUNT"))
-        {
-            let min = match get("SLURM_ARRAY_TASK_MIN") {
-                Some(m) => num("SLURM_ARRAY_TASK_MIN", m)?,
-                None => 0,
-            };
-            let id = num("SLURM_ARRAY_TASK_ID", id)?;
-            let count = num("SLURM_ARRAY_TASK_COUNT", count)?;
-            return Self::parse(&format!("{}/{count}", id.saturating_sub(min))).map(Some);
-        }
-        if let Some(id) = get("JOB_COMPLETION_INDEX") {
-            let count = get("DRILLSWEEP_SHARD_COUNT").context(
-                "JOB_COMPLETION_INDEX is set: set DRILLSWEEP_SHARD_COUNT to the Job's completions",
-            )?;
-            return Self::parse(&format!("{id}/{count}")).map(Some);
-        }
-        Ok(None)
+        let count = get("DRILLSWEEP_SHARD_COUNT").with_context(|| {
+            format!(
+                "{var}={id} is set: set DRILLSWEEP_SHARD_COUNT to the number of shards of the sweep (the array's size; scripts/slurm-array.sh does), or give --shard K/N"
+            )
+        })?;
+        let s = Self::parse(&format!("{}/{}", id.trim(), count.trim())).with_context(|| {
+            format!("shard from the environment ({var}={id}, DRILLSWEEP_SHARD_COUNT={count})")
+        })?;
+        Ok(Some(s))
     }
 }
 
@@ -74,5 +75,41 @@ mod tests {
         assert_eq!(Shard::parse("2/5").unwrap(), Shard { index: 2, count: 5 });
         assert!(Shard::parse("5/5").is_err());
         assert!(Shard::parse("x").is_err());
+    }
+
+    #[test]
+    fn the_shard_count_comes_from_the_sweep_not_the_array() {
+        let env = |pairs: &'static [(&'static str, &'static str)]| {
+            move |k: &str| {
+                pairs
+                    .iter()
+                    .find(|(n, _)| *n == k)
+                    .map(|(_, v)| v.to_string())
+            }
+        };
+        // A resubmitted task of a 4-shard sweep: its array has one task.
+        let s = Shard::from_vars(env(&[
+            ("SLURM_ARRAY_TASK_ID", "1"),
+            ("SLURM_ARRAY_TASK_COUNT", "1"),
+            ("SLURM_ARRAY_TASK_MIN", "1"),
+            ("DRILLSWEEP_SHARD_COUNT", "4"),
+        ]))
+        .unwrap();
+        assert_eq!(s, Some(Shard { index: 1, count: 4 }));
+        // Without the count: a clear refusal.
+        let e = Shard::from_vars(env(&[
+            ("SLURM_ARRAY_TASK_ID", "6"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ]))
+        .unwrap_err();
+        assert!(format!("{e:#}").contains("DRILLSWEEP_SHARD_COUNT"), "{e:#}");
+        // A stepped array's task 6 of a 7-shard sweep.
+        let s = Shard::from_vars(env(&[
+            ("SLURM_ARRAY_TASK_ID", "6"),
+            ("DRILLSWEEP_SHARD_COUNT", "7"),
+        ]))
+        .unwrap();
+        assert_eq!(s, Some(Shard { index: 6, count: 7 }));
+        assert_eq!(Shard::from_vars(env(&[])).unwrap(), None);
     }
 }
