@@ -305,6 +305,18 @@ pub fn main() -> Result<ExitCode> {
     }
 }
 
+/// Writes to standard output; a reader that went away (`| head`) ends the
+/// program quietly, as for any Unix tool, instead of a panic.
+fn emit(text: &str) -> Result<()> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
+        Err(e) => Err(anyhow::Error::from(e).context("cannot write to standard output")),
+    }
+}
+
 fn report_plots(r: Result<Vec<PathBuf>>) {
     match r {
         Ok(files) => {
@@ -409,12 +421,9 @@ fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
         plot::write_trajectory(f, &rec.samples)?;
     }
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&summary_json(&case, &s, wall_ms))?
-        );
+        emit(&(serde_json::to_string_pretty(&summary_json(&case, &s, wall_ms))? + "\n"))?;
     } else {
-        print_summary(&case, &s, wall_ms);
+        emit(&summary_text(&case, &s, wall_ms))?;
     }
     if !a.no_plot {
         std::fs::create_dir_all(&a.plot_dir)
@@ -469,10 +478,16 @@ fn summary_json(case: &Case, s: &Summary, wall_ms: f64) -> serde_json::Value {
     })
 }
 
-fn print_summary(case: &Case, s: &Summary, wall_ms: f64) {
+/// The human summary of one case.
+// writeln! into a String cannot fail: its Results carry nothing.
+#[allow(unused_must_use)]
+fn summary_text(case: &Case, s: &Summary, wall_ms: f64) -> String {
+    use std::fmt::Write as _;
+    let mut out = String::new();
     let p = &case.params;
     let xm = |f: fn(f64, f64) -> f64| s.x_max_m.iter().copied().reduce(f).unwrap_or(f64::NAN);
-    println!(
+    writeln!(
+        out,
         "depth {:.1} m, {:.1} rpm, WOB {:.0} N ({:.3} klbf), k_c {:.3e} N/m, {}",
         p.operating.depth_m,
         rad_s_to_rpm(p.operating.omega_mr_rad_s),
@@ -481,10 +496,11 @@ fn print_summary(case: &Case, s: &Summary, wall_ms: f64) {
         p.formation.k_c_n_per_m,
         p.formation.lithology
     );
-    println!("regime            {}", s.regime.as_str());
+    writeln!(out, "regime            {}", s.regime.as_str());
     let st = &s.settling;
     let opt = |v: Option<f64>| v.map_or("none".to_owned(), |v| format!("{v:.3} s"));
-    println!(
+    writeln!(
+        out,
         "attractor         {} (settled {}; settle time {}, period {}, {} section returns)",
         st.kind.name(),
         st.kind.is_settled(),
@@ -493,54 +509,64 @@ fn print_summary(case: &Case, s: &Summary, wall_ms: f64) {
         st.returns
     );
     if let Some(l) = st.lyapunov_per_s {
-        println!("lyapunov          {l:.4} 1/s (finite-size)");
+        writeln!(out, "lyapunov          {l:.4} 1/s (finite-size)");
     }
-    println!(
+    writeln!(
+        out,
         "summary window    {:.2} to {:.2} s",
         st.window_from_s, st.window_to_s
     );
     match &s.rotation {
-        Some(r) => println!(
+        Some(r) => writeln!(
+            out,
             "steady rotation   {} (largest Floquet multiplier {:.5})",
             if r.stable { "stable" } else { "unstable" },
             r.max_multiplier
         ),
-        None => println!(
+        None => writeln!(
+            out,
             "steady rotation   not found (Newton shooting did not converge to smooth rotation)"
         ),
-    }
-    println!(
+    };
+    writeln!(
+        out,
         "stick fraction    {:.4}  ({} stick events)",
         s.stick_fraction, s.stick_events
     );
-    println!(
+    writeln!(
+        out,
         "bounce fraction   {:.4}  ({} contact losses)",
         s.bounce_fraction, s.contact_losses
     );
-    println!("severity (ssi)    {:.4}", s.ssi);
-    println!(
+    writeln!(out, "severity (ssi)    {:.4}", s.ssi);
+    writeln!(
+        out,
         "bit speed         {:.4} to {:.4} rad/s (table {:.4})",
         s.bit_speed_min_rad_s, s.bit_speed_max_rad_s, p.operating.omega_mr_rad_s
     );
-    println!(
+    writeln!(
+        out,
         "x maxima          {} from {:.6e} to {:.6e} m",
         s.x_max_m.len(),
         xm(f64::min),
         xm(f64::max)
     );
-    println!(
+    writeln!(
+        out,
         "mean WOB, TOB     {:.1} N, {:.1} N m",
         s.wob_mean_n, s.tob_mean_n_m
     );
-    println!(
+    writeln!(
+        out,
         "ROP               {:.3} m/h (eq. 8 at nominal: {:.3} m/h)",
         s.rop_m_per_h, s.rop_nominal_m_per_h
     );
     match s.mse_pa {
-        Some(m) => println!("MSE               {:.4e} Pa", m),
-        None => println!("MSE               none (no penetration)"),
-    }
-    println!(
+        Some(m) => writeln!(out, "MSE               {:.4e} Pa", m),
+        None => writeln!(out, "MSE               none (no penetration)"),
+    };
+    writeln!(
+        out,
         "solver            {}: {} steps, {} rejected, {} rhs, {} jac, {:.1} ms",
         crate::input::params_io::name_of(&case.solver.method),
         s.stats.steps,
@@ -549,6 +575,7 @@ fn print_summary(case: &Case, s: &Summary, wall_ms: f64) {
         s.stats.jac_evals,
         wall_ms
     );
+    out
 }
 
 fn shard_of(flag: &Option<String>) -> Result<Shard> {
