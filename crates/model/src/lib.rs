@@ -17,6 +17,7 @@
 #![doc = include_str!("../README.md")]
 
 pub mod bitrock;
+pub mod census;
 pub mod integrate;
 pub mod observe;
 pub mod params;
@@ -29,6 +30,7 @@ pub mod string;
 pub mod system;
 pub mod units;
 
+pub use census::{Census, CensusOptions, census};
 pub use integrate::{Method, SolveError, SolverOptions, SolverStats};
 pub use observe::{Criteria, Recorder, Regime, Sample};
 pub use params::{ParamError, Params};

@@ -45,7 +45,9 @@
 //! Where the section points stop drifting without closing (the last 32
 //! returns and the 32 before them have the same mean, within the
 //! tolerance, and the same extent, within the tolerance plus 5 %, in every
-//! coordinate), the motion is on a torus or a chaotic attractor: a
+//! coordinate, and the steps between returns do not shrink by more than a
+//! tenth from one block to the next, as they do on a slow approach to a
+//! periodic orbit), the motion is on a torus or a chaotic attractor: a
 //! finite-size Lyapunov exponent (`crate::simulate`) tells **chaotic**
 //! (above [`Settle::chaos_rate_per_s`]) from **quasi-periodic**, and its
 //! run is the summary window.
@@ -235,6 +237,65 @@ pub enum Verdict {
         /// When it was judged, s.
         at_s: f64,
     },
+    /// The motion came close to an attractor already found (census early
+    /// stopping), judged at `at_s`.
+    Known {
+        /// Index of the attractor in the list given to the observer.
+        attractor: usize,
+        /// When it was judged, s.
+        at_s: f64,
+    },
+}
+
+/// The section points of an attractor already found, for early stopping.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KnownAttractor {
+    /// Scaled section points on the attractor.
+    pub points: Vec<[f64; 3]>,
+    /// Distance within which a section point counts as on it: the larger of
+    /// [`EARLY_STOP_DISTANCE`] and twice the median spacing of its points.
+    pub radius: f64,
+}
+
+/// Scaled distance to an attractor's section points within which a start
+/// counts as arrived (with [`EARLY_STOP_RETURNS`] returns in a row): fifty
+/// times the default settling tolerance, a twentieth of the scale, far
+/// below the distance between distinct attractors (the stick-slip and
+/// smooth orbits of one case lie O(1) apart). At 1e-2 a 16-start census at
+/// 1500 m cost 19 single starts; at 5e-2, 10 (docs/census.md).
+pub const EARLY_STOP_DISTANCE: f64 = 5e-2;
+
+/// Consecutive returns within the radius of one attractor that stop a start.
+pub const EARLY_STOP_RETURNS: u32 = 3;
+
+impl KnownAttractor {
+    /// From the section points on an attractor.
+    pub fn new(points: Vec<[f64; 3]>) -> Self {
+        let mut gaps: Vec<f64> = points
+            .iter()
+            .map(|p| {
+                points
+                    .iter()
+                    .filter(|q| *q != p)
+                    .map(|q| SectionObserver::distance(p, q))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .filter(|d| d.is_finite())
+            .collect();
+        gaps.sort_by(f64::total_cmp);
+        let median = gaps.get(gaps.len() / 2).copied().unwrap_or(0.0);
+        Self {
+            points,
+            radius: EARLY_STOP_DISTANCE.max(2.0 * median),
+        }
+    }
+
+    fn distance_to(&self, p: &[f64; 3]) -> f64 {
+        self.points
+            .iter()
+            .map(|q| SectionObserver::distance(p, q))
+            .fold(f64::INFINITY, f64::min)
+    }
 }
 
 /// Watches the section and stops the integration when the motion has
@@ -253,6 +314,9 @@ pub struct SectionObserver {
     quiet_since_s: f64,
     /// The verdict, once reached.
     pub verdict: Option<Verdict>,
+    known: Vec<KnownAttractor>,
+    /// The attractor the last returns came close to, and how many in a row.
+    near: Option<(usize, u32)>,
 }
 
 /// Largest contraction ratio per k returns the geometric tail assumes: a
@@ -290,10 +354,51 @@ impl SectionObserver {
             amplitude: 0.0,
             quiet_since_s: t0_s,
             verdict: None,
+            known: Vec::new(),
+            near: None,
         }
     }
 
-    fn distance(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    /// Stops early when the motion comes close to one of `known`.
+    pub fn with_known(mut self, known: Vec<KnownAttractor>) -> Self {
+        self.known = known;
+        self
+    }
+
+    /// The section points on the attractor: the last `k` of a period-k
+    /// orbit, else the last 64 (or all).
+    pub fn attractor_points(&self, period_returns: Option<u32>) -> Vec<[f64; 3]> {
+        let n = self.points.len();
+        let keep = period_returns.map_or(2 * STATIONARY_RETURNS, |k| k as usize);
+        self.points[n.saturating_sub(keep)..]
+            .iter()
+            .map(|p| p.1)
+            .collect()
+    }
+
+    /// Counts the returns in a row near one known attractor.
+    fn near_known(&mut self, p: &[f64; 3]) -> Option<usize> {
+        let hit = self
+            .known
+            .iter()
+            .enumerate()
+            .map(|(i, k)| (i, k.distance_to(p) / k.radius))
+            .filter(|(_, r)| *r < 1.0)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(i, _)| i);
+        self.near = match (hit, self.near) {
+            (Some(i), Some((j, n))) if i == j => Some((i, n + 1)),
+            (Some(i), _) => Some((i, 1)),
+            (None, _) => None,
+        };
+        match self.near {
+            Some((i, n)) if n >= EARLY_STOP_RETURNS => Some(i),
+            _ => None,
+        }
+    }
+
+    /// The distance of two scaled section points.
+    pub fn distance(a: &[f64; 3], b: &[f64; 3]) -> f64 {
         ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
     }
 
@@ -355,6 +460,17 @@ impl SectionObserver {
             (sum / block.len() as f64, hi - lo)
         };
         let (a, b) = (&self.points[n - 2 * m..n - m], &self.points[n - m..]);
+        // Not a slow approach to an orbit: the steps between returns must
+        // not shrink (by more than a tenth from one block to the next).
+        let steps = |block: &[(f64, [f64; 3])]| -> f64 {
+            block
+                .windows(2)
+                .map(|w| Self::distance(&w[0].1, &w[1].1))
+                .sum()
+        };
+        if steps(b) < 0.9 * steps(a) {
+            return false;
+        }
         (0..3).all(|c| {
             let ((ma, ra), (mb, rb)) = (stats(a, c), stats(b, c));
             (ma - mb).abs() < self.tolerance && (ra - rb).abs() < self.tolerance + 0.05 * ra.max(rb)
@@ -405,7 +521,12 @@ impl StepObserver for SectionObserver {
                 let y = s.at(t);
                 let sc = self.inv_scale;
                 let (g, dg) = sys.gap_and_rate(t, &y);
-                self.points.push((t, [g * sc[0], dg * sc[1], y[2] * sc[2]]));
+                let p = [g * sc[0], dg * sc[1], y[2] * sc[2]];
+                self.points.push((t, p));
+                if let Some(attractor) = self.near_known(&p) {
+                    self.verdict = Some(Verdict::Known { attractor, at_s: t });
+                    return;
+                }
                 if let Some((returns, period_s)) = self.periodic() {
                     self.verdict = Some(Verdict::Periodic {
                         returns,

@@ -8,7 +8,9 @@ use crate::bitrock::rop_eq8_m_per_s;
 use crate::integrate::{SolveError, SolverOptions, SolverStats, StepObserver, integrate};
 use crate::observe::{Criteria, Recorder, Regime, SummaryObserver};
 use crate::params::{ParamError, Params};
-use crate::settle::{AttractorKind, SectionObserver, Settle, Settling, Verdict, WindowMode};
+use crate::settle::{
+    AttractorKind, KnownAttractor, SectionObserver, Settle, Settling, Verdict, WindowMode,
+};
 use crate::stability::{RotationStability, rotation_stability};
 pub use crate::start::{BitState, InitialState, initial_state};
 use crate::system::{DrillString, State};
@@ -233,16 +235,90 @@ pub fn simulate(case: &Case, recorder: Option<&mut Recorder>) -> Result<Summary,
     let mut rec = MaybeRecord(recorder);
     let (obs, settling, y_end, t_end) = match case.window.mode {
         WindowMode::Fixed => run.fixed(y0, &mut rec, &mut stats)?,
-        WindowMode::Settled => run.settled(y0, &mut rec, &mut stats)?,
+        WindowMode::Settled => match run.settled(y0, &mut rec, &mut stats, Vec::new())? {
+            Settled::Done(r, _) => r,
+            Settled::Known { .. } => unreachable!("no known attractors were given"),
+        },
     };
     let rotation = rotation_stability(p, case.criteria.stick_speed_rad_s);
-    let mut s = summarise(&sys, p, &obs, stats, y_end, t_end);
+    Ok(finish(
+        &sys, p, &obs, stats, y_end, t_end, settling, rotation,
+    ))
+}
+
+/// The summary of a run with what settled.
+#[allow(clippy::too_many_arguments)]
+fn finish(
+    sys: &DrillString,
+    p: &Params,
+    obs: &SummaryObserver,
+    stats: SolverStats,
+    y_end: State,
+    t_end: f64,
+    settling: Settling,
+    rotation: Option<RotationStability>,
+) -> Summary {
+    let mut s = summarise(sys, p, obs, stats, y_end, t_end);
     if settling.kind == AttractorKind::Unsettled {
         s.regime = Regime::Unsettled;
     }
     s.settling = settling;
     s.rotation = rotation;
-    Ok(s)
+    s
+}
+
+/// How a start of a census ended.
+#[derive(Debug, Clone)]
+pub enum StartOutcome {
+    /// Settled (or judged at the cap) and summarised, with the section
+    /// points on its attractor.
+    Summarised(Box<Summary>, Vec<[f64; 3]>),
+    /// Stopped early near the attractor `attractor` of those given.
+    Known {
+        /// Index among the known attractors given.
+        attractor: usize,
+        /// When it came close, s.
+        at_s: f64,
+        /// Solver work until then.
+        stats: SolverStats,
+    },
+}
+
+/// One start of a census: [`simulate`] in the settled mode, stopped early
+/// when the motion comes close to one of `known` (see
+/// [`crate::settle::EARLY_STOP_DISTANCE`]). The steady rotation's stability
+/// is not computed (the census does it once per case).
+pub fn simulate_start(case: &Case, known: Vec<KnownAttractor>) -> Result<StartOutcome, SimError> {
+    check_case(case)?;
+    let p = &case.params;
+    let (y0, phi_mr0) = initial_state(p, &case.start);
+    let sys = DrillString::new(p, phi_mr0);
+    let run = Run {
+        sys: &sys,
+        case,
+        h_max: max_step_s(&sys, case.solver.max_step_period_fraction),
+    };
+    let mut stats = SolverStats::default();
+    let mut rec = MaybeRecord(None);
+    Ok(match run.settled(y0, &mut rec, &mut stats, known)? {
+        Settled::Known { attractor, at_s } => StartOutcome::Known {
+            attractor,
+            at_s,
+            stats,
+        },
+        Settled::Done((obs, settling, y, t), points) => StartOutcome::Summarised(
+            Box::new(finish(&sys, p, &obs, stats, y, t, settling, None)),
+            points,
+        ),
+    })
+}
+
+/// How the settled pass ended.
+enum Settled {
+    /// Summarised, with the section points on the attractor.
+    Done(RunResult, Vec<[f64; 3]>),
+    /// Near a known attractor.
+    Known { attractor: usize, at_s: f64 },
 }
 
 /// One case being run: the compiled system, the case and its step cap.
@@ -311,9 +387,10 @@ impl Run<'_> {
         y0: State,
         rec: &mut MaybeRecord<'_>,
         stats: &mut SolverStats,
-    ) -> Result<RunResult, SimError> {
+        known: Vec<KnownAttractor>,
+    ) -> Result<Settled, SimError> {
         let st = self.case.window.settle;
-        let mut section = SectionObserver::new(self.sys, &st, 0.0);
+        let mut section = SectionObserver::new(self.sys, &st, 0.0).with_known(known);
         let (t1, y1) = self.integrate(
             0.0,
             y0,
@@ -341,11 +418,16 @@ impl Run<'_> {
                 Some(at_s),
                 Some(forcing_s),
             ),
+            Some(Verdict::Known { attractor, at_s }) => {
+                return Ok(Settled::Known { attractor, at_s });
+            }
             Some(Verdict::Stationary { at_s }) => {
-                return self.irregular(t1, y1, Some(at_s), returns, rec, stats);
+                let r = self.irregular(t1, y1, Some(at_s), returns, rec, stats)?;
+                return Ok(Settled::Done(r, section.attractor_points(None)));
             }
             None if !section.still_drifting() => {
-                return self.irregular(t1, y1, None, returns, rec, stats);
+                let r = self.irregular(t1, y1, None, returns, rec, stats)?;
+                return Ok(Settled::Done(r, section.attractor_points(None)));
             }
             None => (AttractorKind::Unsettled, None, None),
         };
@@ -364,7 +446,17 @@ impl Run<'_> {
             window_from_s: t1,
             window_to_s: t,
         };
-        Ok((obs, settling, y, t))
+        // A periodic orbit's own k points; none for a quiet motion (nothing
+        // on the section) or an unsettled one (a transient is no target).
+        let points = match (kind, section.verdict) {
+            (AttractorKind::Periodic { returns }, Some(Verdict::Periodic { .. })) => {
+                section.attractor_points(Some(returns))
+            }
+            // A forced response below resolution: its last crossings.
+            (_, Some(Verdict::Quiet { .. })) => section.attractor_points(Some(3)),
+            _ => Vec::new(),
+        };
+        Ok(Settled::Done((obs, settling, y, t), points))
     }
 
     /// A motion without a period: the Lyapunov test tells chaotic from

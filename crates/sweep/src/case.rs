@@ -1,7 +1,7 @@
 //! The rows that flow from the plan through the workers into the tables:
 //! a case ready to run ([`CaseInput`]) and its outcome ([`CaseRow`]).
 
-use drillsweep_model::{Params, Summary};
+use drillsweep_model::{Census, Params, Summary};
 
 use crate::input::well::WellPoint;
 
@@ -52,6 +52,8 @@ pub struct CaseRow {
     pub input: CaseInput,
     /// The summary, or the error.
     pub result: std::result::Result<Summary, String>,
+    /// The attractor census, when the sweep asks for one.
+    pub census: Option<Census>,
     /// Wall-clock time of the case, ms.
     pub wall_ms: f64,
 }

@@ -7,7 +7,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
 use drillsweep_model::observe::Recorder;
 use drillsweep_model::units::{kkgf_to_n, klbf_to_n, rad_s_to_rpm, rpm_to_rad_s};
-use drillsweep_model::{Case, Method, Summary, WindowMode, simulate};
+use drillsweep_model::{Case, CensusOptions, Method, Summary, WindowMode, census, simulate};
 use serde_json::json;
 
 use crate::input::axis::DEFAULT_MAX_CASES;
@@ -104,8 +104,26 @@ struct SimFlags {
     #[arg(long, value_parser = parse_name::<Method>)]
     method: Option<Method>,
     /// Relative tolerance of the integrator.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     rtol: Option<f64>,
+    /// An attractor census of every case from rest, rotating, off-bottom
+    /// pick-up and N seeded random starts (docs/census.md); needs the
+    /// settled window.
+    #[arg(long, value_name = "N")]
+    census: Option<u32>,
+    /// Seed of the census's random starts.
+    #[arg(long, default_value_t = 1)]
+    census_seed: u64,
+}
+
+impl SimFlags {
+    fn census(&self) -> Option<CensusOptions> {
+        self.census.map(|n| CensusOptions {
+            random_starts: n,
+            seed: self.census_seed,
+            early_stop: true,
+        })
+    }
 }
 
 #[derive(Args, Debug)]
@@ -202,6 +220,10 @@ struct RunArgs {
     /// Print the spec's name (its output folder under results/) and stop.
     #[arg(long)]
     print_name: bool,
+    /// An attractor census of every case with N random starts (instead of
+    /// the spec's `[census]`; 0 turns it off).
+    #[arg(long, value_name = "N")]
+    census: Option<u32>,
     #[command(flatten)]
     exec: ExecFlags,
 }
@@ -417,13 +439,24 @@ fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
     let t = std::time::Instant::now();
     let s = simulate(&case, want_record.then_some(&mut rec))?;
     let wall_ms = t.elapsed().as_secs_f64() * 1e3;
+    let census = match a.sim.census() {
+        Some(opts) => Some(census(&case, &opts)?),
+        None => None,
+    };
     if let Some(f) = &a.trajectory {
         plot::write_trajectory(f, &rec.samples)?;
     }
     if a.json {
-        emit(&(serde_json::to_string_pretty(&summary_json(&case, &s, wall_ms))? + "\n"))?;
+        let mut v = summary_json(&case, &s, wall_ms);
+        if let Some(c) = &census {
+            v["census"] = census_json(c);
+        }
+        emit(&(serde_json::to_string_pretty(&v)? + "\n"))?;
     } else {
         emit(&summary_text(&case, &s, wall_ms))?;
+        if let Some(c) = &census {
+            emit(&census_text(c))?;
+        }
     }
     if !a.no_plot {
         std::fs::create_dir_all(&a.plot_dir)
@@ -476,6 +509,92 @@ fn summary_json(case: &Case, s: &Summary, wall_ms: f64) -> serde_json::Value {
         "window": case.window,
         "params": case.params,
     })
+}
+
+/// The census as JSON: its attractors and the case's census columns.
+fn census_json(c: &drillsweep_model::Census) -> serde_json::Value {
+    let name = |r: Option<drillsweep_model::Regime>| r.map(|r| r.as_str());
+    json!({
+        "random_starts": c.random_starts,
+        "n_attractors": c.attractors.len(),
+        "multistable": c.multistable(),
+        "stick_slip_basin_fraction": c.stick_slip_basin_fraction(),
+        "bit_bounce_basin_fraction": c.bit_bounce_basin_fraction(),
+        "regime_from_rest": name(c.regime_from(drillsweep_model::census::StartKind::Rest)),
+        "regime_from_rotating": name(c.regime_from(drillsweep_model::census::StartKind::Rotating)),
+        "worst_regime": name(c.worst_regime()),
+        "attractors": c.attractors.iter().enumerate().map(|(i, a)| json!({
+            "attractor_id": a.id,
+            "regime": a.summary.regime.as_str(),
+            "kind": a.summary.settling.kind.name(),
+            "period_s": a.summary.settling.period_s,
+            "basin_fraction": c.basin_fraction(i),
+            "reached_from_rest": a.from_rest,
+            "reached_from_rotating": a.from_rotating,
+            "reached_from_pick_up": a.from_pick_up,
+            "bit_speed_min_rad_s": a.summary.bit_speed_min_rad_s,
+            "bit_speed_max_rad_s": a.summary.bit_speed_max_rad_s,
+            "stick_fraction": a.summary.stick_fraction,
+            "bounce_fraction": a.summary.bounce_fraction,
+            "ssi": a.summary.ssi,
+            "example_start": a.example_start,
+        })).collect::<Vec<_>>(),
+        "starts": c.starts,
+    })
+}
+
+/// The census for people.
+// writeln! into a String cannot fail: its Results carry nothing.
+#[allow(unused_must_use)]
+fn census_text(c: &drillsweep_model::Census) -> String {
+    use std::fmt::Write as _;
+    let mut out = String::new();
+    let early = c.starts.iter().filter(|s| s.early).count();
+    writeln!(
+        out,
+        "census            {} attractors from {} starts ({} random, {early} stopped early near an attractor found)",
+        c.attractors.len(),
+        c.starts.len(),
+        c.random_starts
+    );
+    for (i, a) in c.attractors.iter().enumerate() {
+        let s = &a.summary;
+        let from: Vec<&str> = [
+            (a.from_rest, "rest"),
+            (a.from_rotating, "rotating"),
+            (a.from_pick_up, "pick-up"),
+        ]
+        .iter()
+        .filter(|(b, _)| *b)
+        .map(|(_, n)| *n)
+        .collect();
+        writeln!(
+            out,
+            "  #{} {:<26} {:<15} basin {:>5}  bit speed {:.3} to {:.3} rad/s  stick {:.4}  bounce {:.4}  from {}",
+            a.id,
+            s.regime.as_str(),
+            s.settling.kind.name(),
+            c.basin_fraction(i)
+                .map_or("-".to_owned(), |f| format!("{f:.3}")),
+            s.bit_speed_min_rad_s,
+            s.bit_speed_max_rad_s,
+            s.stick_fraction,
+            s.bounce_fraction,
+            if from.is_empty() {
+                "random starts only".to_owned()
+            } else {
+                from.join(", ")
+            }
+        );
+    }
+    let stayed = c.starts.iter().filter(|s| s.attractor.is_none()).count();
+    if stayed > 0 {
+        writeln!(
+            out,
+            "  {stayed} starts stayed on the linearly unstable steady rotation (no attractor)"
+        );
+    }
+    out
 }
 
 /// The human summary of one case.
@@ -649,6 +768,13 @@ fn run_cmd(a: RunArgs) -> Result<ExitCode> {
         println!("{}", spec.name);
         return Ok(ExitCode::SUCCESS);
     }
+    if let Some(n) = a.census {
+        spec.census = (n > 0).then(|| CensusOptions {
+            random_starts: n,
+            ..spec.census.unwrap_or_default()
+        });
+        spec.check()?;
+    }
     if a.from_m.is_some() || a.to_m.is_some() || a.step_m.is_some() {
         let d = spec
             .depth
@@ -696,6 +822,7 @@ fn grid_cmd(a: GridArgs) -> Result<ExitCode> {
         start: a.sim.start,
         max_cases: a.max_cases,
         axes,
+        census: a.sim.census(),
     }
     .spec()?;
     execute(&spec, &a.sim.sets, &a.exec)

@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use drillsweep_model::{Criteria, Settle, SolverOptions, Window, WindowMode};
+use drillsweep_model::{CensusOptions, Criteria, Settle, SolverOptions, Window, WindowMode};
 use serde::{Deserialize, Serialize};
 
 use crate::input::axis::{AxisKind, AxisSpec, DEFAULT_CHUNK_CASES, DEFAULT_MAX_CASES};
@@ -42,6 +42,11 @@ pub struct SweepSpec {
     /// A grid over operating and model parameters (regime map).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub grid: Option<GridSpec>,
+    /// An attractor census of every case (`[census] random_starts = 16`;
+    /// off without the table): every coexisting attractor with its basin
+    /// fraction, in `attractors.parquet` (docs/census.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub census: Option<CensusOptions>,
 }
 
 /// The window of each case: settled (the default) or fixed, with an
@@ -317,6 +322,19 @@ impl SweepSpec {
             _ => {}
         }
         self.window.check()?;
+        if let Some(c) = &self.census {
+            if self.window.mode() != WindowMode::Settled {
+                bail!(
+                    "[census] needs the settled window: remove window.duration_s and transient_s, or set mode = \"settled\""
+                );
+            }
+            if c.random_starts > 4096 {
+                bail!(
+                    "census.random_starts = {}: expected at most 4096",
+                    c.random_starts
+                );
+            }
+        }
         self.solver
             .check()
             .map_err(|e| anyhow::anyhow!("solver.{e}"))?;
@@ -370,6 +388,8 @@ pub struct QuickGrid {
     pub max_cases: u64,
     /// The axes, `(name, text)` with the text as in [`AxisSpec::parse_cli`].
     pub axes: Vec<(String, String)>,
+    /// A census of every case.
+    pub census: Option<CensusOptions>,
 }
 
 impl QuickGrid {
@@ -393,6 +413,7 @@ impl QuickGrid {
             solver: self.solver,
             criteria: Criteria::default(),
             depth: None,
+            census: self.census,
             grid: Some(GridSpec {
                 start: self.start,
                 max_cases: self.max_cases,

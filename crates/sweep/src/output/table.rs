@@ -10,8 +10,9 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
+use drillsweep_model::census::{Attractor, Census, StartKind};
 use drillsweep_model::units::rad_s_to_rpm;
-use drillsweep_model::{AttractorKind, Summary};
+use drillsweep_model::{AttractorKind, Regime, Summary};
 use polars::prelude::*;
 
 use crate::case::CaseRow;
@@ -65,7 +66,12 @@ fn per_summary<T>(rows: &[CaseRow], f: impl Fn(&Summary) -> Option<T>) -> Vec<Op
 
 /// Builds the cases frame. `extra` names the extra axis columns; `well`
 /// adds the measured columns of a depth sweep.
-pub fn cases_frame(rows: &[CaseRow], extra: &[String], well: bool) -> Result<DataFrame> {
+pub fn cases_frame(
+    rows: &[CaseRow],
+    extra: &[String],
+    well: bool,
+    census: bool,
+) -> Result<DataFrame> {
     let ok = |f: fn(&Summary) -> f64| per_summary(rows, move |s| Some(f(s)));
     let oku = |f: fn(&Summary) -> u64| per_summary(rows, move |s| Some(f(s)));
     let okb = |f: fn(&Summary) -> bool| per_summary(rows, move |s| Some(f(s)));
@@ -199,9 +205,128 @@ pub fn cases_frame(rows: &[CaseRow], extra: &[String], well: bool) -> Result<Dat
         col("final_twist_rad", ok(|s| s.final_state.twist_rad)),
         col("final_phi_dot_rad_s", ok(|s| s.final_state.phi_dot_rad_s)),
         col("final_phi_mr_rad", ok(|s| s.final_state.phi_mr_rad)),
-        col("wall_ms", input(|r| r.wall_ms)),
     ]);
+    if census {
+        cols.extend(census_columns(rows));
+    }
+    cols.push(col("wall_ms", input(|r| r.wall_ms)));
     Ok(DataFrame::new(rows.len(), cols)?)
+}
+
+/// The census columns of `cases.parquet` (null where the case failed).
+fn census_columns(rows: &[CaseRow]) -> Vec<Column> {
+    let of = |f: &dyn Fn(&Census) -> Option<String>| -> Vec<Option<String>> {
+        rows.iter().map(|r| r.census.as_ref().and_then(f)).collect()
+    };
+    let regime = |r: Option<Regime>| r.map(|r| r.as_str().to_owned());
+    vec![
+        col(
+            "n_attractors",
+            per_row(rows, |r| {
+                r.census.as_ref().map(|c| c.attractors.len() as u32)
+            }),
+        ),
+        col(
+            "multistable",
+            per_row(rows, |r| r.census.as_ref().map(Census::multistable)),
+        ),
+        col(
+            "stick_slip_basin_fraction",
+            per_row(rows, |r| {
+                r.census
+                    .as_ref()
+                    .and_then(Census::stick_slip_basin_fraction)
+            }),
+        ),
+        col(
+            "bit_bounce_basin_fraction",
+            per_row(rows, |r| {
+                r.census
+                    .as_ref()
+                    .and_then(Census::bit_bounce_basin_fraction)
+            }),
+        ),
+        col(
+            "regime_from_rest",
+            of(&|c| regime(c.regime_from(StartKind::Rest))),
+        ),
+        col(
+            "regime_from_rotating",
+            of(&|c| regime(c.regime_from(StartKind::Rotating))),
+        ),
+        col("worst_regime", of(&|c| regime(c.worst_regime()))),
+        col(
+            "census_starts_stopped_early",
+            per_row(rows, |r| {
+                r.census
+                    .as_ref()
+                    .map(|c| c.starts.iter().filter(|s| s.early).count() as u32)
+            }),
+        ),
+    ]
+}
+
+/// One row per attractor of every census: `attractors.parquet`.
+pub fn attractors_frame(rows: &[CaseRow]) -> Result<DataFrame> {
+    let all: Vec<(u64, &Census, usize)> = rows
+        .iter()
+        .filter_map(|r| r.census.as_ref().map(|c| (r.input.id, c)))
+        .flat_map(|(id, c)| (0..c.attractors.len()).map(move |i| (id, c, i)))
+        .collect();
+    let a = |f: &dyn Fn(&Attractor) -> f64| -> Vec<f64> {
+        all.iter().map(|(_, c, i)| f(&c.attractors[*i])).collect()
+    };
+    let x_range = |s: &Summary, hi: bool| {
+        let it = s.x_max_m.iter().copied();
+        if hi {
+            it.reduce(f64::max)
+        } else {
+            it.reduce(f64::min)
+        }
+    };
+    Ok(DataFrame::new(
+        all.len(),
+        vec![
+            column_of("case_id", &all, |(id, _, _)| *id),
+            column_of("attractor_id", &all, |(_, c, i)| c.attractors[*i].id),
+            column_of("regime", &all, |(_, c, i)| {
+                c.attractors[*i].summary.regime.as_str().to_owned()
+            }),
+            column_of("kind", &all, |(_, c, i)| {
+                c.attractors[*i].summary.settling.kind.name()
+            }),
+            column_of("period_s", &all, |(_, c, i)| {
+                c.attractors[*i].summary.settling.period_s
+            }),
+            column_of("basin_fraction", &all, |(_, c, i)| c.basin_fraction(*i)),
+            column_of("random_starts", &all, |(_, c, _)| c.random_starts),
+            column_of("reached_from_rest", &all, |(_, c, i)| {
+                c.attractors[*i].from_rest
+            }),
+            column_of("reached_from_rotating", &all, |(_, c, i)| {
+                c.attractors[*i].from_rotating
+            }),
+            column_of("reached_from_pick_up", &all, |(_, c, i)| {
+                c.attractors[*i].from_pick_up
+            }),
+            column_of("x_max_min_m", &all, |(_, c, i)| {
+                x_range(&c.attractors[*i].summary, false)
+            }),
+            column_of("x_max_max_m", &all, |(_, c, i)| {
+                x_range(&c.attractors[*i].summary, true)
+            }),
+            col("bit_speed_min_rad_s", a(&|x| x.summary.bit_speed_min_rad_s)),
+            col("bit_speed_max_rad_s", a(&|x| x.summary.bit_speed_max_rad_s)),
+            col("ssi", a(&|x| x.summary.ssi)),
+            col("stick_fraction", a(&|x| x.summary.stick_fraction)),
+            col("bounce_fraction", a(&|x| x.summary.bounce_fraction)),
+            col("start_x_m", a(&|x| x.example_start.x_m)),
+            col("start_v_m_s", a(&|x| x.example_start.v_m_s)),
+            col("start_twist_rad", a(&|x| x.example_start.twist_rad)),
+            col("start_phi_dot_rad_s", a(&|x| x.example_start.phi_dot_rad_s)),
+            col("start_phi_mr_rad", a(&|x| x.example_start.phi_mr_rad)),
+        ],
+    )?)
 }
 
 /// The maxima rows of some cases.

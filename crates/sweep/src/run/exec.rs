@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::time::{Instant, SystemTime};
 
 use anyhow::{Context, Result, bail};
-use drillsweep_model::{Case, InitialState, simulate};
+use drillsweep_model::{Case, Census, InitialState, Summary, census, simulate};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde_json::{Value, json};
@@ -16,7 +16,8 @@ use serde_json::{Value, json};
 use crate::case::{CaseInput, CaseRow};
 use crate::output::manifest::{iso_time, version_info, write_json};
 use crate::output::table::{
-    cases_frame, concat_parquet, maxima_frame, maxima_rows, parquet_readable, write_chunk,
+    attractors_frame, cases_frame, concat_parquet, maxima_frame, maxima_rows, parquet_readable,
+    write_chunk,
 };
 use crate::run::plan::{Batch, Plan};
 use crate::run::shard::Shard;
@@ -87,16 +88,28 @@ pub fn run_case(plan: &Plan, input: CaseInput, start: InitialState, continued: b
                 solver: plan.solver.clone(),
                 criteria: plan.criteria.clone(),
             };
-            match std::panic::catch_unwind(|| simulate(&case, None)) {
-                Ok(Ok(s)) => Ok(s),
-                Ok(Err(e)) => Err(e.to_string()),
+            let run = || -> Result<(Summary, Option<Census>), String> {
+                let s = simulate(&case, None).map_err(|e| e.to_string())?;
+                let c = match &plan.census {
+                    Some(opts) => Some(census(&case, opts).map_err(|e| format!("census: {e}"))?),
+                    None => None,
+                };
+                Ok((s, c))
+            };
+            match std::panic::catch_unwind(run) {
+                Ok(r) => r,
                 Err(_) => Err("internal error: the simulation panicked".to_owned()),
             }
         }
     };
+    let (result, census) = match result {
+        Ok((s, c)) => (Ok(s), c),
+        Err(e) => (Err(e), None),
+    };
     CaseRow {
         input,
         result,
+        census,
         wall_ms: t.elapsed().as_secs_f64() * 1e3,
     }
 }
@@ -314,7 +327,11 @@ fn run_pending(
         let failed = rows.iter().filter(|r| r.result.is_err()).count() as u64;
         let mut m = maxima_frame(&maxima_rows(&rows))?;
         write_chunk(&chunk_path(chunks, "maxima", u), &mut m)?;
-        let mut c = cases_frame(&rows, extra, plan.is_depth)?;
+        if plan.census.is_some() {
+            let mut a = attractors_frame(&rows)?;
+            write_chunk(&chunk_path(chunks, "attractors", u), &mut a)?;
+        }
+        let mut c = cases_frame(&rows, extra, plan.is_depth, plan.census.is_some())?;
         // The cases chunk is written last: its presence marks the batch done.
         write_chunk(&chunk_path(chunks, "cases", u), &mut c)?;
         let f = failures.fetch_add(failed, Ordering::Relaxed) + failed;
@@ -369,7 +386,7 @@ fn concat_chunks(
         let done = concat_parquet(
             &paths("cases"),
             &out.join("cases.parquet"),
-            cases_frame(&[], extra, plan.is_depth)?,
+            cases_frame(&[], extra, plan.is_depth, plan.census.is_some())?,
             |df| {
                 failed += df
                     .column("status")?
@@ -386,6 +403,14 @@ fn concat_chunks(
             maxima_frame(&[])?,
             |_| Ok(()),
         )?;
+        if plan.census.is_some() {
+            concat_parquet(
+                &paths("attractors"),
+                &out.join("attractors.parquet"),
+                attractors_frame(&[])?,
+                |_| Ok(()),
+            )?;
+        }
         Ok(done)
     })?;
     Ok((done, failed))
@@ -431,6 +456,7 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
         resuming
             && parquet_readable(&chunk_path(&chunks, "cases", i))
             && parquet_readable(&chunk_path(&chunks, "maxima", i))
+            && (plan.census.is_none() || parquet_readable(&chunk_path(&chunks, "attractors", i)))
     };
     let pending: Vec<usize> = mine.iter().copied().filter(|&i| !done(i)).collect();
     let already: u64 = planned

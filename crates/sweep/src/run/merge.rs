@@ -49,6 +49,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool, force: bool) -> Result
     let mut spec: Option<Value> = None;
     let mut cases: Option<DataFrame> = None;
     let mut maxima: Option<DataFrame> = None;
+    let mut attractors: Option<DataFrame> = None;
     let (mut planned, mut total) = (0u64, 0u64);
     let mut shards = Vec::new();
     for d in dirs {
@@ -95,6 +96,16 @@ pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool, force: bool) -> Result
                 a.vstack_mut(&x)?;
             }
         }
+        let apath = d.join("attractors.parquet");
+        if apath.exists() {
+            let x = read_parquet(&apath)?;
+            match attractors.as_mut() {
+                None => attractors = Some(x),
+                Some(a) => {
+                    a.vstack_mut(&x)?;
+                }
+            }
+        }
     }
     let mut cases = sorted_by_case(cases.context("no shard folders")?)?;
     let mut maxima = sorted_by_case(maxima.context("no shard folders")?)?;
@@ -124,6 +135,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool, force: bool) -> Result
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     write_parquet(&out.join("cases.parquet"), &mut cases)?;
     write_parquet(&out.join("maxima.parquet"), &mut maxima)?;
+    if let Some(a) = attractors {
+        write_parquet(&out.join("attractors.parquet"), &mut sorted_by_case(a)?)?;
+    }
     write_json(
         &out.join("manifest.json"),
         &json!({

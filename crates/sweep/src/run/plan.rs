@@ -6,7 +6,7 @@
 use anyhow::{Context, Result, bail};
 use drillsweep_model::bitrock::estimate_k_c;
 use drillsweep_model::units::{ft_to_m, kkgf_to_n, klbf_to_n, kn_to_n, rpm_to_rad_s};
-use drillsweep_model::{Criteria, Params, SolverOptions};
+use drillsweep_model::{CensusOptions, Criteria, Params, SolverOptions};
 
 use crate::case::{CaseInput, Direction};
 use crate::input::axis::{AxisKind, DEFAULT_CHUNK_CASES};
@@ -58,6 +58,8 @@ pub struct Plan {
     pub solver: SolverOptions,
     /// Criteria.
     pub criteria: Criteria,
+    /// The census of every case, if asked for.
+    pub census: Option<CensusOptions>,
     /// Start of each case or chain.
     pub start: StartSpec,
     /// Batches of work, in case-id order.
@@ -84,6 +86,7 @@ impl Plan {
             window: spec.window,
             solver: spec.solver.clone(),
             criteria: spec.criteria.clone(),
+            census: spec.census,
             start: StartSpec::Rest,
             batches: Vec::new(),
             total_cases: 0,

@@ -1,0 +1,56 @@
+//! Attractor censuses of two of the cases.
+
+use drillsweep_model::census::{CensusOptions, StartKind, census};
+use drillsweep_model::reference::with_operating_point;
+use drillsweep_model::{Case, InitialState, Params, Regime};
+
+fn case(rpm: f64) -> Case {
+    let p = with_operating_point(&Params::default(), 1800.0, rpm, 10.0, 1.09e7, "shale");
+    Case::new(p, InitialState::Rest)
+}
+
+const OPTS: CensusOptions = CensusOptions {
+    random_starts: 8,
+    seed: 1,
+    early_stop: true,
+};
+
+#[test]
+fn stick_slip_and_smooth_rotation_coexist_at_120_rpm() {
+    // 1800 m, 120 rpm, 10 klbf, k_c 1.09e7: from rest the bit sticks and
+    // slips; from a rotating start it drills smoothly; both persist.
+    let c = census(&case(120.0), &OPTS).unwrap();
+    let regimes: Vec<Regime> = c.attractors.iter().map(|a| a.summary.regime).collect();
+    assert_eq!(regimes, [Regime::StickSlip, Regime::Normal], "{c:#?}");
+    assert_eq!(c.regime_from(StartKind::Rest), Some(Regime::StickSlip));
+    assert_eq!(c.regime_from(StartKind::Rotating), Some(Regime::Normal));
+    let smooth = &c.attractors[1].summary;
+    let omega = 120.0 * std::f64::consts::PI / 30.0;
+    assert!(
+        (smooth.bit_speed_min_rad_s - omega).abs() < 0.02 * omega
+            && (smooth.bit_speed_max_rad_s - omega).abs() < 0.02 * omega,
+        "{smooth:?}"
+    );
+    assert!(c.attractors[0].summary.stick_fraction > 0.0);
+    // Every random start is counted for one of them.
+    let total: u32 = c.attractors.iter().map(|a| a.random_hits).sum();
+    assert_eq!(total, OPTS.random_starts);
+    assert!(c.multistable());
+    assert_eq!(c.worst_regime(), Some(Regime::StickSlip));
+}
+
+#[test]
+fn below_the_stability_boundary_no_start_drills_smoothly() {
+    // 25 rpm is below the loss of stability of steady rotation (33.1 rpm
+    // at this weight, tests/stability.rs): no smooth-rotation attractor,
+    // and the rotating start, on the unstable steady rotation, reaches
+    // none.
+    let c = census(&case(25.0), &OPTS).unwrap();
+    assert!(c.rotation.is_some_and(|r| !r.stable), "{:?}", c.rotation);
+    assert!(
+        c.attractors.iter().all(|a| a.summary.regime.has_stick()),
+        "{c:#?}"
+    );
+    assert_eq!(c.regime_from(StartKind::Rotating), None);
+    assert_eq!(c.stick_slip_basin_fraction(), Some(1.0));
+}
