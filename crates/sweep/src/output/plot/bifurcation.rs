@@ -23,6 +23,8 @@ struct CaseInfo {
 }
 
 struct Data {
+    /// Every census attractor: depth, x maxima range (mm), regime.
+    attractors: Vec<(f64, f64, f64, String)>,
     cases: Vec<CaseInfo>,
     /// (depth, x_max mm, direction, regime)
     points: Vec<(f64, f64, String, Option<String>)>,
@@ -109,12 +111,27 @@ fn load(dir: &Path, spec: &serde_json::Value, units: Units) -> Result<Data> {
             ((p.1 - lo) / res).round() as i64,
         ))
     });
+    let mut attractors = Vec::new();
+    let apath = dir.join("attractors.parquet");
+    if apath.exists() {
+        let a = read_parquet(&apath)?;
+        let aid: Vec<u64> = a.column("case_id")?.u64()?.into_no_null_iter().collect();
+        let lo: Vec<Option<f64>> = a.column("x_max_min_m")?.f64()?.iter().collect();
+        let hi: Vec<Option<f64>> = a.column("x_max_max_m")?.f64()?.iter().collect();
+        let reg = strings_or_empty(&a, "regime")?;
+        for k in 0..aid.len() {
+            if let (Some(&i), Some(l), Some(h)) = (index.get(&aid[k]), lo[k], hi[k]) {
+                attractors.push((cases[i].depth_m, l * 1e3, h * 1e3, reg[k].clone()));
+            }
+        }
+    }
     let step = spec["depth"]["step_m"].as_f64().unwrap_or(1.0);
     let title = format!(
         "Bifurcation diagram: {}",
         spec["name"].as_str().unwrap_or("")
     );
     Ok(Data {
+        attractors,
         cases,
         points,
         step,
@@ -223,6 +240,23 @@ where
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(drawing_error)?;
+    // Every attractor of a census: the range of its x maxima, in its
+    // regime's colour, behind the maxima of the sweep's own starts.
+    if !d.attractors.is_empty() {
+        chart
+            .draw_series(d.attractors.iter().map(|(z, lo, hi, r)| {
+                let x = dconv(d, *z);
+                PathElement::new(
+                    vec![(x, *lo), (x, *hi)],
+                    regime_color(Some(r)).mix(0.6).stroke_width(3),
+                )
+            }))
+            .map_err(drawing_error)?
+            .label("census attractors (range of x maxima)")
+            .legend(|(x, y)| {
+                PathElement::new(vec![(x, y - 5), (x, y + 5)], BLACK.mix(0.6).stroke_width(3))
+            });
+    }
     for regime in REGIMES.iter().copied().map(Some).chain([None]) {
         let color = regime_color(regime);
         let fwd: Vec<_> = d

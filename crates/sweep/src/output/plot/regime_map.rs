@@ -1,6 +1,10 @@
 //! The regime map of a grid: cells coloured by regime over two axes, one
-//! panel per value of a third; and the same grid shaded by stick-slip
-//! severity.
+//! panel per value of a third (with a census, a cell where attractors
+//! coexist is split into one stripe per attractor, in its regime's colour);
+//! the same grid shaded by stick-slip severity; with a census, by the
+//! stick-slip basin fraction. Every map draws the stability boundary of
+//! smooth drilling (where steady rotation turns linearly unstable between
+//! neighbouring cells) as a black line.
 
 use std::path::{Path, PathBuf};
 
@@ -25,6 +29,21 @@ struct Cell {
     panel: f64,
     regime: Option<String>,
     ssi: Option<f64>,
+    /// The regimes of the census's attractors, in id order (empty without
+    /// a census).
+    attractors: Vec<String>,
+    /// Share of the census's random starts that stick.
+    stick_basin: Option<f64>,
+    /// Whether steady rotation is linearly stable.
+    rotation_stable: Option<bool>,
+}
+
+/// What a map shades.
+#[derive(Clone, Copy, PartialEq)]
+enum Shade {
+    Regime,
+    Ssi,
+    StickBasin,
 }
 
 struct Data {
@@ -107,6 +126,27 @@ fn load(dir: &Path, spec: &serde_json::Value, units: Units) -> Result<Data> {
     let regime = strings(&df, "regime")?;
     let ssi: Vec<Option<f64>> = df.column("ssi")?.f64()?.iter().collect();
     let n = regime.len();
+    let ids: Vec<u64> = df.column("case_id")?.u64()?.into_no_null_iter().collect();
+    let opt_f64 = |name: &str| -> Result<Vec<Option<f64>>> {
+        Ok(match df.column(name) {
+            Ok(c) => c.f64()?.iter().collect(),
+            Err(_) => vec![None; n],
+        })
+    };
+    let stick_basin = opt_f64("stick_slip_basin_fraction")?;
+    let rotation: Vec<Option<bool>> = match df.column("rotation_stable") {
+        Ok(c) => c.bool()?.iter().collect(),
+        Err(_) => vec![None; n],
+    };
+    let mut by_case: std::collections::HashMap<u64, Vec<String>> = Default::default();
+    let apath = dir.join("attractors.parquet");
+    if apath.exists() {
+        let a = read_parquet(&apath)?;
+        let aid: Vec<u64> = a.column("case_id")?.u64()?.into_no_null_iter().collect();
+        for (id, r) in aid.iter().zip(strings(&a, "regime")?) {
+            by_case.entry(*id).or_default().push(r.unwrap_or_default());
+        }
+    }
     let get = |k: usize, i: usize| -> f64 {
         if k < axes.len() {
             (axes[k].scale)(cols[k][i])
@@ -121,6 +161,9 @@ fn load(dir: &Path, spec: &serde_json::Value, units: Units) -> Result<Data> {
             panel: get(2, i),
             regime: regime[i].clone(),
             ssi: ssi[i],
+            attractors: by_case.remove(&ids[i]).unwrap_or_default(),
+            stick_basin: stick_basin[i],
+            rotation_stable: rotation[i],
         })
         .collect();
     let mut it = axes.into_iter();
@@ -169,21 +212,26 @@ fn ssi_color(s: f64, max: f64) -> RGBColor {
     RGBColor(l(255.0, 140.0), l(255.0, 0.0), l(255.0, 20.0))
 }
 
-fn draw_on<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    d: &Data,
-    shade_ssi: bool,
-) -> Result<()>
+fn basin_color(f: f64) -> RGBColor {
+    // White to the stick-slip green.
+    let t = f.clamp(0.0, 1.0);
+    let l = |a: f64, b: f64| (a + (b - a) * t) as u8;
+    RGBColor(l(255.0, 0.0), l(255.0, 150.0), l(255.0, 60.0))
+}
+
+fn draw_on<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &Data, shade: Shade) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
     let panels: Vec<f64> = d.panel.as_ref().map_or(vec![0.0], |p| p.values.clone());
     let (w, _) = root.dim_in_pixel();
-    let (head, body) = root.split_vertically(70);
-    let what = if shade_ssi {
-        "stick-slip severity (max - min bit speed) / (2 omega_mr)"
-    } else {
-        "regime"
+    let (head, body) = root.split_vertically(90);
+    let census = d.cells.iter().any(|c| !c.attractors.is_empty());
+    let what = match shade {
+        Shade::Ssi => "stick-slip severity (max - min bit speed) / (2 omega_mr)",
+        Shade::StickBasin => "share of random starts that end in stick-slip",
+        Shade::Regime if census => "regime of every attractor (split cells: coexisting)",
+        Shade::Regime => "regime",
     };
     head.draw(&Text::new(
         format!("{}: {what}", d.title),
@@ -194,7 +242,23 @@ where
     let max_ssi = d.cells.iter().filter_map(|c| c.ssi).fold(0.0, f64::max);
     // Legend line.
     let mut lx = 20;
-    if shade_ssi {
+    if shade == Shade::StickBasin {
+        for k in 0..=4 {
+            let f = k as f64 / 4.0;
+            head.draw(&Rectangle::new(
+                [(lx, 44), (lx + 16, 60)],
+                basin_color(f).filled(),
+            ))
+            .map_err(drawing_error)?;
+            head.draw(&Text::new(
+                format!("{f:.2}"),
+                (lx + 20, 44),
+                (SANS, 14).into_font(),
+            ))
+            .map_err(drawing_error)?;
+            lx += 80;
+        }
+    } else if shade == Shade::Ssi {
         for k in 0..=5 {
             let s = max_ssi * k as f64 / 5.0;
             head.draw(&Rectangle::new(
@@ -230,6 +294,20 @@ where
         head.draw(&Text::new("failed", (lx + 20, 44), (SANS, 14).into_font()))
             .map_err(drawing_error)?;
     }
+    if d.cells.iter().any(|c| c.rotation_stable.is_some()) {
+        let x0 = 20;
+        head.draw(&PathElement::new(
+            vec![(x0, 76), (x0 + 24, 76)],
+            BLACK.stroke_width(3),
+        ))
+        .map_err(drawing_error)?;
+        head.draw(&Text::new(
+            "steady rotation turns linearly unstable (Floquet multipliers)",
+            (x0 + 30, 68),
+            (SANS, 14).into_font(),
+        ))
+        .map_err(drawing_error)?;
+    }
     let areas = body.split_evenly((1, panels.len()));
     let xe = edges(&d.x.values);
     let yv = d.y.as_ref().map_or(vec![0.0], |a| a.values.clone());
@@ -258,21 +336,60 @@ where
             mesh.disable_y_axis();
         }
         mesh.draw().map_err(drawing_error)?;
+        let mine: Vec<&Cell> = d
+            .cells
+            .iter()
+            .filter(|c| d.panel.is_none() || find(&panels, c.panel) == pi)
+            .collect();
+        let mut rects = Vec::new();
+        let mut stability = std::collections::HashMap::new();
+        for c in &mine {
+            let i = find(&d.x.values, c.x);
+            let j = find(&yv, c.y);
+            if let Some(st) = c.rotation_stable {
+                stability.insert((i, j), st);
+            }
+            let (x0, x1, y0, y1) = (xe[i], xe[i + 1], ye[j], ye[j + 1]);
+            match shade {
+                Shade::Regime if c.attractors.len() > 1 => {
+                    // One stripe per coexisting attractor.
+                    let n = c.attractors.len() as f64;
+                    for (k, r) in c.attractors.iter().enumerate() {
+                        let a = x0 + (x1 - x0) * k as f64 / n;
+                        let b = x0 + (x1 - x0) * (k + 1) as f64 / n;
+                        rects.push(Rectangle::new(
+                            [(a, y0), (b, y1)],
+                            regime_color(Some(r)).filled(),
+                        ));
+                    }
+                }
+                _ => {
+                    let color = match shade {
+                        Shade::Ssi => c.ssi.map_or(regime_color(None), |s| ssi_color(s, max_ssi)),
+                        Shade::StickBasin => c.stick_basin.map_or(regime_color(None), basin_color),
+                        Shade::Regime => regime_color(c.regime.as_deref()),
+                    };
+                    rects.push(Rectangle::new([(x0, y0), (x1, y1)], color.filled()));
+                }
+            }
+        }
+        chart.draw_series(rects).map_err(drawing_error)?;
+        // The stability boundary: the shared edges of neighbouring cells
+        // where steady rotation is stable on one side only.
+        let mut lines = Vec::new();
+        for (&(i, j), &st) in &stability {
+            if stability.get(&(i + 1, j)).is_some_and(|&o| o != st) {
+                lines.push(vec![(xe[i + 1], ye[j]), (xe[i + 1], ye[j + 1])]);
+            }
+            if stability.get(&(i, j + 1)).is_some_and(|&o| o != st) {
+                lines.push(vec![(xe[i], ye[j + 1]), (xe[i + 1], ye[j + 1])]);
+            }
+        }
         chart
             .draw_series(
-                d.cells
-                    .iter()
-                    .filter(|c| d.panel.is_none() || find(&panels, c.panel) == pi)
-                    .map(|c| {
-                        let i = find(&d.x.values, c.x);
-                        let j = find(&yv, c.y);
-                        let color = if shade_ssi {
-                            c.ssi.map_or(regime_color(None), |s| ssi_color(s, max_ssi))
-                        } else {
-                            regime_color(c.regime.as_deref())
-                        };
-                        Rectangle::new([(xe[i], ye[j]), (xe[i + 1], ye[j + 1])], color.filled())
-                    }),
+                lines
+                    .into_iter()
+                    .map(|l| PathElement::new(l, BLACK.stroke_width(3))),
             )
             .map_err(drawing_error)?;
     }
@@ -287,14 +404,22 @@ pub fn draw(dir: &Path, spec: &serde_json::Value, units: Units) -> Result<Vec<Pa
     let mut files = render(
         &dir.join("regime-map"),
         size,
-        |r| draw_on(r, &d, false),
-        |r| draw_on(r, &d, false),
+        |r| draw_on(r, &d, Shade::Regime),
+        |r| draw_on(r, &d, Shade::Regime),
     )?;
     files.extend(render(
         &dir.join("ssi-map"),
         size,
-        |r| draw_on(r, &d, true),
-        |r| draw_on(r, &d, true),
+        |r| draw_on(r, &d, Shade::Ssi),
+        |r| draw_on(r, &d, Shade::Ssi),
     )?);
+    if d.cells.iter().any(|c| c.stick_basin.is_some()) {
+        files.extend(render(
+            &dir.join("stick-slip-basin-map"),
+            size,
+            |r| draw_on(r, &d, Shade::StickBasin),
+            |r| draw_on(r, &d, Shade::StickBasin),
+        )?);
+    }
     Ok(files)
 }
