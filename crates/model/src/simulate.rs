@@ -236,7 +236,7 @@ pub fn simulate(case: &Case, recorder: Option<&mut Recorder>) -> Result<Summary,
     let (obs, settling, y_end, t_end) = match case.window.mode {
         WindowMode::Fixed => run.fixed(y0, &mut rec, &mut stats)?,
         WindowMode::Settled => match run.settled(y0, &mut rec, &mut stats, Vec::new())? {
-            Settled::Done(r, _) => r,
+            Settled::Done(r, _) => *r,
             Settled::Known { .. } => unreachable!("no known attractors were given"),
         },
     };
@@ -306,17 +306,20 @@ pub fn simulate_start(case: &Case, known: Vec<KnownAttractor>) -> Result<StartOu
             at_s,
             stats,
         },
-        Settled::Done((obs, settling, y, t), points) => StartOutcome::Summarised(
-            Box::new(finish(&sys, p, &obs, stats, y, t, settling, None)),
-            points,
-        ),
+        Settled::Done(r, points) => {
+            let (obs, settling, y, t) = *r;
+            StartOutcome::Summarised(
+                Box::new(finish(&sys, p, &obs, stats, y, t, settling, None)),
+                points,
+            )
+        }
     })
 }
 
 /// How the settled pass ended.
 enum Settled {
     /// Summarised, with the section points on the attractor.
-    Done(RunResult, Vec<[f64; 3]>),
+    Done(Box<RunResult>, Vec<[f64; 3]>),
     /// Near a known attractor.
     Known { attractor: usize, at_s: f64 },
 }
@@ -423,11 +426,11 @@ impl Run<'_> {
             }
             Some(Verdict::Stationary { at_s }) => {
                 let r = self.irregular(t1, y1, Some(at_s), returns, rec, stats)?;
-                return Ok(Settled::Done(r, section.attractor_points(None)));
+                return Ok(Settled::Done(Box::new(r), section.attractor_points(None)));
             }
             None if !section.still_drifting() => {
                 let r = self.irregular(t1, y1, None, returns, rec, stats)?;
-                return Ok(Settled::Done(r, section.attractor_points(None)));
+                return Ok(Settled::Done(Box::new(r), section.attractor_points(None)));
             }
             None => (AttractorKind::Unsettled, None, None),
         };
@@ -456,7 +459,7 @@ impl Run<'_> {
             (_, Some(Verdict::Quiet { .. })) => section.attractor_points(Some(3)),
             _ => Vec::new(),
         };
-        Ok(Settled::Done((obs, settling, y, t), points))
+        Ok(Settled::Done(Box::new((obs, settling, y, t)), points))
     }
 
     /// A motion without a period: the Lyapunov test tells chaotic from
