@@ -222,15 +222,9 @@ fn check_case(case: &Case) -> Result<(), SimError> {
 /// With a recorder, also records the time history (the recorder chooses its
 /// own interval and start).
 pub fn simulate(case: &Case, recorder: Option<&mut Recorder>) -> Result<Summary, SimError> {
-    check_case(case)?;
+    let (sys, y0) = compile(case)?;
     let p = &case.params;
-    let (y0, phi_mr0) = initial_state(p, &case.start);
-    let sys = DrillString::new(p, phi_mr0);
-    let run = Run {
-        sys: &sys,
-        case,
-        h_max: max_step_s(&sys, case.solver.max_step_period_fraction),
-    };
+    let run = Run::new(&sys, case);
     let mut stats = SolverStats::default();
     let mut rec = MaybeRecord(recorder);
     let (obs, settling, y_end, t_end) = match case.window.mode {
@@ -289,15 +283,9 @@ pub enum StartOutcome {
 /// [`crate::settle::EARLY_STOP_DISTANCE`]). The steady rotation's stability
 /// is not computed (the census does it once per case).
 pub fn simulate_start(case: &Case, known: Vec<KnownAttractor>) -> Result<StartOutcome, SimError> {
-    check_case(case)?;
+    let (sys, y0) = compile(case)?;
     let p = &case.params;
-    let (y0, phi_mr0) = initial_state(p, &case.start);
-    let sys = DrillString::new(p, phi_mr0);
-    let run = Run {
-        sys: &sys,
-        case,
-        h_max: max_step_s(&sys, case.solver.max_step_period_fraction),
-    };
+    let run = Run::new(&sys, case);
     let mut stats = SolverStats::default();
     let mut rec = MaybeRecord(None);
     Ok(match run.settled(y0, &mut rec, &mut stats, known)? {
@@ -324,6 +312,14 @@ enum Settled {
     Known { attractor: usize, at_s: f64 },
 }
 
+/// A checked case's system (with its start's table angle) and initial
+/// state.
+fn compile(case: &Case) -> Result<(DrillString, State), SimError> {
+    check_case(case)?;
+    let (y0, phi_mr0) = initial_state(&case.params, &case.start);
+    Ok((DrillString::new(&case.params, phi_mr0), y0))
+}
+
 /// One case being run: the compiled system, the case and its step cap.
 struct Run<'a> {
     sys: &'a DrillString,
@@ -334,7 +330,15 @@ struct Run<'a> {
 /// A run's summary observer, what settled, and the final state and time.
 type RunResult = (SummaryObserver, Settling, State, f64);
 
-impl Run<'_> {
+impl<'a> Run<'a> {
+    fn new(sys: &'a DrillString, case: &'a Case) -> Self {
+        Self {
+            sys,
+            case,
+            h_max: max_step_s(sys, case.solver.max_step_period_fraction),
+        }
+    }
+
     fn observer(&self, from_s: f64) -> SummaryObserver {
         let p = &self.case.params;
         SummaryObserver::new(from_s, &self.case.criteria, p.rop.c1, p.rop.c2_m_per_s)

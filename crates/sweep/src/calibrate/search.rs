@@ -5,19 +5,9 @@
 
 use rayon::prelude::*;
 
-/// SplitMix64: a small, seeded generator (reproducible samples).
-pub struct Rng(pub u64);
-
-impl Rng {
-    /// The next uniform draw in [0, 1).
-    pub fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+/// The seeded generator of the model's census, shared (reproducible
+/// samples).
+pub use drillsweep_model::census::SplitMix64 as Rng;
 
 /// A Latin hypercube of `n` points in `[0, 1]^d`.
 pub fn latin_hypercube(n: usize, d: usize, rng: &mut Rng) -> Vec<Vec<f64>> {
@@ -25,11 +15,11 @@ pub fn latin_hypercube(n: usize, d: usize, rng: &mut Rng) -> Vec<Vec<f64>> {
     for k in 0..d {
         let mut perm: Vec<usize> = (0..n).collect();
         for i in (1..n).rev() {
-            let j = (rng.next() * (i + 1) as f64) as usize;
+            let j = (rng.next_f64() * (i + 1) as f64) as usize;
             perm.swap(i, j.min(i));
         }
         for (i, p) in pts.iter_mut().enumerate() {
-            p[k] = (perm[i] as f64 + rng.next()) / n as f64;
+            p[k] = (perm[i] as f64 + rng.next_f64()) / n as f64;
         }
     }
     pts
