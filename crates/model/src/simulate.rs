@@ -240,27 +240,6 @@ pub fn simulate(case: &Case, recorder: Option<&mut Recorder>) -> Result<Summary,
     ))
 }
 
-/// The summary of a run with what settled.
-#[allow(clippy::too_many_arguments)]
-fn finish(
-    sys: &DrillString,
-    p: &Params,
-    obs: &SummaryObserver,
-    stats: SolverStats,
-    y_end: State,
-    t_end: f64,
-    settling: Settling,
-    rotation: Option<RotationStability>,
-) -> Summary {
-    let mut s = summarise(sys, p, obs, stats, y_end, t_end);
-    if settling.kind == AttractorKind::Unsettled {
-        s.regime = Regime::Unsettled;
-    }
-    s.settling = settling;
-    s.rotation = rotation;
-    s
-}
-
 /// How a start of a census ended.
 #[derive(Debug, Clone)]
 pub enum StartOutcome {
@@ -559,13 +538,19 @@ impl StepObserver for MaybeRecord<'_> {
     }
 }
 
-fn summarise(
+/// The summary of a run: the observer's integrals and events over the
+/// window, what settled (an unsettled motion's regime says so) and the
+/// steady rotation's stability.
+#[allow(clippy::too_many_arguments)]
+fn finish(
     sys: &DrillString,
     p: &Params,
     obs: &SummaryObserver,
     stats: SolverStats,
     y_end: State,
     t_end: f64,
+    settling: Settling,
+    rotation: Option<RotationStability>,
 ) -> Summary {
     let span = obs.covered_s.max(f64::MIN_POSITIVE);
     let stick = obs.stick_time_s > 0.0;
@@ -575,8 +560,13 @@ fn summarise(
     let rop = rop_len; // m/s
     let mse = (rop > 0.0).then(|| wob / area + power / (area * rop));
     let omega = p.operating.omega_mr_rad_s;
+    let regime = if settling.kind == AttractorKind::Unsettled {
+        Regime::Unsettled
+    } else {
+        Regime::from_flags(stick, bounce)
+    };
     Summary {
-        regime: Regime::from_flags(stick, bounce),
+        regime,
         stick,
         bounce,
         stick_fraction: obs.stick_time_s / span,
@@ -604,15 +594,7 @@ fn summarise(
             phi_dot_rad_s: y_end[3],
             phi_mr_rad: sys.phi_mr(t_end).rem_euclid(2.0 * PI),
         },
-        settling: Settling {
-            kind: AttractorKind::NotJudged,
-            settle_time_s: None,
-            period_s: None,
-            returns: 0,
-            lyapunov_per_s: None,
-            window_from_s: f64::NAN,
-            window_to_s: t_end,
-        },
-        rotation: None,
+        settling,
+        rotation,
     }
 }
