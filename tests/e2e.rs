@@ -1119,8 +1119,8 @@ fn the_calibrated_parameter_file_gives_the_documented_best_match() {
     // match in that window; settled from rest the same set gives two of four
     // (docs/steady-states.md): its "three of four" is a start-up transient.
     let d = tmp("calibrated");
-    let params =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/params/calibrated-paper.toml");
+    let params = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../sweeps/params/withdrawn-paper-fixed-window.toml");
     let params = params.display().to_string();
     for (depth, rpm, wob, kc, want) in [
         ("1500", "163.1", "4.395", "6e6", "normal"),

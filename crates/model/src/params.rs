@@ -155,9 +155,15 @@ pub struct Smoothing {
 pub struct Damping {
     /// Axial damping c_a, N s/m (Table 1: 4000, about 1 % of critical).
     pub c_a_n_s_per_m: f64,
-    /// Torsional damping c_t, N m s/rad. **Not given by the paper**; see
-    /// the crate docs for the value chosen.
+    /// Torsional damping c_t, N m s/rad, with `laws.torsional_damping =
+    /// "absolute"` (the default). **Not given by the paper**; see the crate
+    /// docs for the value chosen.
     pub c_t_n_m_s_per_rad: f64,
+    /// Torsional damping as a fraction of the critical `2 sqrt(k_t I_t)` at
+    /// each depth (dimensionless), with `laws.torsional_damping =
+    /// "critical_fraction"`: damping that follows the string's length, as
+    /// the paper's axial 1 % of critical does. Default 0.01.
+    pub c_t_critical_fraction: f64,
 }
 
 /// Constants of the ROP law, eq. 8: `ROP = c1 F_b sqrt(omega) + c2`, with ROP
@@ -234,6 +240,19 @@ pub struct Laws {
     pub cutting: CuttingTorque,
     /// Depth of cut source.
     pub depth_of_cut: DepthOfCut,
+    /// How the torsional damping is given.
+    pub torsional_damping: TorsionalDamping,
+}
+
+/// How the torsional damping c_t is given (the paper gives none).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TorsionalDamping {
+    /// `damping.c_t_n_m_s_per_rad`, the same at every depth. **Default**
+    /// (the readings the tests and calibration started from).
+    Absolute,
+    /// `damping.c_t_critical_fraction` of critical at each depth.
+    CriticalFraction,
 }
 
 impl Default for StringGeometry {
@@ -312,6 +331,7 @@ impl Default for Damping {
         Self {
             c_a_n_s_per_m: 4000.0,
             c_t_n_m_s_per_rad: 10.0,
+            c_t_critical_fraction: 0.01,
         }
     }
 }
@@ -332,6 +352,7 @@ impl Default for Laws {
             contact: ContactBand::C1Blend,
             cutting: CuttingTorque::Regularised,
             depth_of_cut: DepthOfCut::RopEq8,
+            torsional_damping: TorsionalDamping::Absolute,
         }
     }
 }
@@ -491,6 +512,11 @@ impl Params {
         check(
             "damping.c_t_n_m_s_per_rad",
             self.damping.c_t_n_m_s_per_rad,
+            NonNegative,
+        )?;
+        check(
+            "damping.c_t_critical_fraction",
+            self.damping.c_t_critical_fraction,
             NonNegative,
         )?;
         check("rop.c1", self.rop.c1, Finite)?;

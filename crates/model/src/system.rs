@@ -23,7 +23,9 @@ use nalgebra::{Matrix4, Vector4};
 use crate::bitrock::{
     depth_of_cut_m, direction_factor, direction_factor_dw, friction_magnitude, rop_eq8_m_per_s,
 };
-use crate::params::{ContactBand, CuttingTorque, DepthOfCut, FrictionLaw, Params};
+use crate::params::{
+    ContactBand, CuttingTorque, DepthOfCut, FrictionLaw, Params, TorsionalDamping,
+};
 use crate::string::StringProperties;
 
 /// State vector `(x [m], v [m/s], theta [rad], w [rad/s])`.
@@ -115,7 +117,14 @@ impl DrillString {
         Self {
             props,
             c_a_n_s_per_m: p.damping.c_a_n_s_per_m,
-            c_t_n_m_s_per_rad: p.damping.c_t_n_m_s_per_rad,
+            c_t_n_m_s_per_rad: match p.laws.torsional_damping {
+                TorsionalDamping::Absolute => p.damping.c_t_n_m_s_per_rad,
+                TorsionalDamping::CriticalFraction => {
+                    p.damping.c_t_critical_fraction
+                        * 2.0
+                        * (props.k_t_n_m_per_rad * props.i_t_kg_m2).sqrt()
+                }
+            },
             f_0_n: p.operating.f_b_n * (1.0 + props.k_a_n_per_m / k_c),
             omega_rad_s: omega,
             phi_mr0: phi_mr0_rad,

@@ -98,9 +98,27 @@ fn sample_box(problem: &Problem) -> (Vec<Draw>, serde_json::Map<String, serde_js
         let pts = latin_hypercube(spec.samples, spec.bound.len(), &mut rng);
         let evals: Vec<Eval> = pts.par_iter().map(|u| problem.evaluate(law, u)).collect();
         let all = evals.iter().filter(|e| e.mismatches == 0).count();
+        // The share of the box that reproduces each label on its own.
+        let per_label: serde_json::Map<String, serde_json::Value> = problem
+            .labels
+            .iter()
+            .enumerate()
+            .map(|(k, (l, want))| {
+                let hits = evals
+                    .iter()
+                    .filter(|e| {
+                        e.results
+                            .get(k)
+                            .and_then(|r| r.summary.as_ref().ok())
+                            .is_some_and(|s| s.regime == *want)
+                    })
+                    .count();
+                (l.name.clone(), json!(hits as f64 / spec.samples as f64))
+            })
+            .collect();
         box_fraction.insert(
             name_of(&law),
-            json!({ "draws": spec.samples, "reproduce_all_labels": all, "fraction": all as f64 / spec.samples as f64 }),
+            json!({ "draws": spec.samples, "reproduce_all_labels": all, "fraction": all as f64 / spec.samples as f64, "per_label": per_label }),
         );
         for (u, eval) in pts.into_iter().zip(evals) {
             draws.push(Draw {

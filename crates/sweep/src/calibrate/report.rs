@@ -90,8 +90,8 @@ pub(crate) fn print(
     }
     for (law, f) in box_fraction {
         println!(
-            "  box fraction reproducing all labels ({law}): {}",
-            f["fraction"]
+            "  box fraction reproducing all labels ({law}): {}; each label: {}",
+            f["fraction"], f["per_label"]
         );
     }
 }
