@@ -13,5 +13,6 @@ export NOTEBOOK_OUT="$out"
   --ExecutePreprocessor.timeout=300 --output "$out/explore.executed.ipynb" >&2
 for f in bifurcation.png; do test -s "$out/$f" || { echo "notebook drew no $f" >&2; exit 1; }; done
 [ -n "${GRID_DIR:-}" ] && { test -s "$out/regime-map.png" || { echo "notebook drew no regime map" >&2; exit 1; }; }
+[ -n "${GRID_DIR:-}" ] && [ -s "$GRID_DIR/attractors.parquet" ] && { test -s "$out/basin-map.png" || { echo "notebook drew no basin map" >&2; exit 1; }; }
 [ -n "${TRAJECTORY:-}" ] && { test -s "$out/case.png" || { echo "notebook drew no case" >&2; exit 1; }; }
 echo "notebook executed: $out/explore.executed.ipynb"
