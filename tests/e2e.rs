@@ -1264,3 +1264,54 @@ max = 0.9
         &d,
     );
 }
+
+#[test]
+fn a_census_along_a_well_follows_its_branches_the_same_on_any_threads() {
+    // 1700 to 1800 m at 120 rpm and 10 klbf: stick-slip and smooth
+    // rotation coexist at every depth; each depth's census starts from the
+    // previous depth's attractors, and both branches keep their ids.
+    let d = tmp("census-well");
+    let spec = r#"
+name = "census-well"
+[census]
+random_starts = 2
+[depth]
+from_m = 1700.0
+to_m = 1740.0
+step_m = 10.0
+continuation = "forward"
+start = "rest"
+segment_cases = 0
+[[depth.well.intervals]]
+from_m = 1600.0
+to_m = 1900.0
+lithology = "shale"
+k_c_n_per_m = 1.09e7
+wob_klbf = 10.0
+rpm = 120.0
+"#;
+    write_spec(&d, "w.toml", spec);
+    sweep(&d, "w.toml", "one", &["--threads", "1"]);
+    sweep(&d, "w.toml", "two", &["--threads", "2"]);
+    let a = read(&d.join("one/attractors.parquet"));
+    assert!(a.equals_missing(&read(&d.join("two/attractors.parquet"))));
+    let cases = read(&d.join("one/cases.parquet"));
+    assert_eq!(u32s(&cases, "n_attractors"), vec![2; 5]);
+    let branch = u64s(&a, "branch_id");
+    let regimes = strs(&a, "regime");
+    // The same two branches at every depth, stick-slip first.
+    for (k, pair) in branch.chunks(2).enumerate() {
+        assert_eq!(pair, &branch[..2], "depth {k}");
+        assert_eq!(&regimes[2 * k..2 * k + 2], &["stick_slip", "normal"]);
+    }
+    let seeded: Vec<bool> = a
+        .column("reached_from_previous_depth")
+        .unwrap()
+        .bool()
+        .unwrap()
+        .iter()
+        .map(|b| b == Some(true))
+        .collect();
+    assert_eq!(seeded[..2], [false, false]);
+    assert!(seeded[2..].iter().all(|s| *s));
+}

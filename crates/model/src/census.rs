@@ -15,8 +15,8 @@
 //! unsettled end is never grouped with a settled one) and their ranges of bit speed differ by less than [`SAME_SPEED`] of the table
 //! speed and their ranges of x maxima by less than [`SAME_X`] of `x_s`, at
 //! both ends. Attractors are numbered in the order they are first reached:
-//! the start from rest first, then the rotating start, the pick-up, and the
-//! random starts in seed order, so an id is stable for a given case, seed
+//! the seeds of a continuation first, then the start from rest, the
+//! rotating start, the pick-up, and the random starts in seed order, so an id is stable for a given case, seed
 //! and N.
 //!
 //! # Early stopping
@@ -33,6 +33,13 @@
 //! not reached an attractor: it sits on the unstable orbit, leaving it too
 //! slowly for the detection (a multiplier of 1.001 grows by a tenth in a
 //! hundred surface periods). It is counted for no attractor.
+//!
+//! # Along a well
+//! [`census_seeded`] starts first from the end states of the previous
+//! depth's attractors (global continuation, as Attractors.jl continues
+//! attractors across a parameter), so that a branch is followed even where
+//! no named or random start reaches it; the sweep matches attractors across
+//! depths through the seed that reached each.
 //!
 //! # Basin fractions
 //! The share of the N random starts that end on each attractor; the three
@@ -107,6 +114,9 @@ pub enum StartKind {
     PickUp,
     /// A seeded random state.
     Random,
+    /// The end state of an attractor of the previous depth (global
+    /// continuation along a well).
+    Seed,
 }
 
 /// One start and where it went.
@@ -140,6 +150,9 @@ pub struct Attractor {
     pub from_rotating: bool,
     /// Reached from the off-bottom pick-up.
     pub from_pick_up: bool,
+    /// The first seed (an attractor of the previous depth, by its index
+    /// among the seeds) that reached it.
+    pub from_seed: Option<usize>,
     /// The state of the first start that reached it.
     pub example_start: BitState,
 }
@@ -290,6 +303,19 @@ pub fn census_starts(case: &Case, opts: &CensusOptions) -> Vec<(StartKind, BitSt
 /// The census of `case` (its window must be the settled one; its own start
 /// is ignored: every census start is run).
 pub fn census(case: &Case, opts: &CensusOptions) -> Result<Census, SimError> {
+    census_seeded(case, opts, &[])
+}
+
+/// A census that also starts from `seeds` (the end states of the previous
+/// depth's attractors, in their order), before the named and random
+/// starts: global continuation, which follows a branch even where no named
+/// or random start reaches it. Seeds are not in the basin fractions; each
+/// attractor says which seed reached it first ([`Attractor::from_seed`]).
+pub fn census_seeded(
+    case: &Case,
+    opts: &CensusOptions,
+    seeds: &[BitState],
+) -> Result<Census, SimError> {
     if case.window.mode != WindowMode::Settled {
         return Err(SimError::Window(
             "a census needs the settled window (window.mode = \"settled\")",
@@ -308,7 +334,12 @@ pub fn census(case: &Case, opts: &CensusOptions) -> Result<Census, SimError> {
     let mut attractors: Vec<Attractor> = Vec::new();
     let mut known: Vec<KnownAttractor> = Vec::new();
     let mut starts = Vec::new();
-    for (kind, state) in census_starts(case, opts) {
+    let all: Vec<(StartKind, BitState)> = seeds
+        .iter()
+        .map(|s| (StartKind::Seed, *s))
+        .chain(census_starts(case, opts))
+        .collect();
+    for (k, (kind, state)) in all.into_iter().enumerate() {
         let mut c = case.clone();
         c.start = InitialState::Given(state);
         let give = if opts.early_stop {
@@ -338,6 +369,7 @@ pub fn census(case: &Case, opts: &CensusOptions) -> Result<Census, SimError> {
                             from_rest: false,
                             from_rotating: false,
                             from_pick_up: false,
+                            from_seed: None,
                             example_start: state,
                         });
                         known.push(KnownAttractor::new(points));
@@ -353,6 +385,9 @@ pub fn census(case: &Case, opts: &CensusOptions) -> Result<Census, SimError> {
                 StartKind::Rotating => a.from_rotating = true,
                 StartKind::PickUp => a.from_pick_up = true,
                 StartKind::Random => a.random_hits += 1,
+                StartKind::Seed => {
+                    a.from_seed.get_or_insert(k);
+                }
             }
         }
         starts.push(CensusStart {

@@ -30,7 +30,7 @@ pub mod string;
 pub mod system;
 pub mod units;
 
-pub use census::{Census, CensusOptions, census};
+pub use census::{Census, CensusOptions, census, census_seeded};
 pub use integrate::{Method, SolveError, SolverOptions, SolverStats};
 pub use observe::{Criteria, Recorder, Regime, Sample};
 pub use params::{ParamError, Params};

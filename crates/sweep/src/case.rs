@@ -54,6 +54,11 @@ pub struct CaseRow {
     pub result: std::result::Result<Summary, String>,
     /// The attractor census, when the sweep asks for one.
     pub census: Option<Census>,
+    /// Along a well, the branch of each census attractor: the same id at
+    /// consecutive depths of a continuation segment where an attractor was
+    /// reached from the previous depth's (`case_id * 64 + attractor_id` of
+    /// the depth where the branch was first found). None in grids.
+    pub branches: Option<Vec<u64>>,
     /// Wall-clock time of the case, ms.
     pub wall_ms: f64,
 }

@@ -273,6 +273,14 @@ pub fn attractors_frame(rows: &[CaseRow]) -> Result<DataFrame> {
         .filter_map(|r| r.census.as_ref().map(|c| (r.input.id, c)))
         .flat_map(|(id, c)| (0..c.attractors.len()).map(move |i| (id, c, i)))
         .collect();
+    let branch: Vec<Option<u64>> = rows
+        .iter()
+        .filter(|r| r.census.is_some())
+        .flat_map(|r| {
+            let n = r.census.as_ref().map_or(0, |c| c.attractors.len());
+            (0..n).map(move |i| r.branches.as_ref().map(|b| b[i]))
+        })
+        .collect();
     let a = |f: &dyn Fn(&Attractor) -> f64| -> Vec<f64> {
         all.iter().map(|(_, c, i)| f(&c.attractors[*i])).collect()
     };
@@ -289,6 +297,10 @@ pub fn attractors_frame(rows: &[CaseRow]) -> Result<DataFrame> {
         vec![
             column_of("case_id", &all, |(id, _, _)| *id),
             column_of("attractor_id", &all, |(_, c, i)| c.attractors[*i].id),
+            col("branch_id", branch),
+            column_of("reached_from_previous_depth", &all, |(_, c, i)| {
+                c.attractors[*i].from_seed.is_some()
+            }),
             column_of("regime", &all, |(_, c, i)| {
                 c.attractors[*i].summary.regime.as_str().to_owned()
             }),

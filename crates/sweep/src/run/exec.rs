@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::time::{Instant, SystemTime};
 
 use anyhow::{Context, Result, bail};
-use drillsweep_model::{Case, Census, InitialState, Summary, census, simulate};
+use drillsweep_model::{BitState, Case, Census, InitialState, Summary, census_seeded, simulate};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde_json::{Value, json};
@@ -73,6 +73,18 @@ pub fn check_threads(threads: Option<usize>) -> Result<usize> {
 
 /// Simulates one case, never panicking out: a failure is the row's error.
 pub fn run_case(plan: &Plan, input: CaseInput, start: InitialState, continued: bool) -> CaseRow {
+    run_case_seeded(plan, input, start, continued, &[])
+}
+
+/// [`run_case`] with census seeds: the end states of the previous depth's
+/// attractors (global continuation).
+pub fn run_case_seeded(
+    plan: &Plan,
+    input: CaseInput,
+    start: InitialState,
+    continued: bool,
+    seeds: &[BitState],
+) -> CaseRow {
     let t = Instant::now();
     let result = match &input.problem {
         Some(p) => Err(p.clone()),
@@ -91,7 +103,9 @@ pub fn run_case(plan: &Plan, input: CaseInput, start: InitialState, continued: b
             let run = || -> Result<(Summary, Option<Census>), String> {
                 let s = simulate(&case, None).map_err(|e| e.to_string())?;
                 let c = match &plan.census {
-                    Some(opts) => Some(census(&case, opts).map_err(|e| format!("census: {e}"))?),
+                    Some(opts) => Some(
+                        census_seeded(&case, opts, seeds).map_err(|e| format!("census: {e}"))?,
+                    ),
                     None => None,
                 };
                 Ok((s, c))
@@ -110,6 +124,7 @@ pub fn run_case(plan: &Plan, input: CaseInput, start: InitialState, continued: b
         input,
         result,
         census,
+        branches: None,
         wall_ms: t.elapsed().as_secs_f64() * 1e3,
     }
 }
@@ -127,10 +142,32 @@ pub fn run_batch(plan: &Plan, batch: &Batch) -> Vec<CaseRow> {
             depths,
         } => {
             let mut state: Option<InitialState> = None;
+            // Global continuation of the census: the previous depth's
+            // attractors (their end states) and their branch ids.
+            let mut seeds: Vec<BitState> = Vec::new();
+            let mut seed_branches: Vec<u64> = Vec::new();
             let mut rows = Vec::with_capacity(depths.len());
             for (k, &i) in warmup.iter().chain(depths).enumerate() {
                 let input = plan.case(plan.depth_case_id(*direction, i));
-                let row = run_case(plan, input, state.unwrap_or(first), state.is_some());
+                let id = input.id;
+                let mut row =
+                    run_case_seeded(plan, input, state.unwrap_or(first), state.is_some(), &seeds);
+                if let Some(c) = &row.census {
+                    let branches: Vec<u64> = c
+                        .attractors
+                        .iter()
+                        .map(|a| match a.from_seed {
+                            Some(j) => seed_branches[j],
+                            None => id * 64 + u64::from(a.id),
+                        })
+                        .collect();
+                    seeds = c.attractors.iter().map(|a| a.summary.final_state).collect();
+                    seed_branches.clone_from(&branches);
+                    row.branches = Some(branches);
+                } else {
+                    seeds.clear();
+                    seed_branches.clear();
+                }
                 // A failed case restarts the chain from the initial state.
                 state = row
                     .result
