@@ -1315,3 +1315,60 @@ rpm = 120.0
     assert_eq!(seeded[..2], [false, false]);
     assert!(seeded[2..].iter().all(|s| *s));
 }
+
+#[test]
+fn calibration_labels_can_claim_that_a_regime_exists_or_is_the_only_one() {
+    // At 1800 m, 120 rpm, 10 klbf stick-slip and smooth rotation coexist:
+    // "stick-slip exists here" holds, "only normal here" fails, whatever
+    // the (narrow) box.
+    let d = tmp("claims");
+    let spec = r#"
+name = "claims"
+samples = 2
+refine_best = 0
+friction_laws = ["stribeck_floor"]
+[census]
+random_starts = 2
+[[bound]]
+param = "formation.s0_m"
+min = 1.0e-5
+max = 1.1e-5
+[[label]]
+name = "exists"
+depth_m = 1800.0
+rpm = 120.0
+wob_klbf = 10.0
+k_c_n_per_m = 1.09e7
+regime = "stick_slip"
+claim = "exists"
+[[label]]
+name = "only"
+depth_m = 1800.0
+rpm = 120.0
+wob_klbf = 10.0
+k_c_n_per_m = 1.09e7
+regime = "normal"
+claim = "only"
+"#;
+    write_spec(&d, "c.toml", spec);
+    ok(&["calibrate", "c.toml", "--out", "out"], &d);
+    let labels = read(&d.join("out/labels.parquet"));
+    let matched: Vec<Option<bool>> = labels
+        .column("match")
+        .unwrap()
+        .bool()
+        .unwrap()
+        .iter()
+        .collect();
+    assert_eq!(matched, vec![Some(true), Some(false)]);
+    assert_eq!(strs(&labels, "claim"), vec!["exists", "only"]);
+    // A claim on the attractors needs the settled window.
+    write_spec(
+        &d,
+        "f.toml",
+        &spec.replace("[census]", "[window]\nmode = \"fixed\"\n[census]"),
+    );
+    let o = run(&["calibrate", "f.toml", "--out", "f"], &d);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("settled window"));
+}

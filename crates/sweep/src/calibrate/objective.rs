@@ -1,12 +1,13 @@
 //! The objective of a calibration: mismatched labels plus a soft margin.
 
 use anyhow::Result;
+use drillsweep_model::census::{Attractor, census};
 use drillsweep_model::params::FrictionLaw;
 use drillsweep_model::reference::with_operating_point;
 use drillsweep_model::units::{klbf_to_n, rpm_to_rad_s};
 use drillsweep_model::{Case, Params, Regime, Summary, simulate};
 
-use crate::calibrate::spec::{CalibrationSpec, Label};
+use crate::calibrate::spec::{CalibrationSpec, Claim, Label};
 use crate::input::params_io::{from_table, set_path};
 
 /// A calibration problem: the box, the base parameters and the labels.
@@ -22,10 +23,13 @@ pub struct Problem {
 /// The outcome of one labelled case.
 #[derive(Debug, Clone)]
 pub struct LabelResult {
-    /// The summary, or why the case failed.
+    /// The summary (for a census claim: of the attractor that decides it),
+    /// or why the case failed.
     pub summary: std::result::Result<Summary, String>,
     /// The wanted regime.
     pub want: Regime,
+    /// Whether the label's claim holds.
+    pub matched: bool,
 }
 
 /// The objective at one point of the box.
@@ -71,6 +75,57 @@ impl Problem {
         Ok(p)
     }
 
+    /// One label's outcome: its case from the spec's start, or (for a
+    /// claim on the attractors) its census, summarised by the attractor
+    /// that decides the claim.
+    fn outcome(&self, case: &Case, claim: Claim, want: Regime) -> LabelResult {
+        let from_start = || {
+            let summary = simulate(case, None).map_err(|e| e.to_string());
+            let matched = summary.as_ref().is_ok_and(|s| s.regime == want);
+            LabelResult {
+                summary,
+                want,
+                matched,
+            }
+        };
+        if claim == Claim::FromStart {
+            return from_start();
+        }
+        match census(case, &self.spec.census) {
+            Err(e) => LabelResult {
+                summary: Err(e.to_string()),
+                want,
+                matched: false,
+            },
+            Ok(c) => {
+                let has = |a: &Attractor| a.summary.regime == want;
+                let (matched, decisive) = match claim {
+                    Claim::Exists => (
+                        c.attractors.iter().any(has),
+                        c.attractors
+                            .iter()
+                            .find(|a| has(a))
+                            .or(c.attractors.first()),
+                    ),
+                    _ => (
+                        !c.attractors.is_empty() && c.attractors.iter().all(has),
+                        c.attractors
+                            .iter()
+                            .find(|a| !has(a))
+                            .or(c.attractors.first()),
+                    ),
+                };
+                LabelResult {
+                    summary: decisive
+                        .map(|a| a.summary.clone())
+                        .ok_or_else(|| "the census found no attractor".to_owned()),
+                    want,
+                    matched,
+                }
+            }
+        }
+    }
+
     /// Simulates every label at a point of the unit cube.
     pub fn evaluate(&self, law: FrictionLaw, u: &[f64]) -> Eval {
         let p = match self.params(law, u) {
@@ -102,10 +157,7 @@ impl Problem {
                     solver: self.spec.solver.clone(),
                     criteria: self.spec.criteria.clone(),
                 };
-                LabelResult {
-                    summary: simulate(&case, None).map_err(|e| e.to_string()),
-                    want: *want,
-                }
+                self.outcome(&case, l.claim, *want)
             })
             .collect();
         let mut mismatches = 0;
@@ -117,7 +169,7 @@ impl Problem {
                     soft += 1.0;
                 }
                 Ok(s) => {
-                    if s.regime != r.want {
+                    if !r.matched {
                         mismatches += 1;
                     }
                     let omega = rpm_to_rad_s(l.rpm);

@@ -73,9 +73,11 @@ pub(crate) fn print(
     for (r, (l, _)) in best.eval.results.iter().zip(&problem.labels) {
         match &r.summary {
             Ok(s) => println!(
-                "  {:<20} want {:<26} got {:<26} stick {:.3} bounce {:.3} min speed {:.2e} rad/s min gap {:.2e} m",
+                "  {:<20} want {:<26} ({}) {} {:<26} stick {:.3} bounce {:.3} min speed {:.2e} rad/s min gap {:.2e} m",
                 l.name,
                 r.want.as_str(),
+                name_of(&l.claim),
+                if r.matched { "holds:" } else { "fails:" },
                 s.regime.as_str(),
                 s.stick_fraction,
                 s.bounce_fraction,
@@ -111,12 +113,11 @@ fn labels_frame(p: &Problem, e: &Eval) -> Result<DataFrame> {
             column_of("f_b_n", labels(), |l| klbf_to_n(l.wob_klbf)),
             column_of("k_c_n_per_m", labels(), |l| l.k_c_n_per_m),
             column_of("label", &p.labels, |l| l.1.as_str().to_owned()),
+            column_of("claim", labels(), |l| name_of(&l.claim)),
             column_of("predicted", summaries(), |x| {
                 x.map(|s| s.regime.as_str().to_owned())
             }),
-            column_of("match", &e.results, |r| {
-                r.summary.as_ref().is_ok_and(|s| s.regime == r.want)
-            }),
+            column_of("match", &e.results, |r| r.matched),
             Column::new("stick_fraction".into(), s(&|s| s.stick_fraction)),
             Column::new("bounce_fraction".into(), s(&|s| s.bounce_fraction)),
             Column::new("bit_speed_min_rad_s".into(), s(&|s| s.bit_speed_min_rad_s)),

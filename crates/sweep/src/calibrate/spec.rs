@@ -6,7 +6,7 @@ use std::path::Path;
 use anyhow::{Context, Result, bail};
 use drillsweep_model::params::FrictionLaw;
 use drillsweep_model::reference::PAPER_POINTS;
-use drillsweep_model::{Criteria, Regime, SolverOptions};
+use drillsweep_model::{CensusOptions, Criteria, Regime, SolverOptions, WindowMode};
 use serde::{Deserialize, Serialize};
 
 use crate::input::params_io::default_at;
@@ -58,6 +58,30 @@ pub struct CalibrationSpec {
     /// with the regime the rig reported there.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub labels_from_well: Option<WellLabels>,
+    /// The census run for labels that claim `exists` or `only` (default:
+    /// 4 random starts, seed 1).
+    #[serde(default = "default_census")]
+    pub census: CensusOptions,
+}
+
+fn default_census() -> CensusOptions {
+    CensusOptions {
+        random_starts: 4,
+        ..CensusOptions::default()
+    }
+}
+
+/// What a label says of its case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Claim {
+    /// The spec's start (from rest by default) gives this regime.
+    #[default]
+    FromStart,
+    /// This regime exists here: some attractor of the case's census has it.
+    Exists,
+    /// Only this regime here: every attractor of the census has it.
+    Only,
 }
 
 fn default_seed() -> u64 {
@@ -141,6 +165,7 @@ fn well_labels(w: &WellLabels, base: &Path) -> Result<Vec<Label>> {
                 k_c_n_per_m: pt.k_c_n_per_m.unwrap_or(f64::NAN),
                 lithology: pt.lithology.clone(),
                 regime: regime.as_str().to_owned(),
+                claim: Claim::FromStart,
             });
         }
     }
@@ -172,6 +197,9 @@ pub struct Label {
     pub lithology: String,
     /// Reported regime.
     pub regime: String,
+    /// What the label claims (`from_start`, `exists` or `only`).
+    #[serde(default)]
+    pub claim: Claim,
 }
 
 fn paper_labels() -> Vec<Label> {
@@ -185,6 +213,7 @@ fn paper_labels() -> Vec<Label> {
             k_c_n_per_m: p.k_c_n_per_m,
             lithology: p.lithology.to_owned(),
             regime: p.published.as_str().to_owned(),
+            claim: Claim::FromStart,
         })
         .collect()
 }
@@ -206,6 +235,14 @@ impl CalibrationSpec {
         }
         spec.check_bounds()
             .with_context(|| format!("{}", path.display()))?;
+        if spec.label.iter().any(|l| l.claim != Claim::FromStart)
+            && spec.window.mode() != WindowMode::Settled
+        {
+            bail!(
+                "{}: labels that claim `exists` or `only` need the settled window (a census)",
+                path.display()
+            );
+        }
         let labels = spec
             .label
             .iter()
