@@ -138,8 +138,9 @@ fn refine(problem: &Problem, draws: &[Draw]) -> Result<Best> {
     let mut order: Vec<&Draw> = draws.iter().collect();
     order.sort_by(|a, b| a.eval.objective.total_cmp(&b.eval.objective));
     // The best draw, unless a refinement beats it (refine_best may be 0).
-    let mut best: Option<(FrictionLaw, Vec<f64>, f64)> =
-        order.first().map(|d| (d.law, d.u.clone(), d.eval.objective));
+    let mut best: Option<(FrictionLaw, Vec<f64>, f64)> = order
+        .first()
+        .map(|d| (d.law, d.u.clone(), d.eval.objective));
     for d in order.iter().take(spec.refine_best) {
         let f = |u: &[f64]| problem.evaluate(d.law, u).objective;
         let (u, v) = nelder_mead(&f, &d.u, 0.08, spec.refine_evaluations);
