@@ -63,7 +63,7 @@ pub const SAME_SPEED: f64 = 0.02;
 
 /// Largest difference of the extremes of the x maxima of one attractor, as a
 /// fraction of the static penetration.
-pub const SAME_X: f64 = 0.02;
+pub const SAME_X: f64 = 0.05;
 
 /// Settings of a census.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
