@@ -446,23 +446,55 @@ enum FileKind {
 
 fn write_parquet_as(path: &Path, df: &mut DataFrame, kind: FileKind) -> Result<()> {
     let tmp = tmp_path(path);
-    let f = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    // Buffered: the encoder writes in many small pieces.
-    let mut bw = BufWriter::new(f.try_clone()?);
-    let w = match kind {
-        FileKind::Output => writer(&mut bw),
-        FileKind::Chunk => writer(&mut bw).with_compression(ParquetCompression::Uncompressed),
-    };
-    w.finish(df)
-        .map_err(anyhow::Error::from)
-        .with_context(|| format!("cannot write {}", tmp.display()))?;
-    bw.flush()
-        .with_context(|| format!("cannot write {}", tmp.display()))?;
-    if kind == FileKind::Output {
-        f.sync_all()?;
+    atomically(&tmp, path, || {
+        let f = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        // Buffered: the encoder writes in many small pieces.
+        let mut bw = BufWriter::new(
+            f.try_clone()
+                .with_context(|| format!("cannot write {}", tmp.display()))?,
+        );
+        let w = match kind {
+            FileKind::Output => writer(&mut bw),
+            FileKind::Chunk => writer(&mut bw).with_compression(ParquetCompression::Uncompressed),
+        };
+        w.finish(df)
+            .map_err(encoder_error)
+            .with_context(|| format!("cannot write {}", tmp.display()))?;
+        bw.flush()
+            .with_context(|| format!("cannot write {}", tmp.display()))?;
+        if kind == FileKind::Output {
+            f.sync_all()
+                .with_context(|| format!("cannot write {}", tmp.display()))?;
+        }
+        Ok(())
+    })
+}
+
+/// Runs `write` (which writes `tmp`) and renames `tmp` to `path`; on any
+/// error the temporary file is removed, so that a full disk or a failed
+/// encoder leaves nothing behind.
+fn atomically<T>(tmp: &Path, path: &Path, write: impl FnOnce() -> Result<T>) -> Result<T> {
+    let r = write().and_then(|v| {
+        std::fs::rename(tmp, path)
+            .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))?;
+        Ok(v)
+    });
+    if r.is_err() {
+        std::fs::remove_file(tmp).ok();
     }
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename to {}", path.display()))?;
-    Ok(())
+    r
+}
+
+/// A Parquet encoder error: the encoder reports a failed write (a full
+/// disk among them) as a thrift transport error, so say what it means.
+fn encoder_error(e: PolarsError) -> anyhow::Error {
+    let text = e.to_string();
+    let err = anyhow::Error::from(e);
+    if text.contains("thrift") || text.contains("transport") {
+        err.context("the Parquet encoder could not write the file (a full disk or a lost file system shows this way)")
+    } else {
+        err
+    }
 }
 
 /// Whether `path` is a complete Parquet file (its footer reads).
@@ -498,46 +530,61 @@ pub fn concat_parquet(
     mut inspect: impl FnMut(&DataFrame) -> Result<()>,
 ) -> Result<usize> {
     let tmp = tmp_path(out);
-    let f = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    let mut bw = BufWriter::new(f.try_clone()?);
-    let mut rows = 0;
-    {
-        // The inputs have the schema of `empty` (the same frame builder).
-        let mut batched = writer(&mut bw).batched(empty.schema())?;
-        let mut buf: Option<DataFrame> = None;
-        let mut flush = |buf: &mut Option<DataFrame>| -> Result<()> {
-            if let Some(mut b) = buf.take() {
-                b.rechunk_mut();
-                batched.write_batch(&b)?;
-            }
-            Ok(())
-        };
-        // Read (and decompress) a few inputs at a time on the worker
-        // threads; append them in order. Memory stays a few chunks deep.
-        let frames = inputs.chunks(CONCAT_READ_AHEAD).flat_map(|group| {
-            let read: Vec<Result<DataFrame>> = group.par_iter().map(|p| read_parquet(p)).collect();
-            read
-        });
-        for df in frames {
-            let df = df?;
-            inspect(&df)?;
-            rows += df.height();
-            match buf.as_mut() {
-                None => buf = Some(df),
-                Some(b) => {
-                    b.vstack_mut_owned(df)?;
+    atomically(&tmp, out, || {
+        let f = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        let mut bw = BufWriter::new(
+            f.try_clone()
+                .with_context(|| format!("cannot write {}", tmp.display()))?,
+        );
+        let mut rows = 0;
+        {
+            // The inputs have the schema of `empty` (the same frame builder).
+            let mut batched = writer(&mut bw)
+                .batched(empty.schema())
+                .map_err(encoder_error)
+                .with_context(|| format!("cannot write {}", tmp.display()))?;
+            let mut buf: Option<DataFrame> = None;
+            let mut flush = |buf: &mut Option<DataFrame>| -> Result<()> {
+                if let Some(mut b) = buf.take() {
+                    b.rechunk_mut();
+                    batched
+                        .write_batch(&b)
+                        .map_err(encoder_error)
+                        .with_context(|| format!("cannot write {}", tmp.display()))?;
+                }
+                Ok(())
+            };
+            // Read (and decompress) a few inputs at a time on the worker
+            // threads; append them in order. Memory stays a few chunks deep.
+            let frames = inputs.chunks(CONCAT_READ_AHEAD).flat_map(|group| {
+                let read: Vec<Result<DataFrame>> =
+                    group.par_iter().map(|p| read_parquet(p)).collect();
+                read
+            });
+            for df in frames {
+                let df = df?;
+                inspect(&df)?;
+                rows += df.height();
+                match buf.as_mut() {
+                    None => buf = Some(df),
+                    Some(b) => {
+                        b.vstack_mut_owned(df)?;
+                    }
+                }
+                if buf.as_ref().is_some_and(|b| b.height() >= ROW_GROUP_ROWS) {
+                    flush(&mut buf)?;
                 }
             }
-            if buf.as_ref().is_some_and(|b| b.height() >= ROW_GROUP_ROWS) {
-                flush(&mut buf)?;
-            }
+            flush(&mut buf)?;
+            batched
+                .finish()
+                .map_err(encoder_error)
+                .with_context(|| format!("cannot write {}", tmp.display()))?;
         }
-        flush(&mut buf)?;
-        batched.finish()?;
-    }
-    bw.flush()
-        .with_context(|| format!("cannot write {}", tmp.display()))?;
-    f.sync_all()?;
-    std::fs::rename(&tmp, out).with_context(|| format!("cannot rename to {}", out.display()))?;
-    Ok(rows)
+        bw.flush()
+            .with_context(|| format!("cannot write {}", tmp.display()))?;
+        f.sync_all()
+            .with_context(|| format!("cannot write {}", tmp.display()))?;
+        Ok(rows)
+    })
 }
