@@ -1059,16 +1059,12 @@ fn a_messy_log_imports_with_its_problems_counted() {
 }
 
 #[test]
+#[cfg_attr(
+    not(volve_data),
+    ignore = "the Volve logs (../shared/data/volve-usrop beside the repository) are absent"
+)]
 fn volve_logs_import_and_sweep_where_the_data_is_present() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let shared = root.join("../shared/data/volve-usrop");
-    if !shared.join("usrop-A5-F5.csv").exists() {
-        eprintln!(
-            "skipped: {} not found (the Volve logs live outside the repository)",
-            shared.display()
-        );
-        return;
-    }
     let d = tmp("volve");
     for (spec, from, to) in [
         ("sweeps/volve-f5.toml", "3000", "3010"),
