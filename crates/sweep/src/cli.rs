@@ -12,7 +12,7 @@ use serde_json::json;
 
 use crate::input::axis::DEFAULT_MAX_CASES;
 use crate::input::params_io::{build_params, parse_name, resolve_key};
-use crate::input::spec::{QuickGrid, StartSpec, SweepSpec, WindowSpec};
+use crate::input::spec::{MAX_CENSUS_STARTS, QuickGrid, StartSpec, SweepSpec, WindowSpec};
 use crate::output::plot::{self, Units};
 use crate::run::exec::RunOptions;
 use crate::run::plan::Plan;
@@ -359,6 +359,13 @@ impl SimFlags {
             transient_s: self.transient_s,
             ..WindowSpec::default()
         };
+        if w.mode() == WindowMode::Fixed
+            && (self.max_duration_s.is_some() || self.settle_tolerance.is_some())
+        {
+            bail!(
+                "--max-duration-s and --settle-tolerance set the settled window; the fixed one is set by --duration-s and --transient-s"
+            );
+        }
         if let Some(m) = self.max_duration_s {
             w.settle.max_duration_s = m;
         }
@@ -366,6 +373,11 @@ impl SimFlags {
             w.settle.tolerance = t;
         }
         w.check()?;
+        if let Some(n) = self.census {
+            if n > MAX_CENSUS_STARTS {
+                bail!("--census {n}: expected at most {MAX_CENSUS_STARTS} random starts");
+            }
+        }
         Ok(w)
     }
 }

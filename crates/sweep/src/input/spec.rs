@@ -257,6 +257,9 @@ fn default_chunk() -> usize {
     DEFAULT_CHUNK_CASES
 }
 
+/// Most random starts a census accepts (a guard against typos).
+pub const MAX_CENSUS_STARTS: u32 = 4096;
+
 /// Largest number of depths a depth sweep accepts (per direction).
 pub const MAX_DEPTHS: u64 = 1_000_000;
 
