@@ -374,6 +374,19 @@ where
             }
         }
         chart.draw_series(rects).map_err(drawing_error)?;
+        // Thin white cell edges, so that a split cell reads as one cell.
+        let edge = WHITE.stroke_width(1);
+        chart
+            .draw_series(
+                xe.iter()
+                    .map(|&x| PathElement::new(vec![(x, ye[0]), (x, ye[ye.len() - 1])], edge))
+                    .chain(
+                        ye.iter().map(|&y| {
+                            PathElement::new(vec![(xe[0], y), (xe[xe.len() - 1], y)], edge)
+                        }),
+                    ),
+            )
+            .map_err(drawing_error)?;
         // The stability boundary: the shared edges of neighbouring cells
         // where steady rotation is stable on one side only.
         let mut lines = Vec::new();
