@@ -44,7 +44,7 @@ STICK_W = 4e-4
 
 def drillsweep(depth, rpm, klbf, kc):
     args = [str(BIN), "simulate", "--depth-m", str(depth), "--rpm", str(rpm), "--wob-klbf", str(klbf),
-            "--kc-n-per-m", str(kc), "--json", "--no-plot", "--duration-s", str(DURATION),
+            "--kc-n-per-m", str(kc), "--json", "--no-plot", "--window", "fixed", "--duration-s", str(DURATION),
             "--transient-s", str(TRANSIENT)] + ([] if RTOL is None else ["--rtol", RTOL])
     best, out = math.inf, None
     for _ in range(5):
@@ -78,7 +78,8 @@ class Model:
         self.rf = 2.0 / 3.0 * bit["radius_m"]
         self.rc = br["zeta"] * math.sqrt(bit["radius_m"] * dc)
         self.eps, self.tau, self.mue, self.mud = sm["eps_s_per_rad"], sm["tau_s_per_rad"], br["mu_e"], br["mu_d"]
-        assert p["laws"] == {"friction": "stribeck_floor", "contact": "c1_blend", "cutting": "regularised", "depth_of_cut": "rop_eq8"}
+        assert p["laws"] == {"friction": "stribeck_floor", "contact": "c1_blend", "cutting": "regularised",
+                             "depth_of_cut": "rop_eq8", "torsional_damping": "absolute"}
 
     def parts(self, t, y):
         x, v, th, w = y
