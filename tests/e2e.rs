@@ -451,7 +451,8 @@ fn a_run_killed_in_its_final_write_is_complete_and_clean() {
             .equals_missing(&without_wall(&d.join("whole/cases.parquet")))
     );
     // Another shard cannot resume into a finished shard's folder.
-    let o = run(
+    refused(
+        &d,
         &[
             "run",
             "g.toml",
@@ -463,10 +464,8 @@ fn a_run_killed_in_its_final_write_is_complete_and_clean() {
             "--quiet",
             "--no-plot",
         ],
-        &d,
+        &["finished shard 0/1"],
     );
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("finished shard 0/1"));
 }
 
 /// One bad input: the arguments, and what the message must name.
@@ -550,22 +549,11 @@ fn bad_input_is_refused_before_the_run_with_a_message_naming_it() {
     for c in cases {
         let mut args: Vec<&str> = G.to_vec();
         args.extend_from_slice(c.args);
-        let o = run(&args, &d);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(
-            o.status.code(),
-            Some(2),
-            "{:?} gave {:?}: {err}",
-            c.args,
-            o.status
-        );
-        assert!(!err.contains("panicked"), "{err}");
-        for n in c.needles {
-            assert!(err.contains(n), "{:?}: message {err:?} lacks {n:?}", c.args);
-        }
+        refused(&d, &args, c.needles);
         assert!(!d.join("g/cases.parquet").exists(), "{:?} ran", c.args);
     }
-    let o = run(
+    refused(
+        &d,
         &[
             "simulate",
             "--record-dt-s",
@@ -573,10 +561,8 @@ fn bad_input_is_refused_before_the_run_with_a_message_naming_it() {
             "--trajectory",
             "t.parquet",
         ],
-        &d,
+        &["--record-dt-s"],
     );
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--record-dt-s"));
     // Specs: a depth sweep without a case limit, a criterion that can
     // never fire, a solver setting that fails every case, overlapping
     // intervals, a depth the string cannot reach.
@@ -604,9 +590,11 @@ fn merges_refuse_missing_shards_and_occupied_folders() {
         let shard = format!("{k}/3");
         sweep(&d, "g.toml", &format!("s{k}"), &["--shard", &shard]);
     }
-    let o = run(&["merge", "s0", "s2", "--out", "m", "--no-plot"], &d);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("shards 1/3 of the sweep are missing"));
+    refused(
+        &d,
+        &["merge", "s0", "s2", "--out", "m", "--no-plot"],
+        &["shards 1/3 of the sweep are missing"],
+    );
     ok(
         &["merge", "s0", "s2", "--out", "m", "--no-plot", "--partial"],
         &d,
@@ -614,9 +602,11 @@ fn merges_refuse_missing_shards_and_occupied_folders() {
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("m/manifest.json")).unwrap()).unwrap();
     assert_eq!(m["status"], "partial");
-    let o = run(&["merge", "s0", "s1", "s2", "--out", "m", "--no-plot"], &d);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
+    refused(
+        &d,
+        &["merge", "s0", "s1", "s2", "--out", "m", "--no-plot"],
+        &["--force"],
+    );
     ok(
         &[
             "merge",
@@ -661,6 +651,23 @@ fn logs_from_spreadsheets_read_with_a_byte_order_mark_or_latin1() {
             without_wall(&d.join(format!("{out}/cases.parquet"))).equals_missing(&want),
             "{file}"
         );
+    }
+}
+
+/// Runs `args` in `d`, which must be refused as bad input (exit 2, no
+/// panic) with a message holding every needle.
+fn refused(d: &Path, args: &[&str], needles: &[&str]) {
+    let o = run(args, d);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{args:?} gave {:?}: {err}",
+        o.status
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: message {err:?} lacks {n:?}");
     }
 }
 
@@ -1364,7 +1371,9 @@ claim = "only"
         "f.toml",
         &spec.replace("[census]", "[window]\nmode = \"fixed\"\n[census]"),
     );
-    let o = run(&["calibrate", "f.toml", "--out", "f"], &d);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("settled window"));
+    refused(
+        &d,
+        &["calibrate", "f.toml", "--out", "f"],
+        &["settled window"],
+    );
 }
