@@ -11,8 +11,10 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use drillsweep_model::reference::PAPER_POINTS;
+use drillsweep_model::census::{CensusOptions, census};
+use drillsweep_model::reference::{PAPER_POINTS, with_operating_point};
 use drillsweep_model::simulate::initial_state;
+use drillsweep_model::stability::rotation_stability;
 use drillsweep_model::{Case, DrillString, InitialState, Method, Params, Window, simulate};
 
 fn short() -> bool {
@@ -55,9 +57,11 @@ fn cases(c: &mut Criterion) {
         for method in [Method::Auto, Method::Rodas4, Method::Dopri5, Method::Dop853] {
             let mut case = Case::new(pt.apply(&Params::default()), InitialState::Rest);
             case.solver.method = method;
-            if short() {
-                case.window = Window::fixed(20.0, 10.0);
-            }
+            case.window = if short() {
+                Window::fixed(20.0, 10.0)
+            } else {
+                Window::paper()
+            };
             // The work behind the time, printed once per benchmark.
             let st = simulate(&case, None).unwrap().stats;
             eprintln!(
@@ -72,5 +76,47 @@ fn cases(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, rhs, cases);
+/// The code paths of the settled window and the census: settling
+/// detection (from rest and from a rotating start), the Newton shooting of
+/// steady rotation with its Floquet multipliers, and a small census.
+fn settled(c: &mut Criterion) {
+    let mut g = c.benchmark_group("settled");
+    if short() {
+        g.sample_size(10)
+            .measurement_time(Duration::from_secs(2))
+            .warm_up_time(Duration::from_millis(300));
+    } else {
+        g.sample_size(20);
+    }
+    let p = PAPER_POINTS[0].apply(&Params::default());
+    for start in [InitialState::Rest, InitialState::Rotating] {
+        let case = Case::new(p.clone(), start);
+        let s = simulate(&case, None).unwrap();
+        eprintln!(
+            "settled 1500 m from {start:?}: {} at {:?} s, {} steps",
+            s.settling.kind.name(),
+            s.settling.settle_time_s,
+            s.stats.steps
+        );
+        g.bench_function(format!("normal_1500m/{start:?}"), |b| {
+            b.iter(|| simulate(black_box(&case), None).unwrap())
+        });
+    }
+    g.bench_function("rotation_stability/normal_1500m", |b| {
+        b.iter(|| rotation_stability(black_box(&p), 4e-4).unwrap())
+    });
+    let low = with_operating_point(&Params::default(), 1800.0, 25.0, 10.0, 1.09e7, "shale");
+    let case = Case::new(low, InitialState::Rest);
+    let opts = CensusOptions {
+        random_starts: 4,
+        seed: 1,
+        early_stop: true,
+    };
+    g.bench_function("census_4/stick_slip_25rpm", |b| {
+        b.iter(|| census(black_box(&case), &opts).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, rhs, cases, settled);
 criterion_main!(benches);
