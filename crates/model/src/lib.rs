@@ -35,7 +35,9 @@ pub use integrate::{Method, SolveError, SolverOptions, SolverStats};
 pub use observe::{Criteria, Recorder, Regime, Sample};
 pub use params::{ParamError, Params};
 pub use settle::{AttractorKind, Settle, Settling, WindowMode};
-pub use simulate::{BitState, Case, InitialState, SimError, Summary, Window, simulate};
+pub use simulate::{
+    BitState, Case, InitialState, SimError, Summary, Window, simulate, simulate_continued,
+};
 pub use stability::RotationStability;
 pub use string::StringProperties;
 pub use system::DrillString;

@@ -162,6 +162,11 @@ pub struct Summary {
     /// The steady-rotation solution and its Floquet stability (None where
     /// Newton shooting finds no smooth rotation).
     pub rotation: Option<RotationStability>,
+    /// Scaled section points on the attractor of a motion without a period
+    /// (settled window; empty otherwise): what a continued depth compares
+    /// itself with ([`simulate_continued`]).
+    #[serde(skip)]
+    pub section: Vec<[f64; 3]>,
 }
 
 /// The largest step for a case: a fraction of its shortest period.
@@ -230,7 +235,15 @@ pub fn simulate(case: &Case, recorder: Option<&mut Recorder>) -> Result<Summary,
     let (obs, settling, y_end, t_end) = match case.window.mode {
         WindowMode::Fixed => run.fixed(y0, &mut rec, &mut stats)?,
         WindowMode::Settled => match run.settled(y0, &mut rec, &mut stats, Vec::new())? {
-            Settled::Done(r, _) => *r,
+            Settled::Done(r, points) => {
+                let (obs, settling, y, t) = *r;
+                let rotation = rotation_stability(p, case.criteria.stick_speed_rad_s);
+                let mut s = finish(&sys, p, &obs, stats, y, t, settling, rotation);
+                if !settling.kind.is_settled() || settling.period_s.is_none() {
+                    s.section = points;
+                }
+                return Ok(s);
+            }
             Settled::Known { .. } => unreachable!("no known attractors were given"),
         },
     };
@@ -238,6 +251,84 @@ pub fn simulate(case: &Case, recorder: Option<&mut Recorder>) -> Result<Summary,
     Ok(finish(
         &sys, p, &obs, stats, y_end, t_end, settling, rotation,
     ))
+}
+
+/// [`simulate`] for a depth continued from the previous one (its start is
+/// the previous final state) that ended on an attractor without a period
+/// (a torus or a chaotic attractor, whose recognition takes long): where
+/// this depth's section points come within the radius of the previous
+/// depth's attractor ([`crate::settle::KnownAttractor`]) for three returns
+/// in a row, the motion is taken as continued on that attractor: its kind
+/// is the previous one's, its summary is the [`Settle::chaos_test_s`] that
+/// follows (without the Lyapunov test's second trajectory:
+/// `lyapunov_per_s` is left out), and its own section points are kept for
+/// the next depth. Otherwise, or after any other previous attractor, as
+/// [`simulate`].
+pub fn simulate_continued(case: &Case, previous: &Summary) -> Result<Summary, SimError> {
+    let prev_kind = previous.settling.kind;
+    let continuable = matches!(
+        prev_kind,
+        AttractorKind::QuasiPeriodic | AttractorKind::Chaotic
+    ) && !previous.section.is_empty();
+    if case.window.mode != WindowMode::Settled || !continuable {
+        return simulate(case, None);
+    }
+    let (sys, y0) = compile(case)?;
+    let p = &case.params;
+    let run = Run::new(&sys, case);
+    let mut stats = SolverStats::default();
+    let mut rec = MaybeRecord(None);
+    let known = vec![KnownAttractor::new(previous.section.clone())];
+    let rotation = rotation_stability(p, case.criteria.stick_speed_rad_s);
+    match run.settled(y0, &mut rec, &mut stats, known)? {
+        Settled::Done(r, points) => {
+            let (obs, settling, y, t) = *r;
+            let mut s = finish(&sys, p, &obs, stats, y, t, settling, rotation);
+            if settling.period_s.is_none() {
+                s.section = points;
+            }
+            Ok(s)
+        }
+        Settled::Known {
+            at_s,
+            t,
+            y,
+            returns,
+            ..
+        } => {
+            let st = case.window.settle;
+            let mut obs = run.observer(t);
+            // A section observer that never stops: it only collects this
+            // depth's points on the attractor.
+            let mut section = SectionObserver::new(
+                &sys,
+                &Settle {
+                    tolerance: 0.0,
+                    ..st
+                },
+                t,
+            );
+            let (t_end, y_end) = run.integrate(
+                t,
+                y,
+                t + st.chaos_test_s,
+                &mut (&mut obs, &mut section),
+                &mut stats,
+            )?;
+            let settling = Settling {
+                kind: prev_kind,
+                settle_time_s: Some(at_s),
+                period_s: None,
+                returns,
+                lyapunov_per_s: None,
+                window_from_s: t,
+                window_to_s: t_end,
+            };
+            let mut s = finish(&sys, p, &obs, stats, y_end, t_end, settling, rotation);
+            s.section = section.attractor_points(None);
+            Ok(s)
+        }
+    }
 }
 
 /// How a start of a census ended.
@@ -268,7 +359,9 @@ pub fn simulate_start(case: &Case, known: Vec<KnownAttractor>) -> Result<StartOu
     let mut stats = SolverStats::default();
     let mut rec = MaybeRecord(None);
     Ok(match run.settled(y0, &mut rec, &mut stats, known)? {
-        Settled::Known { attractor, at_s } => StartOutcome::Known {
+        Settled::Known {
+            attractor, at_s, ..
+        } => StartOutcome::Known {
             attractor,
             at_s,
             stats,
@@ -287,8 +380,14 @@ pub fn simulate_start(case: &Case, known: Vec<KnownAttractor>) -> Result<StartOu
 enum Settled {
     /// Summarised, with the section points on the attractor.
     Done(Box<RunResult>, Vec<[f64; 3]>),
-    /// Near a known attractor.
-    Known { attractor: usize, at_s: f64 },
+    /// Near a known attractor, at `(t, y)` after `returns` section returns.
+    Known {
+        attractor: usize,
+        at_s: f64,
+        t: f64,
+        y: State,
+        returns: u64,
+    },
 }
 
 /// A checked case's system (with its start's table angle) and initial
@@ -405,7 +504,13 @@ impl<'a> Run<'a> {
                 Some(forcing_s),
             ),
             Some(Verdict::Known { attractor, at_s }) => {
-                return Ok(Settled::Known { attractor, at_s });
+                return Ok(Settled::Known {
+                    attractor,
+                    at_s,
+                    t: t1,
+                    y: y1,
+                    returns,
+                });
             }
             Some(Verdict::Stationary { at_s }) => {
                 let r = self.irregular(t1, y1, Some(at_s), returns, rec, stats)?;
@@ -596,5 +701,6 @@ fn finish(
         },
         settling,
         rotation,
+        section: Vec::new(),
     }
 }

@@ -497,3 +497,35 @@ const PINNED_WORK: [(&str, [u64; 4]); 6] = [
     ("stick_slip_reference", [4377, 1111, 49866, 2842]),
     ("bit_bounce_reference", [5496, 4098, 119186, 27]),
 ];
+
+#[test]
+fn a_continued_depth_on_the_previous_torus_is_recognised_at_once() {
+    // The stick-slip reference settles from rest on a thin torus (273 s).
+    // A neighbouring operating point continued from its end state stays on
+    // that torus: recognised within a few returns, the kind carried over,
+    // the regime its own.
+    let p = stick_slip_case();
+    let first = simulate(&Case::new(p.clone(), InitialState::Rest), None).unwrap();
+    assert_eq!(
+        first.settling.kind,
+        drillsweep_model::AttractorKind::QuasiPeriodic
+    );
+    assert!(!first.section.is_empty());
+    let mut q = p.clone();
+    q.operating.depth_m += 1.0;
+    let case = Case::new(q, InitialState::Given(first.final_state));
+    let next = drillsweep_model::simulate_continued(&case, &first).unwrap();
+    assert_eq!(next.settling.kind, first.settling.kind);
+    assert!(
+        next.settling.settle_time_s.unwrap() < 60.0,
+        "{:?}",
+        next.settling
+    );
+    assert_eq!(next.settling.lyapunov_per_s, None);
+    assert_eq!(next.regime, drillsweep_model::Regime::StickSlip);
+    // Against the same case settled on its own: the same regime, and its
+    // stick fraction within 0.01.
+    let alone = simulate(&case, None).unwrap();
+    assert_eq!(alone.regime, next.regime);
+    assert!((alone.stick_fraction - next.stick_fraction).abs() < 0.01);
+}

@@ -8,7 +8,9 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::time::{Instant, SystemTime};
 
 use anyhow::{Context, Result, bail};
-use drillsweep_model::{BitState, Case, Census, InitialState, Summary, census_seeded, simulate};
+use drillsweep_model::{
+    BitState, Case, Census, InitialState, Summary, census_seeded, simulate, simulate_continued,
+};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde_json::{Value, json};
@@ -72,19 +74,21 @@ pub fn check_threads(threads: Option<usize>) -> Result<usize> {
 }
 
 /// Simulates one case, never panicking out: a failure is the row's error.
-pub fn run_case(plan: &Plan, input: CaseInput, start: InitialState, continued: bool) -> CaseRow {
-    run_case_seeded(plan, input, start, continued, &[])
+pub fn run_case(plan: &Plan, input: CaseInput, start: InitialState) -> CaseRow {
+    run_case_seeded(plan, input, start, None, &[])
 }
 
-/// [`run_case`] with census seeds: the end states of the previous depth's
-/// attractors (global continuation).
+/// [`run_case`] along a well: `previous` is the summary of the depth this
+/// one continues from (None: not continued), `seeds` the end states of the
+/// previous depth's census attractors (global continuation).
 pub fn run_case_seeded(
     plan: &Plan,
     input: CaseInput,
     start: InitialState,
-    continued: bool,
+    previous: Option<&Summary>,
     seeds: &[BitState],
 ) -> CaseRow {
+    let continued = previous.is_some();
     let t = Instant::now();
     let result = match &input.problem {
         Some(p) => Err(p.clone()),
@@ -101,7 +105,11 @@ pub fn run_case_seeded(
                 criteria: plan.criteria.clone(),
             };
             let run = || -> Result<(Summary, Option<Census>), String> {
-                let s = simulate(&case, None).map_err(|e| e.to_string())?;
+                let s = match previous {
+                    Some(prev) => simulate_continued(&case, prev),
+                    None => simulate(&case, None),
+                }
+                .map_err(|e| e.to_string())?;
                 let c = match &plan.census {
                     Some(opts) => Some(
                         census_seeded(&case, opts, seeds).map_err(|e| format!("census: {e}"))?,
@@ -134,14 +142,14 @@ pub fn run_batch(plan: &Plan, batch: &Batch) -> Vec<CaseRow> {
     let first = plan.start.initial();
     match batch {
         Batch::Cases(a, b) => (*a..*b)
-            .map(|id| run_case(plan, plan.case(id), first, false))
+            .map(|id| run_case(plan, plan.case(id), first))
             .collect(),
         Batch::Chain {
             direction,
             warmup,
             depths,
         } => {
-            let mut state: Option<InitialState> = None;
+            let mut previous: Option<Summary> = None;
             // Global continuation of the census: the previous depth's
             // attractors (their end states) and their branch ids.
             let mut seeds: Vec<BitState> = Vec::new();
@@ -150,8 +158,10 @@ pub fn run_batch(plan: &Plan, batch: &Batch) -> Vec<CaseRow> {
             for (k, &i) in warmup.iter().chain(depths).enumerate() {
                 let input = plan.case(plan.depth_case_id(*direction, i));
                 let id = input.id;
-                let mut row =
-                    run_case_seeded(plan, input, state.unwrap_or(first), state.is_some(), &seeds);
+                let start = previous
+                    .as_ref()
+                    .map_or(first, |s| InitialState::Given(s.final_state));
+                let mut row = run_case_seeded(plan, input, start, previous.as_ref(), &seeds);
                 if let Some(c) = &row.census {
                     let branches: Vec<u64> = c
                         .attractors
@@ -169,11 +179,7 @@ pub fn run_batch(plan: &Plan, batch: &Batch) -> Vec<CaseRow> {
                     seed_branches.clear();
                 }
                 // A failed case restarts the chain from the initial state.
-                state = row
-                    .result
-                    .as_ref()
-                    .ok()
-                    .map(|s| InitialState::Given(s.final_state));
+                previous = row.result.as_ref().ok().cloned();
                 if k >= warmup.len() {
                     rows.push(row);
                 }
