@@ -5,7 +5,9 @@ The same equations (C1 contact blend, Stribeck friction with a floor,
 regularised cutting torque, eq. 8-9 depth of cut), the same parameters (read
 from `drillsweep simulate --json`), the same tolerances (drillsweep's default
 rtol, or DRILLSWEEP_RTOL, and the same absolute tolerances), integrated with scipy's solve_ivp (LSODA, Radau
-and BDF, the last two with the analytic Jacobian) from rest over 200 s. The
+and BDF, the last two with the analytic Jacobian) from rest over 200 s; the
+time is that of a lean call (no events, no dense output), the summary that
+of the same steps with the x-maximum event. The
 steady-state summaries (150-200 s) are compared with drillsweep's, and the
 time per case is measured in the same run.
 
@@ -126,9 +128,18 @@ def scipy_case(model, y0, method, rtol):
     kw = dict(method=method, rtol=rtol, atol=[1e-10, 1e-9, 1e-8, 1e-7], events=[vmax], dense_output=True)
     if method in ("Radau", "BDF"):
         kw["jac"] = model.jac
-    t0 = time.perf_counter()
+    # Timed: the lean call a careful script makes (no events, no dense
+    # output; they took most of the time: docs/performance.md). The
+    # summary comes from a second call with them, which takes the same
+    # steps (the evaluation counts are checked).
+    lean = {k: v for k, v in kw.items() if k not in ("events", "dense_output")}
+    wall = math.inf
+    for _ in range(2):
+        t0 = time.perf_counter()
+        fast = solve_ivp(model.rhs, (0.0, DURATION), y0, **lean)
+        wall = min(wall, time.perf_counter() - t0)
     sol = solve_ivp(model.rhs, (0.0, DURATION), y0, **kw)
-    wall = time.perf_counter() - t0
+    assert sol.nfev == fast.nfev, "the evented call took other steps"
     ts = np.linspace(TRANSIENT, DURATION, 200_001)
     ys = sol.sol(ts)
     gaps = ys[0] - model.s0 * np.sin(model.nb * (ys[2] + model.w0 * ts))
