@@ -29,14 +29,20 @@
 //! contraction per k returns, and `e = d_0 (1 + rho/(1 - rho))` the
 //! distance left to the fixed point of the k-th return map (a geometric
 //! tail). The motion is settled on a period-k orbit, for the smallest such
-//! k, when `e` is below [`Settle::tolerance`] on every phase. The period is
+//! k, when `e` is below [`Settle::tolerance`] on every phase and every
+//! return of the last two torsional periods comes back within the tolerance
+//! after k returns (returns that come every surface period can all fall in
+//! one slow torsional cycle, where a decaying torsional mode would otherwise
+//! go unseen). The period is
 //! the time of those k returns; k counts section returns, not forcing
 //! periods (a forced response with three bit-speed wiggles per surface
 //! period is `period_3` with the surface period).
 //!
 //! # Without a return
-//! Where `|w - omega_mr|` stays below `tolerance * omega_mr` for two
-//! torsional periods (no return, or returns at round-off level), the motion
+//! Where `|w - omega_mr|` stays below the tolerance times the smaller of
+//! `omega_mr` and the torsional frequency times the static wind-up (so that
+//! the twist's oscillation is within the tolerance too) for two torsional
+//! periods (no return, or returns at round-off level), the motion
 //! is an equilibrium (with `s0 = 0`, steady rotation), or, with a surface
 //! profile, a forced response too small to resolve, summarised over whole
 //! forcing periods.
@@ -303,6 +309,8 @@ impl KnownAttractor {
 #[derive(Debug, Clone)]
 pub struct SectionObserver {
     omega: f64,
+    /// Bit-speed amplitude below which the motion is quiet, rad/s.
+    quiet_amplitude: f64,
     inv_scale: [f64; 3],
     tolerance: f64,
     max_k: usize,
@@ -346,6 +354,9 @@ impl SectionObserver {
             .max(1e-6);
         Self {
             omega: sys.omega_rad_s,
+            // The tolerance on the speed, and on the twist through the
+            // torsional mode (an amplitude a of w is a / w_t of twist).
+            quiet_amplitude: settle.tolerance * sys.omega_rad_s.min(w_tors * wind),
             inv_scale: [1.0 / x_s, 1.0 / (x_s * w_axial), 1.0 / wind],
             tolerance: settle.tolerance,
             max_k: settle.max_period_returns.max(1) as usize,
@@ -412,11 +423,29 @@ impl SectionObserver {
                 break;
             }
             let converged = (0..k).all(|j| self.distance_left(n - 1 - j, k) < self.tolerance);
-            if converged {
+            if converged && self.repeats_over_span(k) {
                 return Some((k as u32, self.points[n - 1].0 - self.points[n - 1 - k].0));
             }
         }
         None
+    }
+
+    /// Whether every return of the last two torsional periods comes back
+    /// within the tolerance after k returns (and the points reach back that
+    /// far): returns that come every surface period can all fall inside one
+    /// slow torsional cycle, where a still-decaying torsional mode would
+    /// pass the tail test unseen.
+    fn repeats_over_span(&self, k: usize) -> bool {
+        let n = self.points.len();
+        let t_last = self.points[n - 1].0;
+        let from = t_last - self.quiet_span_s;
+        if self.points[0].0 > from {
+            return false;
+        }
+        (k..n)
+            .rev()
+            .take_while(|&j| self.points[j].0 >= from)
+            .all(|j| Self::distance(&self.points[j].1, &self.points[j - k].1) < self.tolerance)
     }
 
     /// The distance left to the fixed point of the k-th return map, from
@@ -541,7 +570,7 @@ impl StepObserver for SectionObserver {
                 }
             }
         }
-        if self.amplitude >= self.tolerance * self.omega {
+        if self.amplitude >= self.quiet_amplitude {
             self.amplitude = 0.0;
             self.quiet_since_s = s.t1;
         } else if s.t1 - self.quiet_since_s >= self.quiet_span_s {

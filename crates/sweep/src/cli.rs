@@ -630,15 +630,22 @@ fn summary_text(case: &Case, s: &Summary, wall_ms: f64) -> String {
     writeln!(out, "regime            {}", s.regime.as_str());
     let st = &s.settling;
     let opt = |v: Option<f64>| v.map_or("none".to_owned(), |v| format!("{v:.3} s"));
-    writeln!(
-        out,
-        "attractor         {} (settled {}; settle time {}, period {}, {} section returns)",
-        st.kind.name(),
-        st.kind.is_settled(),
-        opt(st.settle_time_s),
-        opt(st.period_s),
-        st.returns
-    );
+    if st.kind == drillsweep_model::AttractorKind::NotJudged {
+        writeln!(
+            out,
+            "attractor         not judged (the paper's fixed window)"
+        );
+    } else {
+        writeln!(
+            out,
+            "attractor         {} (settled {}; settle time {}, period {}, {} section returns)",
+            st.kind.name(),
+            st.kind.is_settled(),
+            opt(st.settle_time_s),
+            opt(st.period_s),
+            st.returns
+        );
+    }
     if let Some(l) = st.lyapunov_per_s {
         writeln!(out, "lyapunov          {l:.4} 1/s (finite-size)");
     }
