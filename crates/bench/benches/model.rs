@@ -44,8 +44,8 @@ fn rhs(c: &mut Criterion) {
     });
 }
 
-fn cases(c: &mut Criterion) {
-    let mut g = c.benchmark_group("paper_case_from_rest");
+/// Sample sizes of the case groups: short with DRILLSWEEP_BENCH_SHORT.
+fn sized(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) {
     if short() {
         g.sample_size(10)
             .measurement_time(Duration::from_secs(2))
@@ -53,6 +53,11 @@ fn cases(c: &mut Criterion) {
     } else {
         g.sample_size(20);
     }
+}
+
+fn cases(c: &mut Criterion) {
+    let mut g = c.benchmark_group("paper_case_from_rest");
+    sized(&mut g);
     for pt in PAPER_POINTS {
         for method in [Method::Auto, Method::Rodas4, Method::Dopri5, Method::Dop853] {
             let mut case = Case::new(pt.apply(&Params::default()), InitialState::Rest);
@@ -81,13 +86,7 @@ fn cases(c: &mut Criterion) {
 /// steady rotation with its Floquet multipliers, and a small census.
 fn settled(c: &mut Criterion) {
     let mut g = c.benchmark_group("settled");
-    if short() {
-        g.sample_size(10)
-            .measurement_time(Duration::from_secs(2))
-            .warm_up_time(Duration::from_millis(300));
-    } else {
-        g.sample_size(20);
-    }
+    sized(&mut g);
     let p = PAPER_POINTS[0].apply(&Params::default());
     for start in [InitialState::Rest, InitialState::Rotating] {
         let case = Case::new(p.clone(), start);
