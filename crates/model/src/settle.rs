@@ -73,7 +73,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::integrate::{Step, StepObserver};
 use crate::observe::find_root;
-use crate::system::{DrillString, State};
+use crate::system::DrillString;
 
 /// How each case is summarised.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -342,16 +342,9 @@ pub const STATIONARY_RETURNS: usize = 32;
 impl SectionObserver {
     /// An observer for `sys` started at `t0_s`.
     pub fn new(sys: &DrillString, settle: &Settle, t0_s: f64) -> Self {
-        let p = &sys.props;
-        let x_s = sys.static_x_m().abs().max(1e-9);
-        let w_axial = ((p.k_a_n_per_m + sys.k_c_n_per_m) / p.m_a_kg).sqrt();
-        let w_tors = (p.k_t_n_m_per_rad / p.i_t_kg_m2).sqrt();
-        // The static wind-up, as in the rotating start.
-        let y = State::new(x_s, 0.0, 0.0, sys.omega_rad_s);
-        let tob = sys.forces(0.0, &y).tob_n_m;
-        let wind = ((tob + sys.c_t_n_m_s_per_rad * sys.omega_rad_s) / p.k_t_n_m_per_rad)
-            .abs()
-            .max(1e-6);
+        let sc = sys.scales();
+        let (x_s, w_axial, w_tors, wind) =
+            (sc.x_s_m, sc.w_axial_rad_s, sc.w_tors_rad_s, sc.wind_up_rad);
         Self {
             omega: sys.omega_rad_s,
             // The tolerance on the speed, and on the twist through the

@@ -171,11 +171,9 @@ pub struct Summary {
 
 /// The largest step for a case: a fraction of its shortest period.
 pub fn max_step_s(sys: &DrillString, fraction: f64) -> f64 {
-    let p = &sys.props;
-    let w_axial = ((p.k_a_n_per_m + sys.k_c_n_per_m) / p.m_a_kg).sqrt();
-    let w_tors = (p.k_t_n_m_per_rad / p.i_t_kg_m2).sqrt();
+    let sc = sys.scales();
     let w_surface = sys.n_b * sys.omega_rad_s;
-    let w_max = w_axial.max(w_tors).max(w_surface);
+    let w_max = sc.w_axial_rad_s.max(sc.w_tors_rad_s).max(w_surface);
     fraction * 2.0 * PI / w_max
 }
 
@@ -595,17 +593,10 @@ impl<'a> Run<'a> {
     ) -> Result<(SummaryObserver, f64, f64, State), SimError> {
         const DELTA: f64 = 1e-3;
         const EVERY_S: f64 = 5.0;
-        let sys = self.sys;
-        let pr = &sys.props;
-        let x_s = sys.static_x_m().abs().max(1e-9);
-        let w_axial = ((pr.k_a_n_per_m + sys.k_c_n_per_m) / pr.m_a_kg).sqrt();
-        let (yr, _) = initial_state(&self.case.params, &InitialState::Rotating);
-        let scale = State::new(
-            x_s,
-            x_s * w_axial,
-            yr[2].abs().max(1e-6),
-            sys.omega_rad_s.abs().max(1e-6),
-        );
+        // The wind-up of the rotating start (the table angle at zero).
+        let scale = DrillString::new(&self.case.params, 0.0)
+            .scales()
+            .state(self.sys.omega_rad_s);
         let st = self.case.window.settle;
         let n = (st.chaos_test_s / EVERY_S).ceil().max(1.0) as usize;
         let mut obs = self.observer(t0);

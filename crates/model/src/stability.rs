@@ -82,14 +82,11 @@ pub fn rotation_stability(p: &Params, stick_speed_rad_s: f64) -> Option<Rotation
         return None;
     }
     let period = 2.0 * PI / w_forcing;
-    let props = &sys.props;
-    let w_axial = ((props.k_a_n_per_m + sys.k_c_n_per_m) / props.m_a_kg).sqrt();
-    let w_tors = (props.k_t_n_m_per_rad / props.i_t_kg_m2).sqrt();
-    let w_max = w_axial.max(w_tors).max(w_forcing);
+    let sc = sys.scales();
+    let w_max = sc.w_axial_rad_s.max(sc.w_tors_rad_s).max(w_forcing);
     let n = ((period * w_max / (2.0 * PI) * 20.0).ceil() as usize).max(64);
-    // Newton scaled like the settling section: x_s, x_s w_axial, the wind-up, omega.
-    let x_s = sys.static_x_m().abs().max(1e-9);
-    let scale = State::new(x_s, x_s * w_axial, y[2].abs().max(1e-6), sys.omega_rad_s);
+    // Newton scaled like the settling section.
+    let scale = sc.state(sys.omega_rad_s);
     for it in 1..=20 {
         let (y1, m, w_min) = flow_with_variations(&sys, 0.0, y, period, n);
         let r = y1 - y;

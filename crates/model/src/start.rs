@@ -41,13 +41,10 @@ pub fn initial_state(p: &Params, start: &InitialState) -> (State, f64) {
     let x_s = sys.static_x_m();
     match start {
         InitialState::Rest => (State::new(x_s, 0.0, 0.0, 0.0), 0.0),
-        InitialState::Rotating => {
-            let w = sys.omega_rad_s;
-            let y = State::new(x_s, 0.0, 0.0, w);
-            let tob = sys.forces(0.0, &y).tob_n_m;
-            let twist = -(tob + sys.c_t_n_m_s_per_rad * w) / sys.props.k_t_n_m_per_rad;
-            (State::new(x_s, 0.0, twist, w), 0.0)
-        }
+        InitialState::Rotating => (
+            State::new(x_s, 0.0, sys.static_twist_rad(), sys.omega_rad_s),
+            0.0,
+        ),
         InitialState::Given(s) => (
             State::new(s.x_m, s.v_m_s, s.twist_rad, s.phi_dot_rad_s),
             s.phi_mr_rad,

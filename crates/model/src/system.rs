@@ -42,6 +42,33 @@ pub struct BitForces {
     pub tob_n_m: f64,
 }
 
+/// The natural scales of a case ([`DrillString::scales`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scales {
+    /// Static penetration `|x_s|`, m (at least 1e-9).
+    pub x_s_m: f64,
+    /// In-contact axial frequency `sqrt((k_a + k_c) / m_a)`, rad/s.
+    pub w_axial_rad_s: f64,
+    /// Torsional frequency `sqrt(k_t / I_t)`, rad/s.
+    pub w_tors_rad_s: f64,
+    /// Static wind-up `|theta|` of steady rotation, rad (at least 1e-6).
+    pub wind_up_rad: f64,
+}
+
+impl Scales {
+    /// The state scale `(x_s, x_s w_axial, wind-up, omega)`: distances in
+    /// it are relative to the static penetration, its rate, the wind-up and
+    /// the table speed.
+    pub fn state(&self, omega_rad_s: f64) -> State {
+        State::new(
+            self.x_s_m,
+            self.x_s_m * self.w_axial_rad_s,
+            self.wind_up_rad,
+            omega_rad_s,
+        )
+    }
+}
+
 /// All constants of the right-hand side of one case, precomputed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DrillString {
@@ -341,6 +368,28 @@ impl DrillString {
             + p.k_a_n_per_m * y[0] * y[0]
             + p.i_t_kg_m2 * y[3] * y[3]
             + p.k_t_n_m_per_rad * y[2] * y[2])
+    }
+
+    /// The twist of steady rotation, rad (negative: the table leads): the
+    /// string wound up to `k_t theta = -(TOB(x_s, omega_mr) + c_t omega_mr)`,
+    /// the torque on bit evaluated at t = 0 (this system's table angle).
+    pub fn static_twist_rad(&self) -> f64 {
+        let w = self.omega_rad_s;
+        let y = State::new(self.static_x_m(), 0.0, 0.0, w);
+        let tob = self.forces(0.0, &y).tob_n_m;
+        -(tob + self.c_t_n_m_s_per_rad * w) / self.props.k_t_n_m_per_rad
+    }
+
+    /// The natural scales of the case: what the settling section, the
+    /// shooting and the Lyapunov test measure distances in, and the step cap.
+    pub fn scales(&self) -> Scales {
+        let p = &self.props;
+        Scales {
+            x_s_m: self.static_x_m().abs().max(1e-9),
+            w_axial_rad_s: ((p.k_a_n_per_m + self.k_c_n_per_m) / p.m_a_kg).sqrt(),
+            w_tors_rad_s: (p.k_t_n_m_per_rad / p.i_t_kg_m2).sqrt(),
+            wind_up_rad: self.static_twist_rad().abs().max(1e-6),
+        }
     }
 
     /// Static axial equilibrium `x_s = F_b / k_c`, m (WOB = F_b without
