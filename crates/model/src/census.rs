@@ -303,7 +303,7 @@ pub fn census_starts(case: &Case, opts: &CensusOptions) -> Vec<(StartKind, BitSt
 /// The census of `case` (its window must be the settled one; its own start
 /// is ignored: every census start is run).
 pub fn census(case: &Case, opts: &CensusOptions) -> Result<Census, SimError> {
-    census_seeded(case, opts, &[])
+    census_seeded(case, opts, &[], None)
 }
 
 /// A census that also starts from `seeds` (the end states of the previous
@@ -311,10 +311,16 @@ pub fn census(case: &Case, opts: &CensusOptions) -> Result<Census, SimError> {
 /// starts: global continuation, which follows a branch even where no named
 /// or random start reaches it. Seeds are not in the basin fractions; each
 /// attractor says which seed reached it first ([`Attractor::from_seed`]).
+///
+/// `from_rest` is the case's own summary from rest, where the caller has
+/// it ([`crate::simulate()`] of the same case from rest, settled): the
+/// start from rest is that run, not run again, and its steady rotation's
+/// stability is the census's.
 pub fn census_seeded(
     case: &Case,
     opts: &CensusOptions,
     seeds: &[BitState],
+    from_rest: Option<&Summary>,
 ) -> Result<Census, SimError> {
     if case.window.mode != WindowMode::Settled {
         return Err(SimError::Window(
@@ -324,7 +330,10 @@ pub fn census_seeded(
     let sys = DrillString::new(&case.params, 0.0);
     let x_s = sys.static_x_m().abs().max(1e-9);
     let omega = sys.omega_rad_s;
-    let rotation = rotation_stability(&case.params, case.criteria.stick_speed_rad_s);
+    let rotation = match from_rest {
+        Some(s) => s.rotation,
+        None => rotation_stability(&case.params, case.criteria.stick_speed_rad_s),
+    };
     let unstable_rotation = rotation.is_some_and(|r| !r.stable);
     let smooth = |s: &Summary| {
         s.regime == Regime::Normal
@@ -347,14 +356,23 @@ pub fn census_seeded(
         } else {
             Vec::new()
         };
-        let (index, early, simulated_s) = match simulate_start(&c, give)? {
+        let outcome = match (kind, from_rest) {
+            // The same integration as the census's own start from rest
+            // (the first start when there are no seeds; its known list is
+            // empty).
+            (StartKind::Rest, Some(s)) if seeds.is_empty() => {
+                StartOutcome::Summarised(Box::new(s.clone()))
+            }
+            _ => simulate_start(&c, give)?,
+        };
+        let (index, early, simulated_s) = match outcome {
             StartOutcome::Known {
                 attractor, at_s, ..
             } => (Some(attractor), true, at_s),
-            StartOutcome::Summarised(s, _) if unstable_rotation && smooth(&s) => {
+            StartOutcome::Summarised(s) if unstable_rotation && smooth(&s) => {
                 (None, false, s.settling.window_to_s)
             }
-            StartOutcome::Summarised(s, points) => {
+            StartOutcome::Summarised(s) => {
                 let t = s.settling.window_to_s;
                 let i = match attractors
                     .iter()
@@ -362,6 +380,7 @@ pub fn census_seeded(
                 {
                     Some(i) => i,
                     None => {
+                        known.push(KnownAttractor::new(s.section.clone()));
                         attractors.push(Attractor {
                             id: attractors.len() as u32,
                             summary: *s,
@@ -372,7 +391,6 @@ pub fn census_seeded(
                             from_seed: None,
                             example_start: state,
                         });
-                        known.push(KnownAttractor::new(points));
                         attractors.len() - 1
                     }
                 };

@@ -162,9 +162,10 @@ pub struct Summary {
     /// The steady-rotation solution and its Floquet stability (None where
     /// Newton shooting finds no smooth rotation).
     pub rotation: Option<RotationStability>,
-    /// Scaled section points on the attractor of a motion without a period
-    /// (settled window; empty otherwise): what a continued depth compares
-    /// itself with ([`simulate_continued`]).
+    /// Scaled section points on the attractor (settled window; empty in the
+    /// fixed one, and for a quiet or unsettled motion): what a continued
+    /// depth ([`simulate_continued`]) and a census start compare themselves
+    /// with.
     #[serde(skip)]
     pub section: Vec<[f64; 3]>,
 }
@@ -237,9 +238,7 @@ pub fn simulate(case: &Case, recorder: Option<&mut Recorder>) -> Result<Summary,
                 let (obs, settling, y, t) = *r;
                 let rotation = rotation_stability(p, case.criteria.stick_speed_rad_s);
                 let mut s = finish(&sys, p, &obs, stats, y, t, settling, rotation);
-                if !settling.kind.is_settled() || settling.period_s.is_none() {
-                    s.section = points;
-                }
+                s.section = points;
                 return Ok(s);
             }
             Settled::Known { .. } => unreachable!("no known attractors were given"),
@@ -282,9 +281,7 @@ pub fn simulate_continued(case: &Case, previous: &Summary) -> Result<Summary, Si
         Settled::Done(r, points) => {
             let (obs, settling, y, t) = *r;
             let mut s = finish(&sys, p, &obs, stats, y, t, settling, rotation);
-            if settling.period_s.is_none() {
-                s.section = points;
-            }
+            s.section = points;
             Ok(s)
         }
         Settled::Known {
@@ -332,17 +329,15 @@ pub fn simulate_continued(case: &Case, previous: &Summary) -> Result<Summary, Si
 /// How a start of a census ended.
 #[derive(Debug, Clone)]
 pub enum StartOutcome {
-    /// Settled (or judged at the cap) and summarised, with the section
-    /// points on its attractor.
-    Summarised(Box<Summary>, Vec<[f64; 3]>),
+    /// Settled (or judged at the cap) and summarised; its section points
+    /// on the attractor are in [`Summary::section`].
+    Summarised(Box<Summary>),
     /// Stopped early near the attractor `attractor` of those given.
     Known {
         /// Index among the known attractors given.
         attractor: usize,
         /// When it came close, s.
         at_s: f64,
-        /// Solver work until then.
-        stats: SolverStats,
     },
 }
 
@@ -359,17 +354,12 @@ pub fn simulate_start(case: &Case, known: Vec<KnownAttractor>) -> Result<StartOu
     Ok(match run.settled(y0, &mut rec, &mut stats, known)? {
         Settled::Known {
             attractor, at_s, ..
-        } => StartOutcome::Known {
-            attractor,
-            at_s,
-            stats,
-        },
+        } => StartOutcome::Known { attractor, at_s },
         Settled::Done(r, points) => {
             let (obs, settling, y, t) = *r;
-            StartOutcome::Summarised(
-                Box::new(finish(&sys, p, &obs, stats, y, t, settling, None)),
-                points,
-            )
+            let mut s = finish(&sys, p, &obs, stats, y, t, settling, None);
+            s.section = points;
+            StartOutcome::Summarised(Box::new(s))
         }
     })
 }

@@ -7,7 +7,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
 use drillsweep_model::observe::Recorder;
 use drillsweep_model::units::{kkgf_to_n, klbf_to_n, rad_s_to_rpm, rpm_to_rad_s};
-use drillsweep_model::{Case, CensusOptions, Method, Summary, WindowMode, census, simulate};
+use drillsweep_model::{Case, CensusOptions, Method, Summary, WindowMode, census_seeded, simulate};
 use serde_json::json;
 
 use crate::input::axis::DEFAULT_MAX_CASES;
@@ -452,7 +452,13 @@ fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
     let s = simulate(&case, want_record.then_some(&mut rec))?;
     let wall_ms = t.elapsed().as_secs_f64() * 1e3;
     let census = match a.sim.census() {
-        Some(opts) => Some(census(&case, &opts)?),
+        // From rest, the census's own start from rest is the run above.
+        Some(opts) => Some(census_seeded(
+            &case,
+            &opts,
+            &[],
+            (case.start == drillsweep_model::InitialState::Rest).then_some(&s),
+        )?),
         None => None,
     };
     if let Some(f) = &a.trajectory {

@@ -73,6 +73,11 @@ pub fn check_threads(threads: Option<usize>) -> Result<usize> {
     }
 }
 
+/// The case's summary where it is the census's start from rest.
+fn rest_summary<'a>(case: &Case, s: &'a Summary) -> Option<&'a Summary> {
+    (case.start == InitialState::Rest).then_some(s)
+}
+
 /// Simulates one case, never panicking out: a failure is the row's error.
 pub fn run_case(plan: &Plan, input: CaseInput, start: InitialState) -> CaseRow {
     run_case_seeded(plan, input, start, None, &[])
@@ -112,7 +117,9 @@ pub fn run_case_seeded(
                 .map_err(|e| e.to_string())?;
                 let c = match &plan.census {
                     Some(opts) => Some(
-                        census_seeded(&case, opts, seeds).map_err(|e| format!("census: {e}"))?,
+                        // From rest, the census's own start from rest is this run.
+                        census_seeded(&case, opts, seeds, rest_summary(&case, &s))
+                            .map_err(|e| format!("census: {e}"))?,
                     ),
                     None => None,
                 };
