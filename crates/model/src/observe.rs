@@ -109,6 +109,12 @@ impl Regime {
         .find(|r| r.as_str() == s)
     }
 
+    /// Parses a regime a rig or a paper can report: any but `unsettled`,
+    /// which only the settled window gives.
+    pub fn parse_reported(s: &str) -> Option<Self> {
+        Self::parse(s).filter(|r| *r != Self::Unsettled)
+    }
+
     /// Whether stick-slip is part of the regime.
     pub fn has_stick(self) -> bool {
         matches!(self, Self::StickSlip | Self::StickSlipAndBitBounce)
@@ -436,5 +442,7 @@ mod tests {
             assert_eq!(Regime::from_flags(r.has_stick(), r.has_bounce()), r);
         }
         assert_eq!(Regime::parse("unsettled"), Some(Regime::Unsettled));
+        assert_eq!(Regime::parse_reported("unsettled"), None);
+        assert_eq!(Regime::parse_reported("normal"), Some(Regime::Normal));
     }
 }

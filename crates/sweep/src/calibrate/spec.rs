@@ -247,16 +247,14 @@ impl CalibrationSpec {
             .label
             .iter()
             .map(|l| {
-                let r = Regime::parse(&l.regime)
-                    .filter(|r| *r != Regime::Unsettled)
-                    .with_context(|| {
-                        format!(
-                            "{}: label `{}`: unknown regime {:?}",
-                            path.display(),
-                            l.name,
-                            l.regime
-                        )
-                    })?;
+                let r = Regime::parse_reported(&l.regime).with_context(|| {
+                    format!(
+                        "{}: label `{}`: unknown regime {:?}",
+                        path.display(),
+                        l.name,
+                        l.regime
+                    )
+                })?;
                 Ok((l.clone(), r))
             })
             .collect::<Result<Vec<_>>>()?;

@@ -169,7 +169,7 @@ impl AxisSpec {
     }
 
     /// The number of values, without building them.
-    pub fn len(&self) -> Result<u64> {
+    pub fn count(&self) -> Result<u64> {
         match (&self.values, self.start, self.stop, self.count) {
             (Some(v), None, None, None) => Ok(v.len() as u64),
             (None, Some(_), Some(_), Some(n)) => Ok(n),
@@ -180,15 +180,10 @@ impl AxisSpec {
         }
     }
 
-    /// Whether the axis has no values.
-    pub fn is_empty(&self) -> Result<bool> {
-        Ok(self.len()? == 0)
-    }
-
     /// The axis values, built from integer indices. Call after checking
-    /// [`AxisSpec::len`] against a case limit.
+    /// [`AxisSpec::count`] against a case limit.
     pub fn values(&self) -> Result<Vec<f64>> {
-        let n = self.len()?;
+        let n = self.count()?;
         if n == 0 {
             bail!("axis `{}`: no values (count must be >= 1)", self.name);
         }
@@ -199,7 +194,7 @@ impl AxisSpec {
                     .with_context(|| format!("axis `{}`: count {n} is too large", self.name))?;
                 range(a, b, n, self.spacing).with_context(|| format!("axis `{}`", self.name))?
             }
-            _ => unreachable!("len() checked the shape"),
+            _ => unreachable!("count() checked the shape"),
         };
         if let Some(x) = v.iter().find(|x| !x.is_finite()) {
             bail!("axis `{}`: value {x} is not finite", self.name);
@@ -268,7 +263,7 @@ mod tests {
     #[test]
     fn cli_text_parses_without_building_values() {
         let a = AxisSpec::parse_cli("omega_mr_rpm", "1:2:4000000000000000000").unwrap();
-        assert_eq!(a.len().unwrap(), 4_000_000_000_000_000_000);
+        assert_eq!(a.count().unwrap(), 4_000_000_000_000_000_000);
         let b = AxisSpec::parse_cli("f_b_klbf", "2,4,6").unwrap();
         assert_eq!(b.values().unwrap(), vec![2.0, 4.0, 6.0]);
         assert!(AxisSpec::parse_cli("x", "1:2").is_err());

@@ -123,22 +123,18 @@ impl WindowSpec {
     /// Checks the window; messages name the field.
     pub fn check(&self) -> Result<()> {
         if self.mode() == WindowMode::Fixed {
+            // The model's own check, naming the window and the values.
             for (name, w) in [
                 ("window", self.first()),
                 ("window (continued)", self.continued()),
             ] {
-                let (dur, tr) = (w.duration_s, w.transient_s);
-                let longest = drillsweep_model::simulate::MAX_SIMULATED_S;
-                if !(dur.is_finite() && dur > 0.0 && dur <= longest) {
-                    bail!(
-                        "{name}: duration_s = {dur}: expected a number > 0 and at most {longest:e} s"
-                    );
-                }
-                if !(tr.is_finite() && tr >= 0.0 && tr < dur) {
-                    bail!(
-                        "{name}: transient_s = {tr}: expected >= 0 and less than duration_s ({dur})"
-                    );
-                }
+                w.check().map_err(|e| {
+                    anyhow::anyhow!(
+                        "{name}: {e} (duration_s = {}, transient_s = {})",
+                        w.duration_s,
+                        w.transient_s
+                    )
+                })?;
             }
         } else {
             if self.duration_s.is_some() || self.transient_s.is_some() {
@@ -358,7 +354,7 @@ impl SweepSpec {
             let mut total: u64 = 1;
             for a in &g.axis {
                 AxisKind::parse(&a.name)?;
-                total = total.saturating_mul(a.len()?);
+                total = total.saturating_mul(a.count()?);
             }
             if total > g.max_cases {
                 bail!(

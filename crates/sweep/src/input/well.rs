@@ -204,8 +204,7 @@ impl WellSpec {
             label_specs.extend(read_label_csv(f)?);
         }
         for l in &label_specs {
-            let r = Regime::parse(&l.regime)
-                .filter(|r| *r != Regime::Unsettled)
+            let r = Regime::parse_reported(&l.regime)
                 .with_context(|| {
                 format!(
                     "label {} to {} m: regime {:?}: expected normal, stick_slip, bit_bounce or stick_slip_and_bit_bounce",
