@@ -32,16 +32,9 @@ pub fn iso_time(t: SystemTime) -> String {
 /// Writes a text file atomically (temporary name, then rename).
 pub fn write_text(path: &Path, text: &str) -> Result<()> {
     let tmp = crate::output::table::tmp_path(path);
-    let r = std::fs::write(&tmp, text)
-        .with_context(|| format!("cannot write {}", tmp.display()))
-        .and_then(|()| {
-            std::fs::rename(&tmp, path)
-                .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
-        });
-    if r.is_err() {
-        std::fs::remove_file(&tmp).ok();
-    }
-    r
+    crate::output::table::atomically(&tmp, path, || {
+        std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))
+    })
 }
 
 /// Writes JSON atomically.

@@ -473,7 +473,7 @@ fn write_parquet_as(path: &Path, df: &mut DataFrame, kind: FileKind) -> Result<(
 /// Runs `write` (which writes `tmp`) and renames `tmp` to `path`; on any
 /// error the temporary file is removed, so that a full disk or a failed
 /// encoder leaves nothing behind.
-fn atomically<T>(tmp: &Path, path: &Path, write: impl FnOnce() -> Result<T>) -> Result<T> {
+pub fn atomically<T>(tmp: &Path, path: &Path, write: impl FnOnce() -> Result<T>) -> Result<T> {
     let r = write().and_then(|v| {
         std::fs::rename(tmp, path)
             .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))?;
