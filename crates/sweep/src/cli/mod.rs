@@ -13,6 +13,7 @@ use clap::{Parser, Subcommand};
 mod calibrate;
 mod console;
 mod continuation;
+pub mod embed;
 mod envelope;
 mod flags;
 mod merge;

@@ -44,13 +44,35 @@ pub(crate) struct SimulateArgs {
     units: Units,
 }
 
-/// Runs `simulate`.
-pub(crate) fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
+/// One simulated case: what `simulate` prints and draws.
+pub(crate) struct Simulated {
+    pub(crate) case: Case,
+    pub(crate) summary: drillsweep_model::Summary,
+    pub(crate) census: Option<drillsweep_model::Census>,
+    /// The recorded time history (empty unless asked for).
+    pub(crate) recorder: Recorder,
+    pub(crate) wall_ms: f64,
+}
+
+impl Simulated {
+    /// What `simulate --json` prints.
+    pub(crate) fn json(&self) -> serde_json::Value {
+        let mut v = summary_json(&self.case, &self.summary, self.wall_ms);
+        if let Some(c) = &self.census {
+            v["census"] = census_json(c);
+        }
+        v
+    }
+}
+
+/// Simulates the case the flags give, recording its time history when
+/// `record` (from t = 0 when `from_start` or the window is settled, else
+/// from the fixed window's transient end).
+pub(crate) fn compute(a: &SimulateArgs, record: bool, from_start: bool) -> Result<Simulated> {
     let p = a.case.params(a.sim.params.as_deref(), &a.sim.sets)?;
     let mut case = Case::new(p, a.sim.start.initial());
     case.window = a.sim.window_spec()?.first();
     apply_solver(&mut case, &a.sim);
-    let want_record = a.trajectory.is_some() || !a.no_plot;
     let fixed = case.window.mode == WindowMode::Fixed;
     // The longest run the window can make, for the recording's size.
     let longest_s = if fixed {
@@ -62,7 +84,7 @@ pub(crate) fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
     if !(a.record_dt_s.is_finite() && a.record_dt_s > 0.0) {
         bail!("--record-dt-s {}: expected a number > 0", a.record_dt_s);
     }
-    if want_record && longest_s / a.record_dt_s > MAX_RECORDED_SAMPLES {
+    if record && longest_s / a.record_dt_s > MAX_RECORDED_SAMPLES {
         bail!(
             "--record-dt-s {}: up to {:.0} s recorded would be {:.2e} samples, more than the {MAX_RECORDED_SAMPLES:.0e} accepted (about {} MB); use a larger interval",
             a.record_dt_s,
@@ -74,7 +96,7 @@ pub(crate) fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
     // The fixed window's summary starts at a known time; the settled one's
     // is found on the way, so everything is recorded.
     let mut rec = Recorder::new(
-        if a.trajectory.is_some() || !fixed {
+        if from_start || !fixed {
             0.0
         } else {
             case.window.transient_s
@@ -82,7 +104,7 @@ pub(crate) fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
         a.record_dt_s,
     );
     let t = std::time::Instant::now();
-    let s = simulate(&case, want_record.then_some(&mut rec))?;
+    let s = simulate(&case, record.then_some(&mut rec))?;
     let wall_ms = t.elapsed().as_secs_f64() * 1e3;
     let census = match a.sim.census() {
         // From rest, the census's own start from rest is the run above.
@@ -94,17 +116,27 @@ pub(crate) fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
         )?),
         None => None,
     };
+    Ok(Simulated {
+        case,
+        summary: s,
+        census,
+        recorder: rec,
+        wall_ms,
+    })
+}
+
+/// Runs `simulate`.
+pub(crate) fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
+    let want_record = a.trajectory.is_some() || !a.no_plot;
+    let r = compute(&a, want_record, a.trajectory.is_some())?;
+    let (case, s, census, rec, wall_ms) = (&r.case, &r.summary, &r.census, &r.recorder, r.wall_ms);
     if let Some(f) = &a.trajectory {
         plot::write_trajectory(f, &rec.samples)?;
     }
     if a.json {
-        let mut v = summary_json(&case, &s, wall_ms);
-        if let Some(c) = &census {
-            v["census"] = census_json(c);
-        }
-        emit(&(serde_json::to_string_pretty(&v)? + "\n"))?;
+        emit(&(serde_json::to_string_pretty(&r.json())? + "\n"))?;
     } else {
-        emit(&summary_text(&case, &s, wall_ms))?;
+        emit(&summary_text(case, s, wall_ms))?;
         if let Some(c) = &census {
             emit(&census_text(c))?;
         }
@@ -119,7 +151,7 @@ pub(crate) fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
             .filter(|x| x.t_s >= from)
             .copied()
             .collect();
-        report_plots(plot::single_case(&a.plot_dir, &case, &s, &steady, a.units));
+        report_plots(plot::single_case(&a.plot_dir, case, s, &steady, a.units));
     }
     Ok(ExitCode::SUCCESS)
 }

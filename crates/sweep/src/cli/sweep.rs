@@ -23,10 +23,10 @@ use crate::run::shard::Shard;
 #[derive(Args, Debug)]
 pub(crate) struct RunArgs {
     /// The sweep spec (TOML), for example `sweeps/reservoir-section.toml`.
-    spec: PathBuf,
+    pub(crate) spec: PathBuf,
     /// Override one parameter of the spec: `--set mu_e=0.8`. Repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
-    sets: Vec<String>,
+    pub(crate) sets: Vec<String>,
     /// Depth sweeps: start at this depth instead of the spec's, m.
     #[arg(long, allow_negative_numbers = true)]
     from_m: Option<f64>,
@@ -44,7 +44,7 @@ pub(crate) struct RunArgs {
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = super::flags::parse_starts)]
     census: Option<u32>,
     #[command(flatten)]
-    exec: ExecFlags,
+    pub(crate) exec: ExecFlags,
 }
 
 /// The flags of `grid`.
@@ -81,9 +81,9 @@ pub(crate) struct GridArgs {
     #[arg(long, default_value_t = DEFAULT_MAX_CASES)]
     max_cases: u64,
     #[command(flatten)]
-    sim: SimFlags,
+    pub(crate) sim: SimFlags,
     #[command(flatten)]
-    exec: ExecFlags,
+    pub(crate) exec: ExecFlags,
 }
 
 pub(crate) fn shard_of(flag: &Option<String>) -> Result<Shard> {
@@ -102,10 +102,32 @@ pub(crate) fn default_out(name: &str, shard: Shard) -> PathBuf {
     }
 }
 
-fn execute(spec: &SweepSpec, sets: &[String], exec: &ExecFlags) -> Result<ExitCode> {
+/// A sweep ready to run: its parameters, plan and the resolved spec the
+/// manifest records.
+pub(crate) struct Prepared {
+    pub(crate) params: drillsweep_model::Params,
+    pub(crate) plan: Plan,
+    pub(crate) resolved: serde_json::Value,
+}
+
+pub(crate) fn prepare(spec: &SweepSpec, sets: &[String]) -> Result<Prepared> {
     let params = build_params(spec.params_file.as_deref(), &spec.params, sets)
         .with_context(|| format!("sweep `{}`: parameters", spec.name))?;
     let plan = Plan::new(spec, params.clone())?;
+    let resolved = json!({ "spec": spec, "params": params, "set": sets });
+    Ok(Prepared {
+        params,
+        plan,
+        resolved,
+    })
+}
+
+fn execute(spec: &SweepSpec, sets: &[String], exec: &ExecFlags) -> Result<ExitCode> {
+    let Prepared {
+        params,
+        plan,
+        resolved,
+    } = prepare(spec, sets)?;
     let shard = shard_of(&exec.shard)?;
     let out = exec
         .out
@@ -114,7 +136,6 @@ fn execute(spec: &SweepSpec, sets: &[String], exec: &ExecFlags) -> Result<ExitCo
     if let Some(log) = plan.well.as_ref().and_then(|w| w.log()) {
         eprintln!("log {}: {}", log.path.display(), log.report);
     }
-    let resolved = json!({ "spec": spec, "params": params, "set": sets });
     let opts = RunOptions {
         out: out.clone(),
         threads: exec.threads,
@@ -191,11 +212,16 @@ pub(crate) fn run_cmd(a: RunArgs) -> Result<ExitCode> {
             a.exec.units,
         );
     }
-    let mut spec = SweepSpec::load(&a.spec)?;
+    let spec = SweepSpec::load(&a.spec)?;
     if a.print_name {
         println!("{}", spec.name);
         return Ok(ExitCode::SUCCESS);
     }
+    execute(&overridden(spec, &a)?, &a.sets, &a.exec)
+}
+
+/// The spec with the flags of `run` that change it applied (and checked).
+pub(crate) fn overridden(mut spec: SweepSpec, a: &RunArgs) -> Result<SweepSpec> {
     if let Some(n) = a.census {
         spec.census = (n > 0).then(|| CensusOptions {
             random_starts: n,
@@ -213,10 +239,15 @@ pub(crate) fn run_cmd(a: RunArgs) -> Result<ExitCode> {
         d.step_m = a.step_m.unwrap_or(d.step_m);
         spec.check()?;
     }
-    execute(&spec, &a.sets, &a.exec)
+    Ok(spec)
 }
 
 pub(crate) fn grid_cmd(a: GridArgs) -> Result<ExitCode> {
+    execute(&grid_spec(&a)?, &a.sim.sets, &a.exec)
+}
+
+/// The spec of the grid the flags give.
+pub(crate) fn grid_spec(a: &GridArgs) -> Result<SweepSpec> {
     let mut axes: Vec<(String, String)> = [
         ("depth_m", &a.depth_m),
         ("omega_mr_rpm", &a.rpm),
@@ -242,7 +273,7 @@ pub(crate) fn grid_cmd(a: GridArgs) -> Result<ExitCode> {
     if let Some(r) = a.sim.rtol {
         solver.rtol = r;
     }
-    let spec = QuickGrid {
+    QuickGrid {
         name: a.name.clone(),
         params_file: a.sim.params.clone(),
         window: a.sim.window_spec()?,
@@ -252,6 +283,5 @@ pub(crate) fn grid_cmd(a: GridArgs) -> Result<ExitCode> {
         axes,
         census: a.sim.census(),
     }
-    .spec()?;
-    execute(&spec, &a.sim.sets, &a.exec)
+    .spec()
 }

@@ -455,16 +455,12 @@ pub fn run(
     write(job, out, threads, resolved, "manifest.json")
 }
 
-/// The `[envelope]` of a depth sweep: along its well, into its folder
-/// beside its tables (the account in `envelope.json`).
-pub fn beside_sweep(
+/// The job of a depth sweep's `[envelope]`: the envelope along its well.
+pub fn job_beside(
     spec: &crate::input::spec::SweepSpec,
     e: &crate::input::spec::EnvelopeSpec,
     params: &Params,
-    out: &Path,
-    threads: Option<usize>,
-) -> Result<Outcome> {
-    let t = Instant::now();
+) -> Result<Job> {
     let well = crate::continuation::well::WellPath::from_spec(spec, params.clone())
         .context("[envelope]")?;
     let job = Job {
@@ -478,6 +474,20 @@ pub fn beside_sweep(
         well: Some(Stretch::of_path(&well)?),
     };
     job.check().context("[envelope]")?;
+    Ok(job)
+}
+
+/// The `[envelope]` of a depth sweep: along its well, into its folder
+/// beside its tables (the account in `envelope.json`).
+pub fn beside_sweep(
+    spec: &crate::input::spec::SweepSpec,
+    e: &crate::input::spec::EnvelopeSpec,
+    params: &Params,
+    out: &Path,
+    threads: Option<usize>,
+) -> Result<Outcome> {
+    let t = Instant::now();
+    let job = job_beside(spec, e, params)?;
     let o = write(
         &job,
         out,
@@ -496,6 +506,81 @@ pub fn beside_sweep(
     Ok(o)
 }
 
+/// A computed envelope: its tables and the account of its run (the
+/// manifest of `envelope`, `envelope.json` beside a sweep).
+pub struct Computed {
+    /// `envelope.parquet`.
+    pub envelope: DataFrame,
+    /// `operating.parquet`, along a well.
+    pub operating: Option<DataFrame>,
+    /// The account (JSON).
+    pub account: serde_json::Value,
+    /// Its rows and counts.
+    pub outcome: Outcome,
+}
+
+/// Computes the job's envelope on `threads` workers.
+pub fn compute_all(
+    job: &Job,
+    threads: Option<usize>,
+    resolved: &serde_json::Value,
+) -> Result<Computed> {
+    let started = std::time::SystemTime::now();
+    let t = Instant::now();
+    let rows = compute(job, threads)?;
+    let wall_s = t.elapsed().as_secs_f64();
+    let envelope = frame(&rows)?;
+    let operating = match &job.well {
+        Some(w) => Some(operating_frame(w, &rows)?),
+        None => None,
+    };
+    let disagreements = rows
+        .iter()
+        .filter(|r| r.check_agrees == Some(false))
+        .count();
+    let failed = rows.iter().filter(|r| r.error.is_some()).count();
+    let checked = rows.iter().filter(|r| r.check_agrees.is_some()).count();
+    let account = json!({
+        "kind": "envelope",
+        "name": job.name,
+        "status": "complete",
+        "started": iso_time(started),
+        "finished": iso_time(std::time::SystemTime::now()),
+        "spec": resolved,
+        "well": job.well.is_some(),
+        "depths_m": job.depths_m,
+        "wobs_klbf": job.wobs_klbf,
+        "rpm": [job.rpm_from, job.rpm_to],
+        "check_starts": job.check_starts,
+        "checks": { "points": checked, "disagreements": disagreements },
+        "failed_pairs": failed,
+        "threads": threads,
+        "cost": { "wall_s": wall_s },
+        "build": version_info(),
+    });
+    Ok(Computed {
+        envelope,
+        operating,
+        account,
+        outcome: Outcome {
+            rows,
+            disagreements,
+            failed,
+        },
+    })
+}
+
+impl Computed {
+    /// Writes the tables and the account (named `account`) into `out`.
+    pub fn write(&mut self, out: &Path, account: &str) -> Result<()> {
+        write_parquet(&out.join("envelope.parquet"), &mut self.envelope)?;
+        if let Some(o) = &mut self.operating {
+            write_parquet(&out.join("operating.parquet"), o)?;
+        }
+        write_json(&out.join(account), &self.account)
+    }
+}
+
 fn write(
     job: &Job,
     out: &Path,
@@ -503,47 +588,7 @@ fn write(
     resolved: &serde_json::Value,
     account: &str,
 ) -> Result<Outcome> {
-    let started = std::time::SystemTime::now();
-    let t = Instant::now();
-    let rows = compute(job, threads)?;
-    let wall_s = t.elapsed().as_secs_f64();
-    write_parquet(&out.join("envelope.parquet"), &mut frame(&rows)?)?;
-    if let Some(w) = &job.well {
-        write_parquet(
-            &out.join("operating.parquet"),
-            &mut operating_frame(w, &rows)?,
-        )?;
-    }
-    let disagreements = rows
-        .iter()
-        .filter(|r| r.check_agrees == Some(false))
-        .count();
-    let failed = rows.iter().filter(|r| r.error.is_some()).count();
-    let checked = rows.iter().filter(|r| r.check_agrees.is_some()).count();
-    write_json(
-        &out.join(account),
-        &json!({
-            "kind": "envelope",
-            "name": job.name,
-            "status": "complete",
-            "started": iso_time(started),
-            "finished": iso_time(std::time::SystemTime::now()),
-            "spec": resolved,
-            "well": job.well.is_some(),
-            "depths_m": job.depths_m,
-            "wobs_klbf": job.wobs_klbf,
-            "rpm": [job.rpm_from, job.rpm_to],
-            "check_starts": job.check_starts,
-            "checks": { "points": checked, "disagreements": disagreements },
-            "failed_pairs": failed,
-            "threads": threads,
-            "cost": { "wall_s": wall_s },
-            "build": version_info(),
-        }),
-    )?;
-    Ok(Outcome {
-        rows,
-        disagreements,
-        failed,
-    })
+    let mut c = compute_all(job, threads, resolved)?;
+    c.write(out, account)?;
+    Ok(c.outcome)
 }

@@ -146,11 +146,47 @@ pub fn run_case_seeded(
 
 /// Runs one batch of work.
 pub fn run_batch(plan: &Plan, batch: &Batch) -> Vec<CaseRow> {
+    run_batch_until(plan, batch, &Progress::default()).unwrap_or_default()
+}
+
+/// What a run in progress shares with whoever waits on it: a flag that
+/// stops it (checked before each case) and the number of cases done.
+#[derive(Debug, Default)]
+pub struct Progress {
+    /// Set to stop the run before its next case.
+    pub cancel: AtomicBool,
+    /// Cases finished so far.
+    pub cases_done: AtomicU64,
+    /// Cases the run has (set when it starts).
+    pub cases_planned: AtomicU64,
+}
+
+impl Progress {
+    fn cancelled(&self) -> bool {
+        self.cancel.load(Ordering::Relaxed)
+    }
+}
+
+/// [`run_batch`], stopping before the next case once `progress.cancel` is
+/// set (None: cancelled, the batch's rows dropped), counting each case
+/// done.
+pub fn run_batch_until(plan: &Plan, batch: &Batch, progress: &Progress) -> Option<Vec<CaseRow>> {
     let first = plan.start.initial();
+    let tick = || {
+        progress.cases_done.fetch_add(1, Ordering::Relaxed);
+    };
     match batch {
-        Batch::Cases(a, b) => (*a..*b)
-            .map(|id| run_case(plan, plan.case(id), first))
-            .collect(),
+        Batch::Cases(a, b) => {
+            let mut rows = Vec::with_capacity((b - a) as usize);
+            for id in *a..*b {
+                if progress.cancelled() {
+                    return None;
+                }
+                rows.push(run_case(plan, plan.case(id), first));
+                tick();
+            }
+            Some(rows)
+        }
         Batch::Chain {
             direction,
             warmup,
@@ -163,6 +199,9 @@ pub fn run_batch(plan: &Plan, batch: &Batch) -> Vec<CaseRow> {
             let mut seed_branches: Vec<u64> = Vec::new();
             let mut rows = Vec::with_capacity(depths.len());
             for (k, &i) in warmup.iter().chain(depths).enumerate() {
+                if progress.cancelled() {
+                    return None;
+                }
                 let input = plan.case(plan.depth_case_id(*direction, i));
                 let id = input.id;
                 let start = previous
@@ -189,10 +228,11 @@ pub fn run_batch(plan: &Plan, batch: &Batch) -> Vec<CaseRow> {
                 previous = row.result.as_ref().ok().cloned();
                 if k >= warmup.len() {
                     rows.push(row);
+                    tick();
                 }
             }
             rows.sort_by_key(|r| r.input.id);
-            rows
+            Some(rows)
         }
     }
 }

@@ -3,6 +3,7 @@
 //! resume and shards, and the merge of shard folders.
 
 pub mod exec;
+pub mod memory;
 pub mod merge;
 pub mod plan;
 pub mod shard;

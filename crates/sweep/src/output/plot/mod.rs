@@ -17,7 +17,7 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 pub use branches::draw as continuation;
-pub use single::{single_case, write_trajectory};
+pub use single::{single_case, trajectory_frame, write_trajectory};
 
 /// Units of the axes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]

@@ -16,10 +16,19 @@ use super::{SANS, Units, drawing_error, regime_label, render};
 
 /// Writes a time history as Parquet.
 pub fn write_trajectory(path: &Path, s: &[Sample]) -> Result<()> {
+    let mut df = trajectory_frame(s)?;
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)?;
+    }
+    crate::output::table::write_parquet(path, &mut df)
+}
+
+/// The time history as a table (the columns of `simulate --trajectory`).
+pub fn trajectory_frame(s: &[Sample]) -> Result<DataFrame> {
     let c = |n: &str, f: fn(&Sample) -> f64| {
         Column::new(n.into(), s.iter().map(f).collect::<Vec<f64>>())
     };
-    let mut df = DataFrame::new(
+    let df = DataFrame::new(
         s.len(),
         vec![
             c("t_s", |x| x.t_s),
@@ -32,10 +41,7 @@ pub fn write_trajectory(path: &Path, s: &[Sample]) -> Result<()> {
             c("tob_n_m", |x| x.tob_n_m),
         ],
     )?;
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)?;
-    }
-    crate::output::table::write_parquet(path, &mut df)
+    Ok(df)
 }
 
 struct Panel<'a> {

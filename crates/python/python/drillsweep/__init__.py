@@ -1,0 +1,383 @@
+"""drillsweep: drill-string vibration analysis (stick-slip, bit-bounce) from Python.
+
+The engine of the ``drillsweep`` command line, called directly: the same
+vocabulary, units, defaults and checks as its flags (``rpm``, ``wob_klbf``,
+``kc_n_per_m``, ``depth_m``; ``set={"mu_e": 0.8}`` as ``--set mu_e=0.8``),
+tables back as polars DataFrames with the columns of ``docs/tables.md``.
+
+    >>> import drillsweep
+    >>> drillsweep.simulate(depth_m=1800, rpm=120, wob_klbf=10, kc_n_per_m=1.09e7)["regime"]
+    'stick_slip'
+
+Bad input raises ``ValueError`` with the command line's message (the flag
+named), unreadable files ``OSError``, a case the integrator cannot finish
+``RuntimeError``. The GIL is released while the engine runs; Ctrl-C stops a
+sweep at its next case and raises ``KeyboardInterrupt``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
+
+import polars as pl
+
+from . import _drillsweep
+
+__version__ = _drillsweep.__version__
+
+__all__ = ["simulate", "trajectory", "grid", "run", "Result", "__version__"]
+
+Number = Union[int, float]
+#: An axis: one value, a list of values, or ``(start, stop, count)``.
+Axis = Union[Number, Sequence[Number], Tuple[Number, Number, int]]
+#: Parameter overrides: ``{"mu_e": 0.8}`` or ``["mu_e=0.8"]``.
+Sets = Union[Mapping[str, Any], Sequence[str], None]
+
+
+def _number(name: str, v: Any) -> str:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ValueError(f"{name}={v!r}: expected a number")
+    return repr(v) if isinstance(v, float) else str(v)
+
+
+def _axis(name: str, v: Any) -> str:
+    """An axis as the command line writes it: ``a:b:n`` for a tuple of
+    three, ``a,b,c`` for a list, ``a`` for one number."""
+    if isinstance(v, tuple):
+        if len(v) != 3:
+            raise ValueError(f"{name}={v!r}: expected (start, stop, count), a list or a number")
+        return ":".join(_number(name, x) for x in v)
+    if isinstance(v, (list, range)) or (hasattr(v, "__iter__") and not isinstance(v, str)):
+        vals = list(v)
+        if not vals:
+            raise ValueError(f"{name}=[]: expected at least one value")
+        return ",".join(_number(name, x) for x in vals)
+    if isinstance(v, str):
+        return v
+    return _number(name, v)
+
+
+def _flag(name: str) -> str:
+    return "--" + name.replace("_", "-")
+
+
+def _sets(sets: Sets) -> List[str]:
+    if sets is None:
+        return []
+    if isinstance(sets, str):
+        sets = [sets]
+    if isinstance(sets, Mapping):
+        items = [f"{k}={_set_value(v)}" for k, v in sets.items()]
+    else:
+        items = [str(s) for s in sets]
+    out: List[str] = []
+    for s in items:
+        out += ["--set", s]
+    return out
+
+
+def _set_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return repr(v)
+    return str(v)
+
+
+def _args(
+    scalars: Mapping[str, Any] = {},
+    axes: Mapping[str, Any] = {},
+    flags: Mapping[str, bool] = {},
+    sets: Sets = None,
+) -> List[str]:
+    out: List[str] = []
+    for k, v in scalars.items():
+        if v is None:
+            continue
+        if isinstance(v, (str, os.PathLike)):
+            out += [_flag(k), os.fspath(v)]
+        else:
+            out += [_flag(k), _number(k, v)]
+    for k, v in axes.items():
+        if v is not None:
+            out += [_flag(k), _axis(k, v)]
+    for k, on in flags.items():
+        if on:
+            out.append(_flag(k))
+    return out + _sets(sets)
+
+
+def _sim_flags(
+    params: Any,
+    set: Sets,
+    window: Optional[str],
+    duration_s: Optional[float],
+    transient_s: Optional[float],
+    max_duration_s: Optional[float],
+    settle_tolerance: Optional[float],
+    start: Optional[str],
+    census: Optional[int],
+    census_seed: Optional[int],
+    method: Optional[str],
+    rtol: Optional[float],
+) -> List[str]:
+    return _args(
+        scalars=dict(
+            params=params,
+            window=window,
+            duration_s=duration_s,
+            transient_s=transient_s,
+            max_duration_s=max_duration_s,
+            settle_tolerance=settle_tolerance,
+            start=start,
+            census=census,
+            census_seed=census_seed,
+            method=method,
+            rtol=rtol,
+        ),
+        sets=set,
+    )
+
+
+def _case_flags(**kw: Any) -> List[str]:
+    return _args(scalars=kw)
+
+
+def simulate(
+    *,
+    depth_m: Optional[float] = None,
+    rpm: Optional[float] = None,
+    omega_rad_s: Optional[float] = None,
+    wob_klbf: Optional[float] = None,
+    wob_n: Optional[float] = None,
+    wob_kkgf: Optional[float] = None,
+    kc_n_per_m: Optional[float] = None,
+    params: Optional[Union[str, os.PathLike]] = None,
+    set: Sets = None,
+    window: Optional[str] = None,
+    duration_s: Optional[float] = None,
+    transient_s: Optional[float] = None,
+    max_duration_s: Optional[float] = None,
+    settle_tolerance: Optional[float] = None,
+    start: Optional[str] = None,
+    census: Optional[int] = None,
+    census_seed: Optional[int] = None,
+    method: Optional[str] = None,
+    rtol: Optional[float] = None,
+) -> Dict[str, Any]:
+    """Simulates one case; returns the keys of ``drillsweep simulate --json``.
+
+    Operating point (unset: the parameter file's, else the defaults):
+    ``depth_m`` (bit depth, m), ``rpm`` or ``omega_rad_s`` (rotary-table
+    speed), ``wob_klbf``, ``wob_n`` or ``wob_kkgf`` (nominal weight on bit),
+    ``kc_n_per_m`` (rock contact stiffness, N/m).
+
+    ``params``: a parameter file (TOML); ``set``: overrides by dotted path or
+    unique name, ``{"mu_e": 0.8, "laws.friction": "printed"}``.
+    ``window``: ``"settled"`` (default: until the motion settles on its
+    attractor) or ``"fixed"`` (``duration_s``, default 200, of which
+    ``transient_s``, default 150, discarded). ``start``: ``"rest"`` or
+    ``"rotating"``. ``census``: N random starts besides rest, rotating and
+    pick-up, with ``census_seed``. ``method``: ``"auto"``, ``"rodas4"``,
+    ``"dopri5"`` or ``"dop853"``; ``rtol``: the integrator's tolerance.
+    """
+    args = _case_flags(
+        depth_m=depth_m,
+        rpm=rpm,
+        omega_rad_s=omega_rad_s,
+        wob_klbf=wob_klbf,
+        wob_n=wob_n,
+        wob_kkgf=wob_kkgf,
+        kc_n_per_m=kc_n_per_m,
+    ) + _sim_flags(
+        params, set, window, duration_s, transient_s, max_duration_s, settle_tolerance,
+        start, census, census_seed, method, rtol,
+    )
+    return json.loads(_drillsweep.simulate(args))
+
+
+def trajectory(
+    *,
+    depth_m: Optional[float] = None,
+    rpm: Optional[float] = None,
+    omega_rad_s: Optional[float] = None,
+    wob_klbf: Optional[float] = None,
+    wob_n: Optional[float] = None,
+    wob_kkgf: Optional[float] = None,
+    kc_n_per_m: Optional[float] = None,
+    params: Optional[Union[str, os.PathLike]] = None,
+    set: Sets = None,
+    window: Optional[str] = None,
+    duration_s: Optional[float] = None,
+    transient_s: Optional[float] = None,
+    max_duration_s: Optional[float] = None,
+    settle_tolerance: Optional[float] = None,
+    start: Optional[str] = None,
+    method: Optional[str] = None,
+    rtol: Optional[float] = None,
+    record_dt_s: float = 0.005,
+) -> pl.DataFrame:
+    """The time history of one case from t = 0, every ``record_dt_s``
+    seconds: the columns of ``drillsweep simulate --trajectory``
+    (``t_s, x_m, v_m_s, phi_rad, phi_dot_rad_s, phi_mr_rad, wob_n, tob_n_m``).
+    The arguments are those of :func:`simulate`."""
+    args = (
+        _case_flags(
+            depth_m=depth_m,
+            rpm=rpm,
+            omega_rad_s=omega_rad_s,
+            wob_klbf=wob_klbf,
+            wob_n=wob_n,
+            wob_kkgf=wob_kkgf,
+            kc_n_per_m=kc_n_per_m,
+        )
+        + _sim_flags(
+            params, set, window, duration_s, transient_s, max_duration_s, settle_tolerance,
+            start, None, None, method, rtol,
+        )
+        + ["--record-dt-s", _number("record_dt_s", record_dt_s)]
+    )
+    _, df = _drillsweep.trajectory(args)
+    return df
+
+
+class Result:
+    """The tables of a sweep, as ``drillsweep run`` writes them.
+
+    ``cases``, ``maxima`` (and ``attractors`` with a census, ``envelope`` and
+    ``operating`` with an ``[envelope]``) are polars DataFrames with the
+    columns of ``docs/tables.md``; ``manifest`` is the dict of
+    ``manifest.json``. :meth:`write` makes the result folder.
+    """
+
+    def __init__(self, native: Any) -> None:
+        self._native = native
+        self.name: str = native.name
+        self.cases: pl.DataFrame = native.cases
+        self.maxima: pl.DataFrame = native.maxima
+        self.attractors: Optional[pl.DataFrame] = native.attractors
+        self.envelope: Optional[pl.DataFrame] = native.envelope
+        self.operating: Optional[pl.DataFrame] = native.operating
+        self.manifest: Dict[str, Any] = json.loads(native.manifest)
+
+    def write(
+        self, out: Union[str, os.PathLike], *, force: bool = False, plot: bool = False,
+        units: str = "si",
+    ) -> List[str]:
+        """Writes the result folder ``out`` (its tables and ``manifest.json``,
+        readable by ``drillsweep plot`` and the notebook); refused where it
+        holds results unless ``force``. With ``plot``, draws the plots in
+        ``units`` (``"si"`` or ``"field"``) and returns their paths."""
+        files = self._native.write(os.fspath(out), bool(force), units if plot else None)
+        return [os.fspath(f) for f in files]
+
+    def __repr__(self) -> str:
+        n = self.cases.height
+        failed = self.manifest.get("cases", {}).get("failed", 0)
+        return f"<drillsweep.Result {self.name!r}: {n} cases, {failed} failed>"
+
+
+def _progress_bar(enabled: bool) -> Optional[Callable[[int, int, bool], None]]:
+    """A progress callback: tqdm (its notebook widget where it can) when
+    installed, else one line on stderr."""
+    if not enabled:
+        return None
+    try:
+        from tqdm.auto import tqdm  # type: ignore
+    except ImportError:
+        tqdm = None
+    state: Dict[str, Any] = {}
+
+    def report(done: int, planned: int, finished: bool) -> None:
+        if tqdm is not None:
+            bar = state.get("bar")
+            if bar is None and planned:
+                bar = state["bar"] = tqdm(total=planned, unit="case")
+            if bar is not None:
+                bar.update(done - bar.n)
+                if finished:
+                    bar.close()
+        elif planned:
+            end = "\n" if finished else ""
+            sys.stderr.write(f"\r{done}/{planned} cases{end}")
+            sys.stderr.flush()
+
+    return report
+
+
+def grid(
+    *,
+    rpm: Optional[Axis] = None,
+    omega_rad_s: Optional[Axis] = None,
+    wob_klbf: Optional[Axis] = None,
+    wob_n: Optional[Axis] = None,
+    wob_kkgf: Optional[Axis] = None,
+    kc_n_per_m: Optional[Axis] = None,
+    depth_m: Optional[Axis] = None,
+    axes: Optional[Mapping[str, Axis]] = None,
+    name: str = "grid",
+    max_cases: Optional[int] = None,
+    params: Optional[Union[str, os.PathLike]] = None,
+    set: Sets = None,
+    window: Optional[str] = None,
+    duration_s: Optional[float] = None,
+    transient_s: Optional[float] = None,
+    max_duration_s: Optional[float] = None,
+    settle_tolerance: Optional[float] = None,
+    start: Optional[str] = None,
+    census: Optional[int] = None,
+    census_seed: Optional[int] = None,
+    method: Optional[str] = None,
+    rtol: Optional[float] = None,
+    threads: Optional[int] = None,
+    progress: bool = True,
+) -> Result:
+    """A grid of cases, as ``drillsweep grid``: every combination of the
+    axes given. Each axis is a number, a list, or ``(start, stop, count)``:
+    ``rpm=(40, 200, 17)``, ``wob_klbf=[4, 8, 12]``; ``axes`` adds any other
+    parameter, ``{"bit_rock.mu_e": (0.4, 0.9, 6)}``. ``threads``: workers
+    (None or 0: all cores). ``progress``: a progress bar (tqdm if installed).
+    The other arguments are those of :func:`simulate`."""
+    args = _args(
+        scalars=dict(name=name, max_cases=max_cases, threads=threads),
+        axes=dict(
+            depth_m=depth_m,
+            rpm=rpm,
+            omega_rad_s=omega_rad_s,
+            wob_klbf=wob_klbf,
+            wob_n=wob_n,
+            wob_kkgf=wob_kkgf,
+            kc_n_per_m=kc_n_per_m,
+        ),
+    ) + _sim_flags(
+        params, set, window, duration_s, transient_s, max_duration_s, settle_tolerance,
+        start, census, census_seed, method, rtol,
+    )
+    for k, v in (axes or {}).items():
+        args += ["--axis", f"{k}={_axis(k, v)}"]
+    return Result(_drillsweep.grid(args, _progress_bar(progress)))
+
+
+def run(
+    spec: Union[str, os.PathLike],
+    *,
+    set: Sets = None,
+    from_m: Optional[float] = None,
+    to_m: Optional[float] = None,
+    step_m: Optional[float] = None,
+    census: Optional[int] = None,
+    threads: Optional[int] = None,
+    progress: bool = True,
+) -> Result:
+    """Runs a sweep spec (TOML), as ``drillsweep run SPEC``: its cases and,
+    for a depth sweep with an ``[envelope]``, its envelope. ``from_m``,
+    ``to_m``, ``step_m`` change a depth sweep's range; ``census`` its
+    census (0: none)."""
+    args = [os.fspath(spec)] + _args(
+        scalars=dict(from_m=from_m, to_m=to_m, step_m=step_m, census=census, threads=threads),
+        sets=set,
+    )
+    return Result(_drillsweep.run(args, _progress_bar(progress)))

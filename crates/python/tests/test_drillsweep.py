@@ -1,0 +1,222 @@
+"""Tests of the Python package against the command line it mirrors.
+
+The command line is found at $DRILLSWEEP_BIN (CI sets it), else at
+$CARGO_TARGET_DIR/release/drillsweep or target/release/drillsweep; a test
+that needs it fails, never skips, when it is missing.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import threading
+from pathlib import Path
+
+import polars as pl
+import pytest
+from polars.testing import assert_frame_equal
+
+import drillsweep
+
+ROOT = Path(__file__).resolve().parents[3]
+
+PAPER_POINTS = [  # depth m, rpm, klbf, k_c N/m (docs/verification.md)
+    (1500, 163.1, 4.395, 6e6),
+    (1800, 171.0, 4.29, 1.09e7),
+    (1600, 176.4, 4.96, 1.83e7),
+    (1580, 176.4, 4.96, 1.83e8),
+]
+
+
+def cli_bin() -> str:
+    for b in (
+        os.environ.get("DRILLSWEEP_BIN"),
+        os.path.join(os.environ.get("CARGO_TARGET_DIR", ""), "release", "drillsweep"),
+        str(ROOT / "target" / "release" / "drillsweep"),
+    ):
+        if b and os.access(b, os.X_OK):
+            return b
+    raise AssertionError("no drillsweep binary: build it (cargo build --release) or set DRILLSWEEP_BIN")
+
+
+def cli(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
+    return subprocess.run([cli_bin(), *args], cwd=cwd, capture_output=True, text=True)
+
+
+def without_wall(v: dict) -> dict:
+    v = json.loads(json.dumps(v))
+    v["solver"].pop("wall_ms")
+    return v
+
+
+@pytest.mark.parametrize("depth,rpm,klbf,kc", PAPER_POINTS)
+def test_simulate_equals_cli_json_on_paper_points(depth, rpm, klbf, kc):
+    got = drillsweep.simulate(depth_m=depth, rpm=rpm, wob_klbf=klbf, kc_n_per_m=kc)
+    p = cli("simulate", "--depth-m", str(depth), "--rpm", str(rpm), "--wob-klbf", str(klbf),
+            "--kc-n-per-m", str(kc), "--json", "--no-plot")
+    assert p.returncode == 0, p.stderr
+    want = json.loads(p.stdout)
+    # Same keys, same values (the runs are deterministic), wall time aside.
+    assert without_wall(got) == without_wall(want)
+
+
+def test_simulate_census_equals_cli():
+    kw = dict(depth_m=1800, rpm=120, wob_klbf=10, kc_n_per_m=1.09e7, census=4, census_seed=7)
+    got = drillsweep.simulate(**kw)
+    p = cli("simulate", "--depth-m", "1800", "--rpm", "120", "--wob-klbf", "10",
+            "--kc-n-per-m", "1.09e7", "--census", "4", "--census-seed", "7", "--json", "--no-plot")
+    assert p.returncode == 0, p.stderr
+    want = json.loads(p.stdout)
+    assert without_wall(got) == without_wall(want)
+    assert len(got["census"]["attractors"]) >= 2  # stick-slip and smooth rotation coexist here
+
+
+def test_set_and_field_units_mean_what_the_cli_means():
+    a = drillsweep.simulate(rpm=60, wob_klbf=10, set={"mu_e": 0.9, "laws.friction": "printed"},
+                            window="fixed", duration_s=40, transient_s=20)
+    b = drillsweep.simulate(omega_rad_s=60 * 2 * 3.141592653589793 / 60, wob_n=10 * 4448.2216152605,
+                            set=["bit_rock.mu_e=0.9", "laws.friction=printed"],
+                            window="fixed", duration_s=40, transient_s=20)
+    assert a["params"]["bit_rock"]["mu_e"] == 0.9
+    assert abs(a["bit_speed_mean_rad_s"] - b["bit_speed_mean_rad_s"]) <= 1e-9 * abs(a["bit_speed_mean_rad_s"])
+
+
+def test_trajectory_equals_cli_file(tmp_path):
+    df = drillsweep.trajectory(rpm=40, wob_klbf=15, duration_s=60, transient_s=30)
+    f = tmp_path / "traj.parquet"
+    p = cli("simulate", "--rpm", "40", "--wob-klbf", "15", "--duration-s", "60", "--transient-s", "30",
+            "--trajectory", str(f), "--no-plot")
+    assert p.returncode == 0, p.stderr
+    assert_frame_equal(df, pl.read_parquet(f))
+    assert df.columns == ["t_s", "x_m", "v_m_s", "phi_rad", "phi_dot_rad_s", "phi_mr_rad", "wob_n", "tob_n_m"]
+    assert df["t_s"][0] == 0.0 and abs(df["t_s"][-1] - 60.0) < 0.006
+
+
+def frames_equal_but_wall(a: pl.DataFrame, b: pl.DataFrame):
+    drop = [c for c in ("wall_ms",) if c in a.columns]
+    assert_frame_equal(a.drop(drop), b.drop(drop))
+
+
+def test_grid_equals_cli_tables(tmp_path):
+    r = drillsweep.grid(rpm=(60, 200, 6), wob_klbf=(4, 12, 3), kc_n_per_m=1.09e7, depth_m=1800,
+                        census=2, threads=2, progress=False)
+    out = tmp_path / "g"
+    p = cli("grid", "--rpm", "60:200:6", "--wob-klbf", "4:12:3", "--kc-n-per-m", "1.09e7",
+            "--depth-m", "1800", "--census", "2", "--threads", "2", "--out", str(out), "--quiet", "--no-plot")
+    assert p.returncode == 0, p.stderr
+    assert r.cases.height == 18
+    frames_equal_but_wall(r.cases, pl.read_parquet(out / "cases.parquet"))
+    frames_equal_but_wall(r.maxima, pl.read_parquet(out / "maxima.parquet"))
+    frames_equal_but_wall(r.attractors, pl.read_parquet(out / "attractors.parquet"))
+    # The same rows on one thread.
+    one = drillsweep.grid(rpm=(60, 200, 6), wob_klbf=(4, 12, 3), kc_n_per_m=1.09e7, depth_m=1800,
+                          census=2, threads=1, progress=False)
+    frames_equal_but_wall(one.cases, r.cases)
+
+
+def test_main_job_equals_cli_run_and_writes_a_plottable_folder(tmp_path):
+    spec = ROOT / "sweeps" / "reservoir-section.toml"
+    r = drillsweep.run(spec, progress=False)
+    out = tmp_path / "cli"
+    p = cli("run", str(spec), "--out", str(out), "--quiet", "--no-plot")
+    assert p.returncode == 0, p.stderr
+    frames_equal_but_wall(r.cases, pl.read_parquet(out / "cases.parquet"))
+    frames_equal_but_wall(r.maxima, pl.read_parquet(out / "maxima.parquet"))
+    assert_frame_equal(r.envelope, pl.read_parquet(out / "envelope.parquet"))
+    assert_frame_equal(r.operating, pl.read_parquet(out / "operating.parquet"))
+    assert r.manifest["spec"] == json.loads((out / "manifest.json").read_text())["spec"]
+    mine = tmp_path / "py"
+    files = r.write(mine, plot=True)
+    assert (mine / "bifurcation.png").stat().st_size > 0 and any(f.endswith("envelope.png") for f in files)
+    q = cli("plot", str(mine))
+    assert q.returncode == 0, q.stderr
+    with pytest.raises(ValueError, match="already holds results"):
+        r.write(mine)
+
+
+# One refusal of each class the command line's e2e tests check, with the
+# field its message names.
+REFUSALS = [
+    (lambda: drillsweep.simulate(rpm=-5), "omega_mr_rad_s"),
+    (lambda: drillsweep.simulate(depth_m=float("nan")), "depth_m"),
+    (lambda: drillsweep.simulate(window="sometimes"), "--window"),
+    (lambda: drillsweep.simulate(start="sideways"), "--start"),
+    (lambda: drillsweep.simulate(method="euler"), "--method"),
+    (lambda: drillsweep.simulate(census=10**9), "--census"),
+    (lambda: drillsweep.simulate(census=-1), "--census"),
+    (lambda: drillsweep.simulate(window="fixed", max_duration_s=100), "--max-duration-s"),
+    (lambda: drillsweep.simulate(duration_s=10, transient_s=20), "transient"),
+    (lambda: drillsweep.simulate(set={"nope": 1}), "nope"),
+    (lambda: drillsweep.simulate(set=["mu_e"]), "mu_e"),
+    (lambda: drillsweep.simulate(set={"mu_e": "high"}), "mu_e"),
+    (lambda: drillsweep.simulate(rpm=60, omega_rad_s=6), "--omega-rad-s"),
+    (lambda: drillsweep.simulate(wob_klbf="ten"), "--wob-klbf"),
+    (lambda: drillsweep.trajectory(record_dt_s=0), "--record-dt-s"),
+    (lambda: drillsweep.grid(rpm="abc", progress=False), "omega_mr_rpm"),
+    (lambda: drillsweep.grid(rpm=(40, 200), progress=False), "rpm"),
+    (lambda: drillsweep.grid(rpm=[], progress=False), "rpm"),
+    (lambda: drillsweep.grid(rpm=(1, 200, 10**6), wob_klbf=(1, 20, 10**3), progress=False), "cases"),
+    (lambda: drillsweep.grid(axes={"nope": [1, 2]}, progress=False), "nope"),
+    (lambda: drillsweep.grid(rpm=60, threads=10**6, progress=False), "--threads"),
+    (lambda: drillsweep.run(ROOT / "sweeps" / "continue-shale-1800m.toml", progress=False), "continuation"),
+    (lambda: drillsweep.run(ROOT / "sweeps" / "reservoir-section.toml", step_m=-5, progress=False), "step"),
+]
+
+
+@pytest.mark.parametrize("call,field", REFUSALS)
+def test_bad_input_raises_value_error_naming_the_field(call, field):
+    with pytest.raises(ValueError) as e:
+        call()
+    assert field in str(e.value)
+
+
+def test_unreadable_files_raise_os_error(tmp_path):
+    with pytest.raises(OSError, match="nope.toml"):
+        drillsweep.run(tmp_path / "nope.toml", progress=False)
+    with pytest.raises(OSError):
+        drillsweep.simulate(params=tmp_path / "missing.toml")
+
+
+def test_bad_spec_raises_value_error_naming_file_and_field(tmp_path):
+    f = tmp_path / "bad.toml"
+    f.write_text('name = "bad"\n[grid]\nomega_mr_rpm = "fast"\n')
+    with pytest.raises(ValueError, match="bad.toml"):
+        drillsweep.run(f, progress=False)
+
+
+def worker_threads() -> int:
+    return len(os.listdir("/proc/self/task"))
+
+
+def test_ctrl_c_interrupts_a_grid_and_leaves_no_thread():
+    before = worker_threads()
+    # A grid that takes far longer than the test (a 16-start census of 400
+    # cells); SIGINT is sent once the first case is done, a point the run
+    # creates (its progress report), not a guessed time.
+    sent = []
+
+    def progress(done, planned, finished):
+        if done >= 1 and not sent:
+            sent.append(done)
+            os.kill(os.getpid(), signal.SIGINT)
+
+    with pytest.raises(KeyboardInterrupt):
+        drillsweep._drillsweep.grid(
+            ["--rpm", "40:200:20", "--wob-klbf", "2:20:20", "--kc-n-per-m", "1.09e7",
+             "--depth-m", "1800", "--census", "16", "--threads", "2"],
+            progress,
+        )
+    # How soon control returns is measured by scripts/bench-python.py, not
+    # here: a test does not time the machine.
+    # The pool is scoped: its threads were joined before the call returned.
+    assert worker_threads() == before
+    assert threading.active_count() == 1
+
+
+def test_progress_callback_counts_every_case():
+    seen = []
+    drillsweep._drillsweep.grid(["--rpm", "60,120", "--wob-klbf", "4,8,12", "--threads", "2"],
+                                lambda d, n, f: seen.append((d, n, f)))
+    assert seen[-1] == (6, 6, True)
