@@ -2198,3 +2198,149 @@ fn envelope_along_the_sample_well_places_the_rigs_speed_in_it() {
         &["--every-m", "--well"],
     );
 }
+
+const REFINE_SPEC: &str = r#"
+name = "refined"
+[window]
+duration_s = 20.0
+transient_s = 10.0
+[grid]
+chunk_cases = 4
+refine = 2
+[[grid.axis]]
+name = "omega_mr_rpm"
+start = 40.0
+stop = 200.0
+count = 5
+[[grid.axis]]
+name = "f_b_klbf"
+values = [4.0, 8.0, 12.0]
+"#;
+
+/// `[grid] refine`: the same rows on 1 and 2 threads and after a kill in a
+/// refinement level; new points only inside cells whose corners disagree,
+/// at 1/2 and 1/4 of the step; each regime change along an axis bracketed
+/// to a quarter of the grid step; refined cells drawn on the map.
+#[test]
+fn a_refined_grid_splits_only_disagreeing_cells_and_is_deterministic() {
+    let d = tmp("refine");
+    write_spec(&d, "r.toml", REFINE_SPEC);
+    sweep(&d, "r.toml", "t1", &["--threads", "1"]);
+    sweep_with_plots(&d, "r.toml", "t2", &["--threads", "2"]);
+    let a = without_wall(&d.join("t1/cases.parquet"));
+    let b = without_wall(&d.join("t2/cases.parquet"));
+    assert!(a.equals_missing(&b), "1 and 2 threads differ");
+    check_png(&d.join("t2/regime-map.png"));
+    let level = u32s(&a, "refine_level");
+    let rpm = f64s(&a, "omega_mr_rpm");
+    let wob = f64s(&a, "f_b_klbf");
+    let regime = strs(&a, "regime");
+    let stable: Vec<Option<bool>> = a
+        .column("rotation_stable")
+        .unwrap()
+        .bool()
+        .unwrap()
+        .iter()
+        .collect();
+    assert_eq!(level.iter().filter(|&&l| l == 0).count(), 15);
+    assert!(level.contains(&2), "two levels were needed");
+    // Ids: the grid's first, then each level's, with no gap.
+    assert_eq!(
+        u64s(&a, "case_id"),
+        (0..a.height() as u64).collect::<Vec<_>>()
+    );
+    let sig = |i: usize| (regime[i], stable[i]);
+    let at = |r: f64, w: f64| {
+        (0..a.height()).find(|&i| (rpm[i] - r).abs() < 1e-9 && (wob[i] - w).abs() < 1e-9)
+    };
+    let (step_r, step_w) = (40.0, 4.0);
+    for i in (0..a.height()).filter(|&i| level[i] > 0) {
+        // On the lattice of its level, and inside a grid cell whose
+        // corners disagree.
+        let (fr, fw) = ((rpm[i] - 40.0) / step_r, (wob[i] - 4.0) / step_w);
+        let q = f64::from(1u32 << level[i]);
+        assert!(
+            (fr * q - (fr * q).round()).abs() < 1e-9 && (fw * q - (fw * q).round()).abs() < 1e-9
+        );
+        // A point on a cell edge belongs to the cells on both sides.
+        let near = |f: f64, cells: usize| -> Vec<usize> {
+            if (f - f.round()).abs() < 1e-9 {
+                let k = f.round() as usize;
+                [k.checked_sub(1), (k < cells).then_some(k)]
+                    .into_iter()
+                    .flatten()
+                    .collect()
+            } else {
+                vec![f.floor() as usize]
+            }
+        };
+        let disagree = |i0: usize, j0: usize| {
+            let c: Vec<_> = [(0, 0), (1, 0), (0, 1), (1, 1)]
+                .iter()
+                .map(|(di, dj)| {
+                    sig(at(
+                        40.0 + step_r * (i0 + di) as f64,
+                        4.0 + step_w * (j0 + dj) as f64,
+                    )
+                    .unwrap())
+                })
+                .collect();
+            c.iter().any(|x| *x != c[0])
+        };
+        let in_disagreeing = near(fr, 4)
+            .iter()
+            .any(|&i0| near(fw, 2).iter().any(|&j0| disagree(i0, j0)));
+        assert!(
+            in_disagreeing,
+            "refined point ({}, {}) inside an agreeing cell",
+            rpm[i], wob[i]
+        );
+    }
+    // Along each WOB row, a change of signature between two neighbouring
+    // points is bracketed to a quarter step or less once refined.
+    for w in [4.0, 8.0, 12.0] {
+        let mut row: Vec<usize> = (0..a.height()).filter(|&i| wob[i] == w).collect();
+        row.sort_by(|&x, &y| rpm[x].total_cmp(&rpm[y]));
+        for p in row.windows(2) {
+            if sig(p[0]) != sig(p[1]) {
+                assert!(
+                    rpm[p[1]] - rpm[p[0]] <= step_r / 4.0 + 1e-9,
+                    "a change between {} and {} rpm at {w} klbf is not refined",
+                    rpm[p[0]],
+                    rpm[p[1]]
+                );
+            }
+        }
+    }
+    // Killed after its second batch (in the first level: the grid is four
+    // batches of 4) and resumed: the same rows.
+    let chunks = d.join("cut/.chunks");
+    kill_at(
+        &d,
+        &[
+            "run",
+            "r.toml",
+            "--out",
+            "cut",
+            "--quiet",
+            "--no-plot",
+            "--threads",
+            "1",
+        ],
+        "batches:5",
+        &chunks,
+    );
+    sweep(&d, "r.toml", "cut", &["--resume"]);
+    assert!(without_wall(&d.join("cut/cases.parquet")).equals_missing(&a));
+    // Refused where it cannot hold.
+    refused(
+        &d,
+        &["run", "r.toml", "--out", "s", "--shard", "0/2"],
+        &["grid.refine", "--shard"],
+    );
+    fails_with(
+        &d,
+        &REFINE_SPEC.replace("refine = 2", "refine = 9"),
+        &["grid.refine = 9", "0 to 8"],
+    );
+}

@@ -116,6 +116,18 @@ def test_grid_equals_cli_tables(tmp_path):
     frames_equal_but_wall(one.cases, r.cases)
 
 
+def test_refined_grid_equals_cli(tmp_path):
+    r = drillsweep.grid(rpm=(40, 200, 5), wob_klbf=[4, 8, 12], duration_s=20, transient_s=10,
+                        refine=2, progress=False)
+    out = tmp_path / "r"
+    p = cli("grid", "--rpm", "40:200:5", "--wob-klbf", "4,8,12", "--duration-s", "20", "--transient-s", "10",
+            "--refine", "2", "--out", str(out), "--quiet", "--no-plot")
+    assert p.returncode == 0, p.stderr
+    assert r.cases["refine_level"].max() == 2
+    frames_equal_but_wall(r.cases, pl.read_parquet(out / "cases.parquet"))
+    frames_equal_but_wall(r.maxima, pl.read_parquet(out / "maxima.parquet"))
+
+
 def test_main_job_equals_cli_run_and_writes_a_plottable_folder(tmp_path):
     spec = ROOT / "sweeps" / "reservoir-section.toml"
     r = drillsweep.run(spec, progress=False)

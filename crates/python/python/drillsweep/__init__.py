@@ -320,6 +320,7 @@ def grid(
     axes: Optional[Mapping[str, Axis]] = None,
     name: str = "grid",
     max_cases: Optional[int] = None,
+    refine: Optional[int] = None,
     params: Optional[Union[str, os.PathLike]] = None,
     set: Sets = None,
     window: Optional[str] = None,
@@ -338,11 +339,13 @@ def grid(
     """A grid of cases, as ``drillsweep grid``: every combination of the
     axes given. Each axis is a number, a list, or ``(start, stop, count)``:
     ``rpm=(40, 200, 17)``, ``wob_klbf=[4, 8, 12]``; ``axes`` adds any other
-    parameter, ``{"bit_rock.mu_e": (0.4, 0.9, 6)}``. ``threads``: workers
+    parameter, ``{"bit_rock.mu_e": (0.4, 0.9, 6)}``. ``refine``: split every
+    cell of the first two axes whose corners disagree, that many times
+    (rows of level L have ``refine_level == L``). ``threads``: workers
     (None or 0: all cores). ``progress``: a progress bar (tqdm if installed).
     The other arguments are those of :func:`simulate`."""
     args = _args(
-        scalars=dict(name=name, max_cases=max_cases, threads=threads),
+        scalars=dict(name=name, max_cases=max_cases, refine=refine, threads=threads),
         axes=dict(
             depth_m=depth_m,
             rpm=rpm,

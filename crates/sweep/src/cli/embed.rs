@@ -163,7 +163,7 @@ fn sweep(
         "finished_at": iso_time(SystemTime::now()),
         "wall_s": started.elapsed().map_or(0.0, |d| d.as_secs_f64()),
         "threads": tables.threads,
-        "cases": { "planned": plan.total_cases, "done": done, "failed": tables.failed, "total_in_sweep": plan.total_cases },
+        "cases": { "planned": done, "done": done, "failed": tables.failed, "total_in_sweep": done },
         "via": "python",
     });
     if let Some(log) = plan.well.as_ref().and_then(|w| w.log()) {

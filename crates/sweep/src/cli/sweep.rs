@@ -80,6 +80,11 @@ pub(crate) struct GridArgs {
     /// Largest number of cases accepted.
     #[arg(long, default_value_t = DEFAULT_MAX_CASES)]
     max_cases: u64,
+    /// Refine the map N times: every cell of the first two axes with
+    /// several values whose corners disagree (regime, set of attractors,
+    /// rotation_stable) is split in four, N times over.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    refine: u32,
     #[command(flatten)]
     pub(crate) sim: SimFlags,
     #[command(flatten)]
@@ -158,7 +163,7 @@ fn execute(spec: &SweepSpec, sets: &[String], exec: &ExecFlags) -> Result<ExitCo
         spec.name,
         o.done,
         o.failed,
-        plan.total_cases,
+        plan.total_cases.max(o.planned),
         out.display()
     );
     if let Some(e) = &spec.envelope {
@@ -282,6 +287,7 @@ pub(crate) fn grid_spec(a: &GridArgs) -> Result<SweepSpec> {
         max_cases: a.max_cases,
         axes,
         census: a.sim.census(),
+        refine: a.refine,
     }
     .spec()
 }

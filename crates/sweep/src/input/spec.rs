@@ -285,7 +285,16 @@ pub struct GridSpec {
     pub chunk_cases: usize,
     /// The axes; the first varies slowest.
     pub axis: Vec<AxisSpec>,
+    /// Refinement levels of the map (docs/sweeps.md): after the grid, every
+    /// cell of the first two axes with several values whose corners
+    /// disagree (regime, set of attractors, `rotation_stable`) is split in
+    /// four, up to this many times. 0: none.
+    #[serde(default)]
+    pub refine: u32,
 }
+
+/// Most refinement levels accepted (each halves the cell size).
+pub const MAX_REFINE: u32 = 8;
 
 fn default_max_cases() -> u64 {
     DEFAULT_MAX_CASES
@@ -434,6 +443,45 @@ impl SweepSpec {
             for a in &g.axis {
                 a.values()?;
             }
+            if g.refine > MAX_REFINE {
+                bail!(
+                    "grid.refine = {}: expected 0 to {MAX_REFINE} levels",
+                    g.refine
+                );
+            }
+            if g.refine > 0 {
+                let counts = g
+                    .axis
+                    .iter()
+                    .map(AxisSpec::count)
+                    .collect::<Result<Vec<_>>>()?;
+                if !counts.iter().any(|&n| n >= 2) {
+                    bail!(
+                        "grid.refine = {}: needs an axis with at least two values",
+                        g.refine
+                    );
+                }
+                // Every cell split at every level: the most cases it can add.
+                let scale = 1u64 << g.refine;
+                let mut most: u64 = 1;
+                let mut refined = 0;
+                for &n in &counts {
+                    let m = if n >= 2 && refined < 2 {
+                        refined += 1;
+                        (n - 1).saturating_mul(scale).saturating_add(1)
+                    } else {
+                        n
+                    };
+                    most = most.saturating_mul(m);
+                }
+                if most > g.max_cases {
+                    bail!(
+                        "grid.refine = {}: up to {most} cases if every cell were refined, more than grid.max_cases = {}; raise max_cases or refine less",
+                        g.refine,
+                        g.max_cases
+                    );
+                }
+            }
         }
         Ok(())
     }
@@ -458,6 +506,8 @@ pub struct QuickGrid {
     pub axes: Vec<(String, String)>,
     /// A census of every case.
     pub census: Option<CensusOptions>,
+    /// Refinement levels (`--refine`).
+    pub refine: u32,
 }
 
 impl QuickGrid {
@@ -488,6 +538,7 @@ impl QuickGrid {
                 max_cases: self.max_cases,
                 chunk_cases: DEFAULT_CHUNK_CASES,
                 axis,
+                refine: self.refine,
             }),
         };
         spec.check()?;

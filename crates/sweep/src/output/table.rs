@@ -64,6 +64,10 @@ fn per_summary<T>(rows: &[CaseRow], f: impl Fn(&Summary) -> Option<T>) -> Vec<Op
         .collect()
 }
 
+/// The column of the cases table with each row's refinement level (0: the
+/// grid's own points; `[grid] refine`).
+pub const REFINE_LEVEL: &str = "refine_level";
+
 /// Builds the cases frame. `extra` names the extra axis columns; `well`
 /// adds the measured columns of a depth sweep.
 pub fn cases_frame(
@@ -94,7 +98,11 @@ pub fn cases_frame(
         ),
     ];
     for (k, name) in extra.iter().enumerate() {
-        cols.push(col(name, per_row(rows, |r| r.input.extra[k])));
+        if name == REFINE_LEVEL {
+            cols.push(col(name, per_row(rows, |r| r.input.extra[k] as u32)));
+        } else {
+            cols.push(col(name, per_row(rows, |r| r.input.extra[k])));
+        }
     }
     if well {
         fn at(r: &CaseRow) -> Option<&crate::input::well::WellPoint> {

@@ -19,9 +19,11 @@ use crate::case::{CaseInput, CaseRow};
 use crate::output::manifest::{iso_time, version_info, write_json};
 use crate::output::table::{
     attractors_frame, cases_frame, concat_parquet, maxima_frame, maxima_rows, parquet_readable,
-    write_chunk,
+    read_parquet, write_chunk,
 };
+use crate::run::levels::{BatchFrames, run_levels};
 use crate::run::plan::{Batch, Plan};
+use crate::run::refine::signatures;
 use crate::run::shard::Shard;
 
 /// How to run.
@@ -52,10 +54,12 @@ pub struct Outcome {
     pub failed: u64,
 }
 
-fn batch_cases(u: &Batch) -> u64 {
+/// The cases of a batch.
+pub fn batch_cases(u: &Batch) -> u64 {
     match u {
         Batch::Cases(a, b) => b - a,
         Batch::Chain { depths, .. } => depths.len() as u64,
+        Batch::Nodes(n) => n.len() as u64,
     }
 }
 
@@ -183,6 +187,17 @@ pub fn run_batch_until(plan: &Plan, batch: &Batch, progress: &Progress) -> Optio
                     return None;
                 }
                 rows.push(run_case(plan, plan.case(id), first));
+                tick();
+            }
+            Some(rows)
+        }
+        Batch::Nodes(nodes) => {
+            let mut rows = Vec::with_capacity(nodes.len());
+            for (id, node) in nodes {
+                if progress.cancelled() {
+                    return None;
+                }
+                rows.push(run_case(plan, plan.node_case(*id, node), first));
                 tick();
             }
             Some(rows)
@@ -404,16 +419,17 @@ fn progress_bar(quiet: bool, planned: u64, already: u64) -> ProgressBar {
 /// as it finishes.
 fn run_pending(
     plan: &Plan,
+    batches: &[Batch],
     pool: &rayon::ThreadPool,
     chunks: &Path,
     pending: &[usize],
     bar: &ProgressBar,
+    finished: &AtomicUsize,
 ) -> Result<()> {
     let failures = AtomicU64::new(0);
-    let finished = AtomicUsize::new(0);
     let extra = &plan.extra_columns;
     let run_and_write = |u: usize| -> Result<()> {
-        let rows = run_batch(plan, &plan.batches[u]);
+        let rows = run_batch(plan, &batches[u]);
         let failed = rows.iter().filter(|r| r.result.is_err()).count() as u64;
         let mut m = maxima_frame(&maxima_rows(&rows))?;
         write_chunk(&chunk_path(chunks, "maxima", u), &mut m)?;
@@ -508,6 +524,11 @@ fn concat_chunks(
 
 /// Runs the plan into `opts.out`.
 pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outcome> {
+    if plan.refine.is_some() && opts.shard.count > 1 {
+        bail!(
+            "grid.refine: a refined grid runs in one piece (its levels need every case of the grid); run it without --shard"
+        );
+    }
     let out = &opts.out;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let chunks = out.join(".chunks");
@@ -535,10 +556,11 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
     }
     write_json(&out.join("manifest.json"), &manifest)?;
 
-    let mine: Vec<usize> = (0..plan.batches.len())
+    let mut batches = plan.batches.clone();
+    let mut mine: Vec<usize> = (0..batches.len())
         .filter(|i| i % opts.shard.count == opts.shard.index)
         .collect();
-    let planned: u64 = mine.iter().map(|&i| batch_cases(&plan.batches[i])).sum();
+    let mut planned: u64 = mine.iter().map(|&i| batch_cases(&batches[i])).sum();
     // On --resume a batch is done when both chunks read (a power loss can
     // leave a renamed but empty file; such a batch runs again); a new run
     // has no chunks to look at.
@@ -552,19 +574,56 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
     let already: u64 = planned
         - pending
             .iter()
-            .map(|&i| batch_cases(&plan.batches[i]))
+            .map(|&i| batch_cases(&batches[i]))
             .sum::<u64>();
     let bar = progress_bar(opts.quiet, planned, already);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(check_threads(opts.threads)?)
         .build()
         .context("cannot start the worker threads")?;
-    run_pending(plan, &pool, &chunks, &pending, &bar)?;
+    // Batches written by this run (base and refinement levels alike).
+    let finished = AtomicUsize::new(0);
+    run_pending(plan, &batches, &pool, &chunks, &pending, &bar, &finished)?;
+    if let Some(r) = &plan.refine {
+        // The levels, each batch's chunks written (and on resume read back)
+        // as the grid's; batch numbers go on after the grid's.
+        let read = |i: usize| -> Result<BatchFrames> {
+            let a = if plan.census.is_some() {
+                Some(read_parquet(&chunk_path(&chunks, "attractors", i))?)
+            } else {
+                None
+            };
+            Ok((read_parquet(&chunk_path(&chunks, "cases", i))?, a))
+        };
+        let mut base = std::collections::BTreeMap::new();
+        for i in 0..batches.len() {
+            let (c, a) = read(i)?;
+            base.extend(signatures(&c, a.as_ref())?);
+        }
+        let added = run_levels(plan, r, base, |level| {
+            let first = batches.len();
+            batches.extend(level);
+            let idx: Vec<usize> = (first..batches.len()).collect();
+            let n: u64 = idx.iter().map(|&i| batch_cases(&batches[i])).sum();
+            bar.inc_length(n);
+            let pending: Vec<usize> = idx.iter().copied().filter(|&i| !done(i)).collect();
+            bar.inc(
+                n - pending
+                    .iter()
+                    .map(|&i| batch_cases(&batches[i]))
+                    .sum::<u64>(),
+            );
+            run_pending(plan, &batches, &pool, &chunks, &pending, &bar, &finished)?;
+            idx.into_iter().map(read).collect()
+        })?;
+        planned += added;
+        mine = (0..batches.len()).collect();
+    }
     bar.finish_and_clear();
 
     let (done, failed) = concat_chunks(plan, &pool, &chunks, out, &mine)?;
     manifest["status"] = json!("complete");
-    manifest["cases"] = json!({ "planned": planned, "done": done, "failed": failed, "total_in_sweep": plan.total_cases });
+    manifest["cases"] = json!({ "planned": planned, "done": done, "failed": failed, "total_in_sweep": plan.total_cases.max(planned) });
     manifest["finished_at"] = json!(iso_time(SystemTime::now()));
     manifest["wall_s"] = json!(started.elapsed().map_or(0.0, |d| d.as_secs_f64()));
     manifest["threads"] = json!(pool.current_num_threads());

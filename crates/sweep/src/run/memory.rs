@@ -13,8 +13,10 @@ use polars::prelude::DataFrame;
 use rayon::prelude::*;
 
 use crate::output::table::{attractors_frame, cases_frame, maxima_frame, maxima_rows};
-use crate::run::exec::{Progress, check_threads, run_batch_until};
-use crate::run::plan::Plan;
+use crate::run::exec::{Progress, batch_cases, check_threads, run_batch_until};
+use crate::run::levels::run_levels;
+use crate::run::plan::{Batch, Plan};
+use crate::run::refine::signatures;
 
 /// The run was stopped through [`Progress::cancel`].
 #[derive(Debug, thiserror::Error)]
@@ -52,18 +54,20 @@ fn join(parts: impl Iterator<Item = DataFrame>, empty: DataFrame) -> Result<Data
     Ok(all)
 }
 
-/// Runs every batch of `plan` on `threads` workers (None or 0: all cores).
-/// The workers are joined before it returns, interrupted or not.
-pub fn run_tables(plan: &Plan, threads: Option<usize>, progress: &Progress) -> Result<Tables> {
+/// Runs `batches` on `pool`, returning each batch's frames in batch order
+/// (None: cancelled).
+fn run_batches(
+    plan: &Plan,
+    batches: &[Batch],
+    pool: &rayon::ThreadPool,
+    progress: &Progress,
+) -> Result<Option<Vec<Frames>>> {
     let census = plan.census.is_some();
     let extra = &plan.extra_columns;
     let done: Mutex<Vec<(usize, Frames)>> = Mutex::new(Vec::new());
     let next = AtomicUsize::new(0);
-    progress
-        .cases_planned
-        .store(plan.total_cases, Ordering::Relaxed);
     let work = |u: usize| -> Result<bool> {
-        let Some(rows) = run_batch_until(plan, &plan.batches[u], progress) else {
+        let Some(rows) = run_batch_until(plan, &batches[u], progress) else {
             return Ok(false);
         };
         let f = Frames {
@@ -79,43 +83,87 @@ pub fn run_tables(plan: &Plan, threads: Option<usize>, progress: &Progress) -> R
         done.lock().expect("no worker panics").push((u, f));
         Ok(true)
     };
-    let threads = rayon::ThreadPoolBuilder::new()
-        .num_threads(check_threads(threads)?)
-        .build_scoped(
-            |t| t.run(),
-            |pool| -> Result<usize> {
-                // Dynamic scheduling, as the folder run's.
-                pool.install(|| {
-                    (0..pool.current_num_threads())
-                        .into_par_iter()
-                        .try_for_each(|_| -> Result<()> {
-                            loop {
-                                let u = next.fetch_add(1, Ordering::Relaxed);
-                                if u >= plan.batches.len()
-                                    || !work(u).inspect_err(|_| {
-                                        progress.cancel.store(true, Ordering::Relaxed);
-                                    })?
-                                {
-                                    break;
-                                }
-                            }
-                            Ok(())
-                        })
-                })?;
-                Ok(pool.current_num_threads())
-            },
-        )
-        .context("cannot start the worker threads")??;
+    // Dynamic scheduling, as the folder run's.
+    pool.install(|| {
+        (0..pool.current_num_threads())
+            .into_par_iter()
+            .try_for_each(|_| -> Result<()> {
+                loop {
+                    let u = next.fetch_add(1, Ordering::Relaxed);
+                    if u >= batches.len()
+                        || !work(u).inspect_err(|_| {
+                            progress.cancel.store(true, Ordering::Relaxed);
+                        })?
+                    {
+                        break;
+                    }
+                }
+                Ok(())
+            })
+    })?;
     if progress.cancel.load(Ordering::Relaxed) {
-        return Err(Interrupted.into());
+        return Ok(None);
     }
     let mut parts = done.into_inner().expect("no worker panics");
     parts.sort_by_key(|(u, _)| *u);
-    let failed = parts.iter().map(|(_, f)| f.failed).sum();
+    Ok(Some(parts.into_iter().map(|(_, f)| f).collect()))
+}
+
+/// Runs every batch of `plan` (and a grid's refinement levels) on
+/// `threads` workers (None or 0: all cores). The workers are joined before
+/// it returns, interrupted or not.
+pub fn run_tables(plan: &Plan, threads: Option<usize>, progress: &Progress) -> Result<Tables> {
+    let census = plan.census.is_some();
+    let extra = &plan.extra_columns;
+    progress
+        .cases_planned
+        .store(plan.total_cases, Ordering::Relaxed);
+    let (parts, threads) = rayon::ThreadPoolBuilder::new()
+        .num_threads(check_threads(threads)?)
+        .build_scoped(
+            |t| t.run(),
+            |pool| -> Result<(Option<Vec<Frames>>, usize)> {
+                let Some(mut parts) = run_batches(plan, &plan.batches, pool, progress)? else {
+                    return Ok((None, 0));
+                };
+                if let Some(r) = &plan.refine {
+                    let mut base = std::collections::BTreeMap::new();
+                    for f in &parts {
+                        base.extend(signatures(&f.cases, f.attractors.as_ref())?);
+                    }
+                    let res = run_levels(plan, r, base, |level| {
+                        let n: u64 = level.iter().map(batch_cases).sum();
+                        progress.cases_planned.fetch_add(n, Ordering::Relaxed);
+                        let Some(fs) = run_batches(plan, &level, pool, progress)? else {
+                            return Err(Interrupted.into());
+                        };
+                        let frames = fs
+                            .iter()
+                            .map(|f| (f.cases.clone(), f.attractors.clone()))
+                            .collect();
+                        parts.extend(fs);
+                        Ok(frames)
+                    });
+                    match res {
+                        Ok(_) => {}
+                        Err(e) if e.downcast_ref::<Interrupted>().is_some() => {
+                            return Ok((None, 0));
+                        }
+                        Err(e) => return Err(e),
+                    }
+                }
+                Ok((Some(parts), pool.current_num_threads()))
+            },
+        )
+        .context("cannot start the worker threads")??;
+    let Some(parts) = parts else {
+        return Err(Interrupted.into());
+    };
+    let failed = parts.iter().map(|f| f.failed).sum();
     let mut cases = Vec::with_capacity(parts.len());
     let mut maxima = Vec::with_capacity(parts.len());
     let mut attractors = Vec::with_capacity(parts.len());
-    for (_, f) in parts {
+    for f in parts {
         cases.push(f.cases);
         maxima.push(f.maxima);
         attractors.extend(f.attractors);

@@ -3,7 +3,9 @@
 //! resume and shards, and the merge of shard folders.
 
 pub mod exec;
+pub mod levels;
 pub mod memory;
 pub mod merge;
 pub mod plan;
+pub mod refine;
 pub mod shard;

@@ -15,6 +15,7 @@ use crate::input::spec::{
     Continuation, DepthSpec, GridSpec, StartSpec, SweepSpec, WindowSpec, depth_steps,
 };
 use crate::input::well::{Well, WellPoint};
+use crate::run::refine::{Node, REFINE_LEVEL, Refine};
 
 /// A batch of work: the cases one worker runs in one go and writes
 /// together (one pair of chunk files), the grain of resume and shards.
@@ -32,6 +33,8 @@ pub enum Batch {
         /// Depth indices of the cases.
         depths: Vec<usize>,
     },
+    /// Points a grid's refinement adds: their ids and lattice nodes.
+    Nodes(Vec<(u64, Node)>),
 }
 
 enum Kind {
@@ -72,6 +75,8 @@ pub struct Plan {
     pub is_depth: bool,
     /// The well, for depth sweeps.
     pub well: Option<Well>,
+    /// The refinement of a grid's map.
+    pub refine: Option<Refine>,
     kind: Kind,
 }
 
@@ -93,6 +98,7 @@ impl Plan {
             extra_columns: Vec::new(),
             is_depth: false,
             well: None,
+            refine: None,
             kind: Kind::Grid { axes: Vec::new() },
         };
         if let Some(g) = &spec.grid {
@@ -125,6 +131,14 @@ impl Plan {
             axes.push((k, values));
         }
         let total: u64 = axes.iter().map(|a| a.1.len() as u64).product();
+        if g.refine > 0 {
+            self.refine = Some(Refine::new(
+                g.refine,
+                axes.iter().map(|a| a.1.len()).collect(),
+                g.chunk_cases,
+            ));
+            self.extra_columns.push(REFINE_LEVEL.to_owned());
+        }
         self.batches = chunks(0, total, g.chunk_cases as u64);
         self.total_cases = total;
         self.start = g.start;
@@ -197,51 +211,85 @@ impl Plan {
         }
     }
 
+    /// The case of a grid refinement's lattice node, with id `id`.
+    pub fn node_case(&self, id: u64, node: &Node) -> CaseInput {
+        let (Kind::Grid { axes }, Some(r)) = (&self.kind, &self.refine) else {
+            unreachable!("nodes are points of a refined grid")
+        };
+        let values: Vec<f64> = axes
+            .iter()
+            .enumerate()
+            .map(|(k, (_, vals))| {
+                let (i, f) = r.position(k, node[k]);
+                if f == 0.0 {
+                    vals[i]
+                } else {
+                    vals[i] + (vals[i + 1] - vals[i]) * f
+                }
+            })
+            .collect();
+        self.grid_case(axes, id, &values, f64::from(r.level_of(node)))
+    }
+
+    /// The grid case with these axis values.
+    fn grid_case(
+        &self,
+        axes: &[(AxisKind, Vec<f64>)],
+        id: u64,
+        values: &[f64],
+        level: f64,
+    ) -> CaseInput {
+        // Named parameters first (through their TOML table), typed axes on top.
+        let mut problem = None;
+        let named: Vec<(&str, f64)> = axes
+            .iter()
+            .enumerate()
+            .filter_map(|(k, (kind, _))| match kind {
+                AxisKind::Param(path) => Some((path.as_str(), values[k])),
+                _ => None,
+            })
+            .collect();
+        let mut p = if named.is_empty() {
+            self.base.clone()
+        } else {
+            params_with(&self.base_table, &named).unwrap_or_else(|e| {
+                problem = Some(format!("axis value: {e}"));
+                self.base.clone()
+            })
+        };
+        let mut extra = Vec::new();
+        for (k, (kind, _)) in axes.iter().enumerate() {
+            let v = values[k];
+            apply_axis(&mut p, kind, v);
+            if !kind.is_base_column() {
+                extra.push(v);
+            }
+        }
+        if self.refine.is_some() {
+            extra.push(level);
+        }
+        CaseInput {
+            id,
+            direction: Direction::Independent,
+            params: p,
+            extra,
+            well: None,
+            problem,
+        }
+    }
+
     /// The case with id `id`.
     pub fn case(&self, id: u64) -> CaseInput {
         match &self.kind {
             Kind::Grid { axes } => {
                 let mut rem = id;
-                let mut idx = vec![0usize; axes.len()];
+                let mut values = vec![0.0; axes.len()];
                 for (k, a) in axes.iter().enumerate().rev() {
                     let n = a.1.len() as u64;
-                    idx[k] = (rem % n) as usize;
+                    values[k] = a.1[(rem % n) as usize];
                     rem /= n;
                 }
-                // Named parameters first (through their TOML table), typed axes on top.
-                let mut problem = None;
-                let named: Vec<(&str, f64)> = axes
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(k, (kind, vals))| match kind {
-                        AxisKind::Param(path) => Some((path.as_str(), vals[idx[k]])),
-                        _ => None,
-                    })
-                    .collect();
-                let mut p = if named.is_empty() {
-                    self.base.clone()
-                } else {
-                    params_with(&self.base_table, &named).unwrap_or_else(|e| {
-                        problem = Some(format!("axis value: {e}"));
-                        self.base.clone()
-                    })
-                };
-                let mut extra = Vec::new();
-                for (k, (kind, vals)) in axes.iter().enumerate() {
-                    let v = vals[idx[k]];
-                    apply_axis(&mut p, kind, v);
-                    if !kind.is_base_column() {
-                        extra.push(v);
-                    }
-                }
-                CaseInput {
-                    id,
-                    direction: Direction::Independent,
-                    params: p,
-                    extra,
-                    well: None,
-                    problem,
-                }
+                self.grid_case(axes, id, &values, 0.0)
             }
             Kind::Depth {
                 depths,

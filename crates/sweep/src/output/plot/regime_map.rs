@@ -18,7 +18,7 @@ use super::{
     regime_label, render,
 };
 use crate::input::axis::AxisKind;
-use crate::output::table::{read_parquet, strings};
+use crate::output::table::{REFINE_LEVEL, read_parquet, strings};
 
 struct Axis {
     label: String,
@@ -39,6 +39,9 @@ struct Cell {
     stick_basin: Option<f64>,
     /// Whether steady rotation is linearly stable.
     rotation_stable: Option<bool>,
+    /// Refinement level (0: a point of the grid): the cell is 1/2^level
+    /// of a grid cell on each refined axis.
+    level: u32,
 }
 
 /// What a map shades.
@@ -177,6 +180,11 @@ fn load(dir: &Path, spec: &serde_json::Value, units: Units, curves: Option<&Path
     let mut axes = Vec::new();
     let mut cols = Vec::new();
     let mut axis_cols = Vec::new();
+    // A refined grid's axes are its grid points' values (level 0).
+    let levels: Vec<u32> = match df.column(REFINE_LEVEL) {
+        Ok(c) => c.u32()?.into_no_null_iter().collect(),
+        Err(_) => vec![0; df.height()],
+    };
     for n in &names {
         let AxisColumn {
             column,
@@ -189,7 +197,12 @@ fn load(dir: &Path, spec: &serde_json::Value, units: Units, curves: Option<&Path
             .f64()?
             .into_no_null_iter()
             .collect();
-        let mut u: Vec<f64> = v.iter().map(|&x| scale(x)).collect();
+        let mut u: Vec<f64> = v
+            .iter()
+            .zip(&levels)
+            .filter(|(_, l)| **l == 0)
+            .map(|(&x, _)| scale(x))
+            .collect();
         u.sort_by(f64::total_cmp);
         u.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs().max(1e-300));
         if u.len() > 1 {
@@ -246,6 +259,7 @@ fn load(dir: &Path, spec: &serde_json::Value, units: Units, curves: Option<&Path
             attractors: by_case.remove(&ids[i]).unwrap_or_default(),
             stick_basin: stick_basin[i],
             rotation_stable: rotation[i],
+            level: levels[i],
         })
         .collect();
     let mut it = axes.into_iter();
@@ -285,6 +299,17 @@ fn edges(v: &[f64]) -> Vec<f64> {
     }
     e.push(v[n - 1] + (v[n - 1] - v[n - 2]) / 2.0);
     e
+}
+
+/// The extent of a refined point's cell on one axis: the grid step it lies
+/// in, divided by 2^level, centred on it.
+fn refined_span(v: &[f64], x: f64, level: u32) -> (f64, f64) {
+    if v.len() < 2 {
+        return (x - 0.5, x + 0.5);
+    }
+    let i = v.windows(2).position(|w| x <= w[1]).unwrap_or(v.len() - 2);
+    let half = (v[i + 1] - v[i]) / f64::from(1u32 << level) / 2.0;
+    (x - half, x + half)
 }
 
 fn find(v: &[f64], x: f64) -> usize {
@@ -463,14 +488,30 @@ where
             .filter(|c| d.panel.is_none() || find(&panels, c.panel) == pi)
             .collect();
         let mut rects = Vec::new();
+        let mut finer = Vec::new();
         let mut stability = std::collections::HashMap::new();
+        let mut mine = mine;
+        mine.sort_by_key(|c| c.level);
         for c in &mine {
             let i = find(&d.x.values, c.x);
             let j = find(&yv, c.y);
-            if let Some(st) = c.rotation_stable {
-                stability.insert((i, j), st);
-            }
-            let (x0, x1, y0, y1) = (xe[i], xe[i + 1], ye[j], ye[j + 1]);
+            let (x0, x1, y0, y1) = if c.level == 0 {
+                if let Some(st) = c.rotation_stable {
+                    stability.insert((i, j), st);
+                }
+                (xe[i], xe[i + 1], ye[j], ye[j + 1])
+            } else {
+                // A refined point's cell: 1/2^level of the grid step
+                // around it, drawn over the coarser ones.
+                let (xa, xb) = refined_span(&d.x.values, c.x, c.level);
+                let (ya, yb) = if d.y.is_some() {
+                    refined_span(&yv, c.y, c.level)
+                } else {
+                    (ye[0], ye[1])
+                };
+                (xa, xb, ya, yb)
+            };
+            let rects = if c.level == 0 { &mut rects } else { &mut finer };
             match shade {
                 Shade::Regime if !c.attractors.is_empty() => {
                     // One colour per class of coexisting attractors.
@@ -491,18 +532,20 @@ where
         }
         chart.draw_series(rects).map_err(drawing_error)?;
         // Thin white cell edges, so that a split cell reads as one cell.
+        // (None on a refined map: its cells have many sizes.)
         let edge = WHITE.stroke_width(1);
-        chart
-            .draw_series(
-                xe.iter()
-                    .map(|&x| PathElement::new(vec![(x, ye[0]), (x, ye[ye.len() - 1])], edge))
-                    .chain(
-                        ye.iter().map(|&y| {
+        if finer.is_empty() {
+            chart
+                .draw_series(
+                    xe.iter()
+                        .map(|&x| PathElement::new(vec![(x, ye[0]), (x, ye[ye.len() - 1])], edge))
+                        .chain(ye.iter().map(|&y| {
                             PathElement::new(vec![(xe[0], y), (xe[xe.len() - 1], y)], edge)
-                        }),
-                    ),
-            )
-            .map_err(drawing_error)?;
+                        })),
+                )
+                .map_err(drawing_error)?;
+        }
+        chart.draw_series(finer).map_err(drawing_error)?;
         // The stability boundary: the shared edges of neighbouring cells
         // where steady rotation is stable on one side only.
         let mut lines = Vec::new();
