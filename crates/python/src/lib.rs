@@ -106,60 +106,36 @@ fn interruptible<T: Send>(
     })
 }
 
-/// A sweep's tables, as the `run` command writes them.
+/// A run's tables and documents, as its result folder holds them.
 #[pyclass(module = "drillsweep._drillsweep")]
-struct Sweep {
-    inner: embed::Sweep,
+struct Output {
+    inner: embed::Output,
 }
 
 #[pymethods]
-impl Sweep {
-    /// The sweep's name.
+impl Output {
+    /// The run's name.
     #[getter]
     fn name(&self) -> String {
         self.inner.name.clone()
     }
-    /// `cases.parquet`.
+    /// The tables by file stem (`cases`, `maxima`, ...).
     #[getter]
-    fn cases(&self) -> PyDataFrame {
-        PyDataFrame(self.inner.tables.cases.clone())
-    }
-    /// `maxima.parquet`.
-    #[getter]
-    fn maxima(&self) -> PyDataFrame {
-        PyDataFrame(self.inner.tables.maxima.clone())
-    }
-    /// `attractors.parquet` (None without a census).
-    #[getter]
-    fn attractors(&self) -> Option<PyDataFrame> {
-        self.inner.tables.attractors.clone().map(PyDataFrame)
-    }
-    /// `envelope.parquet` (None without an `[envelope]`).
-    #[getter]
-    fn envelope(&self) -> Option<PyDataFrame> {
+    fn tables(&self) -> Vec<(String, PyDataFrame)> {
         self.inner
-            .envelope
-            .as_ref()
-            .map(|e| PyDataFrame(e.envelope.clone()))
+            .tables
+            .iter()
+            .map(|(n, t)| ((*n).to_owned(), PyDataFrame(t.clone())))
+            .collect()
     }
-    /// `operating.parquet` (None without an `[envelope]` over a log).
+    /// The JSON documents by file name (`manifest.json`, ...), as text.
     #[getter]
-    fn operating(&self) -> Option<PyDataFrame> {
+    fn documents(&self) -> Vec<(String, String)> {
         self.inner
-            .envelope
-            .as_ref()
-            .and_then(|e| e.operating.clone())
-            .map(PyDataFrame)
-    }
-    /// `manifest.json` (a JSON text).
-    #[getter]
-    fn manifest(&self) -> String {
-        self.inner.manifest.to_string()
-    }
-    /// `envelope.json` (a JSON text), with an `[envelope]`.
-    #[getter]
-    fn envelope_account(&self) -> Option<String> {
-        self.inner.envelope.as_ref().map(|e| e.account.to_string())
+            .documents
+            .iter()
+            .map(|(n, v)| ((*n).to_owned(), v.to_string()))
+            .collect()
     }
     /// Writes the folder; returns the plot files drawn.
     #[pyo3(signature = (out, force, units))]
@@ -179,15 +155,32 @@ impl Sweep {
 /// `grid` with the command line's flags.
 #[pyfunction]
 #[pyo3(signature = (args, progress=None))]
-fn grid(py: Python<'_>, args: Vec<String>, progress: Option<Bound<'_, PyAny>>) -> PyResult<Sweep> {
-    interruptible(py, progress, |p| embed::grid(&args, p)).map(|inner| Sweep { inner })
+fn grid(py: Python<'_>, args: Vec<String>, progress: Option<Bound<'_, PyAny>>) -> PyResult<Output> {
+    interruptible(py, progress, |p| embed::grid(&args, p)).map(|inner| Output { inner })
 }
 
 /// `run SPEC` with the command line's flags.
 #[pyfunction]
 #[pyo3(signature = (args, progress=None))]
-fn run(py: Python<'_>, args: Vec<String>, progress: Option<Bound<'_, PyAny>>) -> PyResult<Sweep> {
-    interruptible(py, progress, |p| embed::run(&args, p)).map(|inner| Sweep { inner })
+fn run(py: Python<'_>, args: Vec<String>, progress: Option<Bound<'_, PyAny>>) -> PyResult<Output> {
+    interruptible(py, progress, |p| embed::run(&args, p)).map(|inner| Output { inner })
+}
+
+/// `continue` with the command line's flags (runs to its end: seconds to
+/// minutes; Ctrl-C is seen when it returns).
+#[pyfunction]
+fn continuation(py: Python<'_>, args: Vec<String>) -> PyResult<Output> {
+    let inner = py.detach(|| embed::continuation(&args)).map_err(py_err)?;
+    py.check_signals()?;
+    Ok(Output { inner })
+}
+
+/// `envelope` with the command line's flags (as `continuation`).
+#[pyfunction]
+fn envelope(py: Python<'_>, args: Vec<String>) -> PyResult<Output> {
+    let inner = py.detach(|| embed::envelope(&args)).map_err(py_err)?;
+    py.check_signals()?;
+    Ok(Output { inner })
 }
 
 /// The native module.
@@ -197,7 +190,9 @@ fn _drillsweep(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(trajectory, m)?)?;
     m.add_function(wrap_pyfunction!(grid, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
-    m.add_class::<Sweep>()?;
+    m.add_function(wrap_pyfunction!(continuation, m)?)?;
+    m.add_function(wrap_pyfunction!(envelope, m)?)?;
+    m.add_class::<Output>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

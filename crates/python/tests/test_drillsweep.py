@@ -148,6 +148,37 @@ def test_main_job_equals_cli_run_and_writes_a_plottable_folder(tmp_path):
         r.write(mine)
 
 
+def test_continuation_equals_cli_continue(tmp_path):
+    r = drillsweep.continuation(param="rpm", from_=20, to=200, depth_m=1800, wob_klbf=10,
+                                kc_n_per_m=1.09e7, set={"s0_m": 0})
+    out = tmp_path / "c"
+    p = cli("continue", "--param", "rpm", "--from", "20", "--to", "200", "--depth-m", "1800",
+            "--wob-klbf", "10", "--kc-n-per-m", "1.09e7", "--set", "s0_m=0", "--out", str(out), "--no-plot")
+    assert p.returncode == 0, p.stderr
+    assert_frame_equal(r.branches, pl.read_parquet(out / "branches.parquet"))
+    assert_frame_equal(r.points, pl.read_parquet(out / "points.parquet"))
+    hopf = r.points.filter(pl.col("kind") == "hopf")["param_value"]
+    # The Hopf point of the project's own test (docs/continuation.md).
+    assert hopf.len() == 1 and abs(hopf[0] - 33.127297) < 1e-5
+    r.write(tmp_path / "py", plot=True)
+    assert (tmp_path / "py" / "branches.parquet").exists()
+    # The same continuation as a spec (sweeps/continue-shale-1800m.toml).
+    spec = drillsweep.run(ROOT / "sweeps" / "continue-shale-1800m.toml", progress=False)
+    assert spec.points.filter(pl.col("kind") == "hopf").height == 1
+
+
+def test_envelope_equals_cli_envelope(tmp_path):
+    r = drillsweep.envelope(depth_m=1800, wob_klbf=[6, 10], kc_n_per_m=1.09e7, rpm=(20, 200),
+                            check_starts=2)
+    out = tmp_path / "e"
+    p = cli("envelope", "--depth-m", "1800", "--wob-klbf", "6,10", "--kc-n-per-m", "1.09e7",
+            "--rpm", "20:200", "--check-starts", "2", "--out", str(out), "--no-plot")
+    assert p.returncode == 0, p.stderr
+    assert_frame_equal(r.envelope, pl.read_parquet(out / "envelope.parquet"))
+    assert set(r.envelope["class"].unique()) <= {"smooth_only", "bistable", "stick_slip_only", "bit_bounce",
+                                                 "stick_slip_and_bit_bounce", "unsettled"}
+
+
 # One refusal of each class the command line's e2e tests check, with the
 # field its message names.
 REFUSALS = [
@@ -172,8 +203,15 @@ REFUSALS = [
     (lambda: drillsweep.grid(rpm=(1, 200, 10**6), wob_klbf=(1, 20, 10**3), progress=False), "cases"),
     (lambda: drillsweep.grid(axes={"nope": [1, 2]}, progress=False), "nope"),
     (lambda: drillsweep.grid(rpm=60, threads=10**6, progress=False), "--threads"),
-    (lambda: drillsweep.run(ROOT / "sweeps" / "continue-shale-1800m.toml", progress=False), "continuation"),
+    (lambda: drillsweep.run(ROOT / "sweeps" / "continue-shale-1800m.toml", census=4, progress=False),
+     "continuation spec"),
     (lambda: drillsweep.run(ROOT / "sweeps" / "reservoir-section.toml", step_m=-5, progress=False), "step"),
+    (lambda: drillsweep.continuation(param="nope", from_=20, to=200), "--param"),
+    (lambda: drillsweep.continuation(param="rpm", from_=20, to=200, second=("wob_klbf",)), "second"),
+    (lambda: drillsweep.continuation(param="rpm", from_=20, to=200, start="sideways"), "--start"),
+    (lambda: drillsweep.envelope(depth_m=1800), "--wob-klbf"),
+    (lambda: drillsweep.envelope(depth_m=1800, wob_klbf=10, rpm=(200,)), "rpm"),
+    (lambda: drillsweep.envelope(depth_m=1800, wob_klbf=10, check_starts=-1), "--check-starts"),
 ]
 
 

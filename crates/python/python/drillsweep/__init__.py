@@ -28,7 +28,7 @@ from . import _drillsweep
 
 __version__ = _drillsweep.__version__
 
-__all__ = ["simulate", "trajectory", "grid", "run", "Result", "__version__"]
+__all__ = ["simulate", "trajectory", "grid", "run", "continuation", "envelope", "Result", "__version__"]
 
 Number = Union[int, float]
 #: An axis: one value, a list of values, or ``(start, stop, count)``.
@@ -245,29 +245,39 @@ def trajectory(
 
 
 class Result:
-    """The tables of a sweep, as ``drillsweep run`` writes them.
+    """The tables of a run, as its result folder holds them.
 
-    ``cases``, ``maxima`` (and ``attractors`` with a census, ``envelope`` and
-    ``operating`` with an ``[envelope]``) are polars DataFrames with the
-    columns of ``docs/tables.md``; ``manifest`` is the dict of
-    ``manifest.json``. :meth:`write` makes the result folder.
+    A sweep has ``cases`` and ``maxima`` (``attractors`` with a census,
+    ``envelope`` and ``operating`` with an ``[envelope]``); a continuation
+    ``branches``, ``points`` (and ``curves`` with a second parameter); an
+    envelope ``envelope`` (and ``operating`` along a well). Each is a polars
+    DataFrame with the columns of ``docs/tables.md``, or None where the run
+    has no such table; ``tables`` holds them all by name. ``manifest`` is
+    the dict of ``manifest.json``. :meth:`write` makes the result folder.
     """
+
+    _NAMES = ("cases", "maxima", "attractors", "envelope", "operating", "branches", "points", "curves")
 
     def __init__(self, native: Any) -> None:
         self._native = native
         self.name: str = native.name
-        self.cases: pl.DataFrame = native.cases
-        self.maxima: pl.DataFrame = native.maxima
-        self.attractors: Optional[pl.DataFrame] = native.attractors
-        self.envelope: Optional[pl.DataFrame] = native.envelope
-        self.operating: Optional[pl.DataFrame] = native.operating
-        self.manifest: Dict[str, Any] = json.loads(native.manifest)
+        self.tables: Dict[str, pl.DataFrame] = dict(native.tables)
+        self.documents: Dict[str, Dict[str, Any]] = {k: json.loads(v) for k, v in native.documents}
+        self.manifest: Dict[str, Any] = self.documents["manifest.json"]
+        self.cases: Optional[pl.DataFrame] = self.tables.get("cases")
+        self.maxima: Optional[pl.DataFrame] = self.tables.get("maxima")
+        self.attractors: Optional[pl.DataFrame] = self.tables.get("attractors")
+        self.envelope: Optional[pl.DataFrame] = self.tables.get("envelope")
+        self.operating: Optional[pl.DataFrame] = self.tables.get("operating")
+        self.branches: Optional[pl.DataFrame] = self.tables.get("branches")
+        self.points: Optional[pl.DataFrame] = self.tables.get("points")
+        self.curves: Optional[pl.DataFrame] = self.tables.get("curves")
 
     def write(
         self, out: Union[str, os.PathLike], *, force: bool = False, plot: bool = False,
         units: str = "si",
     ) -> List[str]:
-        """Writes the result folder ``out`` (its tables and ``manifest.json``,
+        """Writes the result folder ``out`` (its tables and JSON documents,
         readable by ``drillsweep plot`` and the notebook); refused where it
         holds results unless ``force``. With ``plot``, draws the plots in
         ``units`` (``"si"`` or ``"field"``) and returns their paths."""
@@ -275,9 +285,8 @@ class Result:
         return [os.fspath(f) for f in files]
 
     def __repr__(self) -> str:
-        n = self.cases.height
-        failed = self.manifest.get("cases", {}).get("failed", 0)
-        return f"<drillsweep.Result {self.name!r}: {n} cases, {failed} failed>"
+        shapes = ", ".join(f"{k} {v.height} rows" for k, v in self.tables.items())
+        return f"<drillsweep.Result {self.name!r}: {shapes}>"
 
 
 def _progress_bar(enabled: bool) -> Optional[Callable[[int, int, bool], None]]:
@@ -384,3 +393,90 @@ def run(
         sets=set,
     )
     return Result(_drillsweep.run(args, _progress_bar(progress)))
+
+
+def continuation(
+    *,
+    param: str,
+    from_: float,
+    to: float,
+    depth_m: Optional[float] = None,
+    rpm: Optional[float] = None,
+    omega_rad_s: Optional[float] = None,
+    wob_klbf: Optional[float] = None,
+    wob_n: Optional[float] = None,
+    wob_kkgf: Optional[float] = None,
+    kc_n_per_m: Optional[float] = None,
+    params: Optional[Union[str, os.PathLike]] = None,
+    set: Sets = None,
+    second: Optional[Tuple[str, Axis]] = None,
+    well: Optional[Union[str, os.PathLike]] = None,
+    start: Optional[str] = None,
+    max_points: Optional[int] = None,
+    rtol: Optional[float] = None,
+    name: str = "continue",
+    threads: Optional[int] = None,
+) -> Result:
+    """Numerical continuation, as ``drillsweep continue``: steady rotation
+    and the stick-slip cycle family followed in ``param`` (``"rpm"``,
+    ``"wob_klbf"``, ``"depth_m"``, ``"kc_n_per_m"`` or a parameter path)
+    from ``from_`` to ``to`` (``from`` is a Python keyword), with their
+    special points (Hopf, fold, Neimark-Sacker, grazing, onset of sticking).
+    ``second=("wob_klbf", (2, 20, 10))`` repeats it along a second parameter
+    and adds the two-parameter ``curves``; ``well`` follows a depth sweep's
+    well instead. ``start``: ``"steady-rotation"`` (default: the cycle family
+    from each Hopf point on it) or ``"cycle"`` (the cycle a run from rest
+    settles on at ``from_``).
+    Returns a :class:`Result` with ``branches`` and ``points`` (docs/continuation.md).
+    The cycle family needs ``set={"s0_m": 0}`` (an autonomous system)."""
+    args = _case_flags(
+        depth_m=depth_m,
+        rpm=rpm,
+        omega_rad_s=omega_rad_s,
+        wob_klbf=wob_klbf,
+        wob_n=wob_n,
+        wob_kkgf=wob_kkgf,
+        kc_n_per_m=kc_n_per_m,
+    ) + _args(
+        scalars=dict(param=param, to=to, params=params, well=well, start=start,
+                     max_points=max_points, rtol=rtol, name=name, threads=threads),
+        sets=set,
+    ) + ["--from", _number("from_", from_)]
+    if second is not None:
+        if not (isinstance(second, tuple) and len(second) == 2 and isinstance(second[0], str)):
+            raise ValueError(f"second={second!r}: expected (name, values), e.g. ('wob_klbf', (2, 20, 10))")
+        args += ["--second", f"{second[0]}={_axis('second', second[1])}"]
+    return Result(_drillsweep.continuation(args))
+
+
+def envelope(
+    *,
+    depth_m: Optional[Axis] = None,
+    wob_klbf: Optional[Axis] = None,
+    well: Optional[Union[str, os.PathLike]] = None,
+    every_m: Optional[float] = None,
+    rpm: Tuple[float, float] = (20, 200),
+    kc_n_per_m: Optional[float] = None,
+    params: Optional[Union[str, os.PathLike]] = None,
+    set: Sets = None,
+    check_starts: Optional[int] = None,
+    name: str = "envelope",
+    threads: Optional[int] = None,
+) -> Result:
+    """The safe operating envelope, as ``drillsweep envelope``: at each depth
+    and WOB (``depth_m``, ``wob_klbf``: numbers, lists or ``(start, stop,
+    count)``), or along a depth sweep's ``well`` (a spec; ``every_m`` to
+    sample it), the rotary-speed range ``rpm=(A, B)`` cut into intervals of
+    ``smooth_only``, ``bistable``, ``stick_slip_only``, ``bit_bounce``...,
+    each checked by a census of ``check_starts`` random starts (default 8).
+    Returns a :class:`Result` with ``envelope`` (and ``operating`` along a
+    well), docs/envelope.md."""
+    if not (isinstance(rpm, (tuple, list)) and len(rpm) == 2):
+        raise ValueError(f"rpm={rpm!r}: expected (A, B), the range searched in rpm")
+    args = _args(
+        scalars=dict(well=well, every_m=every_m, kc_n_per_m=kc_n_per_m, params=params,
+                     check_starts=check_starts, name=name, threads=threads),
+        axes=dict(depth_m=depth_m, wob_klbf=wob_klbf),
+        sets=set,
+    ) + ["--rpm", f"{_number('rpm', rpm[0])}:{_number('rpm', rpm[1])}"]
+    return Result(_drillsweep.envelope(args))

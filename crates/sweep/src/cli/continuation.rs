@@ -63,7 +63,7 @@ pub(crate) struct ContinueArgs {
     #[arg(long, default_value = "continue")]
     name: String,
     #[command(flatten)]
-    folder: FolderFlags,
+    pub(crate) folder: FolderFlags,
     /// Print the special points as JSON on standard output.
     #[arg(long)]
     json: bool,
@@ -131,17 +131,22 @@ fn resolve_alias(name: &str) -> Result<String> {
 }
 
 /// Runs `continue`.
-pub(crate) fn continue_cmd(a: ContinueArgs) -> Result<ExitCode> {
-    let spec = spec_of(&a)?;
+/// The job the flags give, and what its manifest records of them.
+pub(crate) fn job_of(a: &ContinueArgs) -> Result<(Job, serde_json::Value)> {
+    let spec = spec_of(a)?;
     // The --sets again: idempotent on the parameters, and they reach a
     // well's own (--well).
     let job = spec.job(&a.sets)?;
+    Ok((job, json!({ "spec": spec })))
+}
+
+pub(crate) fn continue_cmd(a: ContinueArgs) -> Result<ExitCode> {
+    let (job, resolved) = job_of(&a)?;
     let out = a
         .folder
         .out
         .clone()
         .unwrap_or_else(|| Path::new("results").join(&job.name));
-    let resolved = json!({ "spec": spec });
     let o = execute(
         &job,
         &out,

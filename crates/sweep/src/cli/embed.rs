@@ -92,38 +92,47 @@ pub fn trajectory(args: &[String]) -> Result<(Value, DataFrame)> {
     Ok((r.json(), plot::trajectory_frame(&r.recorder.samples)?))
 }
 
-/// A sweep run in memory: the tables `run` writes, and its manifest.
-pub struct Sweep {
-    /// The sweep's name.
+/// What a command computed: the tables and the JSON documents of its
+/// result folder, in memory.
+pub struct Output {
+    /// The run's name.
     pub name: String,
-    /// `cases`, `maxima` and `attractors`.
-    pub tables: Tables,
-    /// The `[envelope]` of a depth sweep's spec.
-    pub envelope: Option<crate::envelope::Computed>,
-    /// What `manifest.json` holds.
-    pub manifest: Value,
+    /// Each table by its file stem (`cases`, `maxima`, `attractors`,
+    /// `envelope`, `operating`, `branches`, `points`, `curves`).
+    pub tables: Vec<(&'static str, DataFrame)>,
+    /// Each JSON document by its file name (`manifest.json`, and
+    /// `envelope.json` beside a sweep).
+    pub documents: Vec<(&'static str, Value)>,
 }
 
 /// `grid`: the flags of the command line's `grid` (no folder is written).
-pub fn grid(args: &[String], progress: &Progress) -> Result<Sweep> {
+pub fn grid(args: &[String], progress: &Progress) -> Result<Output> {
     let Command::Grid(a) = parse("grid", args)? else {
         unreachable!("parsed as grid")
     };
     sweep(&grid_spec(&a)?, &a.sim.sets, a.exec.threads, progress)
 }
 
-/// `run SPEC`: a sweep spec (continuation specs are the command line's).
-pub fn run(args: &[String], progress: &Progress) -> Result<Sweep> {
+/// `run SPEC`: a sweep spec, or a continuation spec (`[continue]`).
+pub fn run(args: &[String], progress: &Progress) -> Result<Output> {
     let Command::Run(a) = parse("run", args)? else {
         unreachable!("parsed as run")
     };
     let text = std::fs::read_to_string(&a.spec)
         .with_context(|| format!("cannot read sweep spec {}", a.spec.display()))?;
     if ContinueSpec::is_continuation(&text) {
-        bail!(
-            "{}: a continuation spec ([continue]); run it with the command line's `drillsweep run`",
-            a.spec.display()
-        );
+        if a.census.is_some() || a.from_m.is_some() || a.to_m.is_some() || a.step_m.is_some() {
+            bail!(
+                "{}: a continuation spec takes no census, from_m, to_m or step_m",
+                a.spec.display()
+            );
+        }
+        let spec = ContinueSpec::load(&a.spec)?;
+        let job = spec
+            .job(&a.sets)
+            .with_context(|| format!("{}", a.spec.display()))?;
+        let resolved = json!({ "spec": spec, "set": a.sets });
+        return continuation_output(&job, a.exec.threads, &resolved);
     }
     let spec = overridden(SweepSpec::load(&a.spec)?, &a)?;
     sweep(&spec, &a.sets, a.exec.threads, progress)
@@ -134,7 +143,7 @@ fn sweep(
     sets: &[String],
     threads: Option<usize>,
     progress: &Progress,
-) -> Result<Sweep> {
+) -> Result<Output> {
     let Prepared {
         params,
         plan,
@@ -170,40 +179,99 @@ fn sweep(
         manifest["log_import"] =
             json!({ "file": log.path.display().to_string(), "report": log.report });
     }
-    Ok(Sweep {
+    let mut out = Output {
         name: spec.name.clone(),
-        tables,
-        envelope,
-        manifest,
-    })
+        tables: vec![("cases", tables.cases), ("maxima", tables.maxima)],
+        documents: vec![("manifest.json", manifest)],
+    };
+    if let Some(a) = tables.attractors {
+        out.tables.push(("attractors", a));
+    }
+    if let Some(e) = envelope {
+        out.tables.push(("envelope", e.envelope));
+        if let Some(o) = e.operating {
+            out.tables.push(("operating", o));
+        }
+        out.documents.push(("envelope.json", e.account));
+    }
+    Ok(out)
 }
 
-impl Sweep {
-    /// Writes the tables and the manifest into `out` as `run` does
-    /// (refused where it holds results, unless `force`), and the plots
-    /// when `units` is given (`si` or `field`); returns the plot files.
+/// `continue`: both families in one parameter (and their special points
+/// along a second); the tables of its folder.
+pub fn continuation(args: &[String]) -> Result<Output> {
+    let Command::Continue(a) = parse("continue", args)? else {
+        unreachable!("parsed as continue")
+    };
+    let (job, resolved) = super::continuation::job_of(&a)?;
+    continuation_output(&job, a.folder.threads, &resolved)
+}
+
+fn continuation_output(
+    job: &crate::continuation::Job,
+    threads: Option<usize>,
+    resolved: &Value,
+) -> Result<Output> {
+    let c = crate::continuation::compute_all(job, Path::new(""), threads, resolved)?;
+    let mut out = Output {
+        name: job.name.clone(),
+        tables: vec![("branches", c.branches), ("points", c.points)],
+        documents: vec![("manifest.json", c.manifest)],
+    };
+    if let Some(cv) = c.curves {
+        out.tables.push(("curves", cv));
+    }
+    Ok(out)
+}
+
+/// `envelope`: the safe rotary-speed window at each depth and WOB (or
+/// along a well); the tables of its folder.
+pub fn envelope(args: &[String]) -> Result<Output> {
+    let Command::Envelope(a) = parse("envelope", args)? else {
+        unreachable!("parsed as envelope")
+    };
+    let (job, resolved) = super::envelope::job_of(&a)?;
+    let e = crate::envelope::compute_all(&job, a.folder.threads, &resolved)?;
+    let mut out = Output {
+        name: job.name.clone(),
+        tables: vec![("envelope", e.envelope)],
+        documents: vec![("manifest.json", e.account)],
+    };
+    if let Some(o) = e.operating {
+        out.tables.push(("operating", o));
+    }
+    Ok(out)
+}
+
+impl Output {
+    /// The table `name`, if the run has it.
+    pub fn table(&self, name: &str) -> Option<&DataFrame> {
+        self.tables.iter().find(|(n, _)| *n == name).map(|(_, t)| t)
+    }
+
+    /// Writes the folder `run` (or `continue`, `envelope`) would write into
+    /// `out` (refused where it holds results, unless `force`), and the
+    /// plots when `units` is given (`si` or `field`); returns the plot
+    /// files.
     pub fn write(&mut self, out: &Path, force: bool, units: Option<&str>) -> Result<Vec<PathBuf>> {
         let units = units
             .map(|u| {
                 Units::from_str(u, true).map_err(|_| anyhow!("units {u:?}: expected si or field"))
             })
             .transpose()?;
-        if out.join("cases.parquet").exists() && !force {
+        if (out.join("cases.parquet").exists() || out.join("manifest.json").exists()) && !force {
             bail!(
                 "{} already holds results: pass force=True to replace them",
                 out.display()
             );
         }
         fresh_folder(out, true)?;
-        write_parquet(&out.join("cases.parquet"), &mut self.tables.cases)?;
-        write_parquet(&out.join("maxima.parquet"), &mut self.tables.maxima)?;
-        if let Some(a) = &mut self.tables.attractors {
-            write_parquet(&out.join("attractors.parquet"), a)?;
+        for (name, t) in &mut self.tables {
+            write_parquet(&out.join(format!("{name}.parquet")), t)?;
         }
-        if let Some(e) = &mut self.envelope {
-            e.write(out, "envelope.json")?;
+        for (name, v) in &self.documents {
+            write_json(&out.join(name), v)?;
         }
-        write_json(&out.join("manifest.json"), &self.manifest)?;
         match units {
             Some(u) => plot::plot_dir(out, u),
             None => Ok(Vec::new()),

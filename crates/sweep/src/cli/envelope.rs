@@ -53,7 +53,7 @@ pub(crate) struct EnvelopeArgs {
     #[arg(long, default_value = "envelope")]
     name: String,
     #[command(flatten)]
-    folder: FolderFlags,
+    pub(crate) folder: FolderFlags,
     /// Do not draw the picture.
     #[arg(long)]
     no_plot: bool,
@@ -71,8 +71,8 @@ fn values(flag: &str, text: &str) -> Result<Vec<f64>> {
         .map_err(|e| anyhow::anyhow!("--{flag} {text:?}: {e:#}"))
 }
 
-/// Runs `envelope`.
-pub(crate) fn envelope_cmd(a: EnvelopeArgs) -> Result<ExitCode> {
+/// The job the flags give, and what its manifest records of them.
+pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
     let mut params = build_params(a.params.as_deref(), &toml::Table::new(), &a.sets)?;
     if let Some(k) = a.kc_n_per_m {
         params.formation.k_c_n_per_m = k;
@@ -105,15 +105,21 @@ pub(crate) fn envelope_cmd(a: EnvelopeArgs) -> Result<ExitCode> {
         well,
     };
     job.check()?;
+    let resolved = json!({
+        "depth_m": a.depth_m, "wob_klbf": a.wob_klbf, "rpm": a.rpm, "well": a.well,
+        "params": params, "set": a.sets, "check_starts": a.check_starts,
+    });
+    Ok((job, resolved))
+}
+
+/// Runs `envelope`.
+pub(crate) fn envelope_cmd(a: EnvelopeArgs) -> Result<ExitCode> {
+    let (job, resolved) = job_of(&a)?;
     let out = a
         .folder
         .out
         .clone()
         .unwrap_or_else(|| Path::new("results").join(&job.name));
-    let resolved = json!({
-        "depth_m": a.depth_m, "wob_klbf": a.wob_klbf, "rpm": a.rpm, "well": a.well,
-        "params": params, "set": a.sets, "check_starts": a.check_starts,
-    });
     let pairs = job
         .well
         .as_ref()

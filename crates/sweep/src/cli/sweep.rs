@@ -29,20 +29,20 @@ pub(crate) struct RunArgs {
     pub(crate) sets: Vec<String>,
     /// Depth sweeps: start at this depth instead of the spec's, m.
     #[arg(long, allow_negative_numbers = true)]
-    from_m: Option<f64>,
+    pub(crate) from_m: Option<f64>,
     /// Depth sweeps: stop at this depth instead of the spec's, m.
     #[arg(long, allow_negative_numbers = true)]
-    to_m: Option<f64>,
+    pub(crate) to_m: Option<f64>,
     /// Depth sweeps: use this step instead of the spec's, m.
     #[arg(long, allow_negative_numbers = true)]
-    step_m: Option<f64>,
+    pub(crate) step_m: Option<f64>,
     /// Print the spec's name (its output folder under results/) and stop.
     #[arg(long)]
     print_name: bool,
     /// An attractor census of every case with N random starts (instead of
     /// the spec's `[census]`; 0 turns it off).
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = super::flags::parse_starts)]
-    census: Option<u32>,
+    pub(crate) census: Option<u32>,
     #[command(flatten)]
     pub(crate) exec: ExecFlags,
 }

@@ -22,6 +22,7 @@ use drillsweep_model::bifurcation::{
     Branch, ContinuationSettings, ParamAxis, continue_families, cycle_from_run, steady_rotation,
 };
 use drillsweep_model::{Case, InitialState, Params, simulate};
+use polars::prelude::DataFrame;
 use rayon::prelude::*;
 use serde_json::json;
 
@@ -191,25 +192,40 @@ pub struct Outcome {
     pub slices: Vec<Slice>,
 }
 
-/// Runs the job into `out` (refused when it holds results, unless `force`).
-pub fn run(
+/// A computed continuation: its tables and its manifest.
+pub struct Computed {
+    /// `branches.parquet`.
+    pub branches: DataFrame,
+    /// `points.parquet`.
+    pub points: DataFrame,
+    /// `curves.parquet`, with a second parameter.
+    pub curves: Option<DataFrame>,
+    /// `manifest.json`.
+    pub manifest: serde_json::Value,
+    /// Counts and slices.
+    pub outcome: Outcome,
+}
+
+/// Computes the job on `threads` workers (the folder `out` is named in
+/// its outcome only).
+pub fn compute_all(
     job: &Job,
     out: &Path,
     threads: Option<usize>,
-    force: bool,
     resolved: &serde_json::Value,
-) -> Result<Outcome> {
-    crate::output::manifest::fresh_folder(out, force)?;
+) -> Result<Computed> {
     let started = std::time::SystemTime::now();
     let t = Instant::now();
     let slices = compute(job, threads)?;
     let wall_s = t.elapsed().as_secs_f64();
     let tabs = tables::Tables::new(job, &slices);
-    write_parquet(&out.join("branches.parquet"), &mut tabs.branches()?)?;
-    write_parquet(&out.join("points.parquet"), &mut tabs.points()?)?;
-    if job.second.is_some() {
-        write_parquet(&out.join("curves.parquet"), &mut tabs.curves()?)?;
-    }
+    let branches = tabs.branches()?;
+    let points = tabs.points()?;
+    let curves = if job.second.is_some() {
+        Some(tabs.curves()?)
+    } else {
+        None
+    };
     let failed_slices = slices.iter().filter(|s| s.branches.is_err()).count();
     let manifest = json!({
         "kind": "continuation",
@@ -233,12 +249,43 @@ pub fn run(
         }))).collect::<Vec<_>>(),
         "build": version_info(),
     });
-    write_json(&out.join("manifest.json"), &manifest)?;
-    Ok(Outcome {
-        out: out.to_path_buf(),
-        branches: tabs.branch_count(),
-        specials: tabs.special_count(),
-        failed_slices,
-        slices,
+    Ok(Computed {
+        branches,
+        points,
+        curves,
+        manifest,
+        outcome: Outcome {
+            out: out.to_path_buf(),
+            branches: tabs.branch_count(),
+            specials: tabs.special_count(),
+            failed_slices,
+            slices,
+        },
     })
+}
+
+impl Computed {
+    /// Writes the tables and the manifest into `out`.
+    pub fn write(&mut self, out: &Path) -> Result<()> {
+        write_parquet(&out.join("branches.parquet"), &mut self.branches)?;
+        write_parquet(&out.join("points.parquet"), &mut self.points)?;
+        if let Some(c) = &mut self.curves {
+            write_parquet(&out.join("curves.parquet"), c)?;
+        }
+        write_json(&out.join("manifest.json"), &self.manifest)
+    }
+}
+
+/// Runs the job into `out` (refused when it holds results, unless `force`).
+pub fn run(
+    job: &Job,
+    out: &Path,
+    threads: Option<usize>,
+    force: bool,
+    resolved: &serde_json::Value,
+) -> Result<Outcome> {
+    crate::output::manifest::fresh_folder(out, force)?;
+    let mut c = compute_all(job, out, threads, resolved)?;
+    c.write(out)?;
+    Ok(c.outcome)
 }
