@@ -258,20 +258,31 @@ fn depth_sweep_writes_three_files_with_documented_columns() {
     );
 }
 
+/// Runs the spec `spec` in `d` on 1 thread (into `t1`) and on 2 (into `t2`,
+/// with its plots when `plots`); returns the cases table, the same on both.
+fn same_on_one_and_two_threads(d: &Path, spec: &str, plots: bool) -> DataFrame {
+    sweep(d, spec, "t1", &["--threads", "1"]);
+    if plots {
+        sweep_with_plots(d, spec, "t2", &["--threads", "2"]);
+    } else {
+        sweep(d, spec, "t2", &["--threads", "2"]);
+    }
+    let a = without_wall(&d.join("t1/cases.parquet"));
+    let b = without_wall(&d.join("t2/cases.parquet"));
+    assert!(a.equals_missing(&b), "1 and 2 threads differ");
+    a
+}
+
 #[test]
 fn grid_writes_one_row_per_case_and_threads_do_not_change_it() {
     let d = tmp("grid");
     write_spec(&d, "g.toml", GRID_SPEC);
-    sweep(&d, "g.toml", "t1", &["--threads", "1"]);
-    sweep(&d, "g.toml", "t2", &["--threads", "2"]);
-    let a = without_wall(&d.join("t1/cases.parquet"));
-    let b = without_wall(&d.join("t2/cases.parquet"));
+    let a = same_on_one_and_two_threads(&d, "g.toml", false);
     assert_eq!(a.height(), 9);
     assert!(
         a.column("f_b_klbf").is_ok(),
         "the swept klbf axis is a column"
     );
-    assert!(a.equals_missing(&b), "1 and 2 threads differ");
     assert!(read(&d.join("t1/maxima.parquet")).equals_missing(&read(&d.join("t2/maxima.parquet"))));
 }
 
@@ -2225,11 +2236,7 @@ values = [4.0, 8.0, 12.0]
 fn a_refined_grid_splits_only_disagreeing_cells_and_is_deterministic() {
     let d = tmp("refine");
     write_spec(&d, "r.toml", REFINE_SPEC);
-    sweep(&d, "r.toml", "t1", &["--threads", "1"]);
-    sweep_with_plots(&d, "r.toml", "t2", &["--threads", "2"]);
-    let a = without_wall(&d.join("t1/cases.parquet"));
-    let b = without_wall(&d.join("t2/cases.parquet"));
-    assert!(a.equals_missing(&b), "1 and 2 threads differ");
+    let a = same_on_one_and_two_threads(&d, "r.toml", true);
     check_png(&d.join("t2/regime-map.png"));
     let level = u32s(&a, "refine_level");
     let rpm = f64s(&a, "omega_mr_rpm");

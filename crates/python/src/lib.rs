@@ -54,18 +54,21 @@ fn interruptible<T: Send>(
     let finished = (Mutex::new(false), Condvar::new());
     std::thread::scope(|s| {
         let (st, fin) = (&state, &finished);
-        let handle = s.spawn(move || {
-            // Signalled on return and on unwinding alike.
-            struct Signal<'a>(&'a (Mutex<bool>, Condvar));
-            impl Drop for Signal<'_> {
-                fn drop(&mut self) {
-                    *self.0.0.lock().unwrap_or_else(|e| e.into_inner()) = true;
-                    self.0.1.notify_all();
+        let handle = std::thread::Builder::new()
+            .name("drillsweep-run".to_owned())
+            .spawn_scoped(s, move || {
+                // Signalled on return and on unwinding alike.
+                struct Signal<'a>(&'a (Mutex<bool>, Condvar));
+                impl Drop for Signal<'_> {
+                    fn drop(&mut self) {
+                        *self.0.0.lock().unwrap_or_else(|e| e.into_inner()) = true;
+                        self.0.1.notify_all();
+                    }
                 }
-            }
-            let _signal = Signal(fin);
-            work(st)
-        });
+                let _signal = Signal(fin);
+                work(st)
+            })
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot start the run's thread: {e}")))?;
         let report = |done: bool| -> PyResult<()> {
             match &progress {
                 Some(cb) => {

@@ -12,6 +12,7 @@ import os
 import signal
 import subprocess
 import threading
+import time
 from pathlib import Path
 
 import polars as pl
@@ -236,18 +237,28 @@ def test_bad_spec_raises_value_error_naming_file_and_field(tmp_path):
         drillsweep.run(f, progress=False)
 
 
-def worker_threads() -> int:
-    return len(os.listdir("/proc/self/task"))
+def engine_threads() -> list:
+    """The engine's threads alive in this process (its workers are named
+    drillsweep-N, the thread that waits on them drillsweep-run)."""
+    names = []
+    for t in os.listdir("/proc/self/task"):
+        try:
+            with open(f"/proc/self/task/{t}/comm") as f:
+                names.append(f.read().strip())
+        except FileNotFoundError:  # ended while listed
+            pass
+    return [n for n in names if n.startswith("drillsweep")]
 
 
 def test_ctrl_c_interrupts_a_grid_and_leaves_no_thread():
-    before = worker_threads()
+    seen = []
     # A grid that takes far longer than the test (a 16-start census of 400
     # cells); SIGINT is sent once the first case is done, a point the run
     # creates (its progress report), not a guessed time.
     sent = []
 
     def progress(done, planned, finished):
+        seen.extend(engine_threads())
         if done >= 1 and not sent:
             sent.append(done)
             os.kill(os.getpid(), signal.SIGINT)
@@ -260,8 +271,14 @@ def test_ctrl_c_interrupts_a_grid_and_leaves_no_thread():
         )
     # How soon control returns is measured by scripts/bench-python.py, not
     # here: a test does not time the machine.
-    # The pool is scoped: its threads were joined before the call returned.
-    assert worker_threads() == before
+    # The engine ran on its named threads (two workers and the waiting one)...
+    assert {"drillsweep-0", "drillsweep-1", "drillsweep-run"} <= set(seen)
+    # ...which were joined before the call returned (the kernel may list a
+    # joined thread a moment longer while it reaps it: waited for, up to 10 s).
+    deadline = time.monotonic() + 10
+    while engine_threads() and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert engine_threads() == []
     assert threading.active_count() == 1
 
 

@@ -110,40 +110,20 @@ def _args(
     return out + _sets(sets)
 
 
-def _sim_flags(
-    params: Any,
-    set: Sets,
-    window: Optional[str],
-    duration_s: Optional[float],
-    transient_s: Optional[float],
-    max_duration_s: Optional[float],
-    settle_tolerance: Optional[float],
-    start: Optional[str],
-    census: Optional[int],
-    census_seed: Optional[int],
-    method: Optional[str],
-    rtol: Optional[float],
-) -> List[str]:
-    return _args(
-        scalars=dict(
-            params=params,
-            window=window,
-            duration_s=duration_s,
-            transient_s=transient_s,
-            max_duration_s=max_duration_s,
-            settle_tolerance=settle_tolerance,
-            start=start,
-            census=census,
-            census_seed=census_seed,
-            method=method,
-            rtol=rtol,
-        ),
-        sets=set,
-    )
+#: The operating point's keywords (CaseFlags) and the simulation's (SimFlags).
+_CASE_KEYS = ("depth_m", "rpm", "omega_rad_s", "wob_klbf", "wob_n", "wob_kkgf", "kc_n_per_m")
+_SIM_KEYS = ("params", "window", "duration_s", "transient_s", "max_duration_s", "settle_tolerance",
+             "start", "census", "census_seed", "method", "rtol")
 
 
-def _case_flags(**kw: Any) -> List[str]:
-    return _args(scalars=kw)
+def _case_flags(kw: Mapping[str, Any]) -> List[str]:
+    """The flags of the operating-point keywords in ``kw`` (a call's locals)."""
+    return _args(scalars={k: kw[k] for k in _CASE_KEYS if k in kw})
+
+
+def _sim_flags(kw: Mapping[str, Any]) -> List[str]:
+    """The flags of the simulation keywords in ``kw``, and its ``set``."""
+    return _args(scalars={k: kw[k] for k in _SIM_KEYS if k in kw}, sets=kw.get("set"))
 
 
 def simulate(
@@ -184,19 +164,8 @@ def simulate(
     pick-up, with ``census_seed``. ``method``: ``"auto"``, ``"rodas4"``,
     ``"dopri5"`` or ``"dop853"``; ``rtol``: the integrator's tolerance.
     """
-    args = _case_flags(
-        depth_m=depth_m,
-        rpm=rpm,
-        omega_rad_s=omega_rad_s,
-        wob_klbf=wob_klbf,
-        wob_n=wob_n,
-        wob_kkgf=wob_kkgf,
-        kc_n_per_m=kc_n_per_m,
-    ) + _sim_flags(
-        params, set, window, duration_s, transient_s, max_duration_s, settle_tolerance,
-        start, census, census_seed, method, rtol,
-    )
-    return json.loads(_drillsweep.simulate(args))
+    kw = dict(locals())
+    return json.loads(_drillsweep.simulate(_case_flags(kw) + _sim_flags(kw)))
 
 
 def trajectory(
@@ -224,22 +193,8 @@ def trajectory(
     seconds: the columns of ``drillsweep simulate --trajectory``
     (``t_s, x_m, v_m_s, phi_rad, phi_dot_rad_s, phi_mr_rad, wob_n, tob_n_m``).
     The arguments are those of :func:`simulate`."""
-    args = (
-        _case_flags(
-            depth_m=depth_m,
-            rpm=rpm,
-            omega_rad_s=omega_rad_s,
-            wob_klbf=wob_klbf,
-            wob_n=wob_n,
-            wob_kkgf=wob_kkgf,
-            kc_n_per_m=kc_n_per_m,
-        )
-        + _sim_flags(
-            params, set, window, duration_s, transient_s, max_duration_s, settle_tolerance,
-            start, None, None, method, rtol,
-        )
-        + ["--record-dt-s", _number("record_dt_s", record_dt_s)]
-    )
+    kw = dict(locals())
+    args = _case_flags(kw) + _sim_flags(kw) + ["--record-dt-s", _number("record_dt_s", record_dt_s)]
     _, df = _drillsweep.trajectory(args)
     return df
 
@@ -353,21 +308,11 @@ def grid(
     (rows of level L have ``refine_level == L``). ``threads``: workers
     (None or 0: all cores). ``progress``: a progress bar (tqdm if installed).
     The other arguments are those of :func:`simulate`."""
+    kw = dict(locals())
     args = _args(
         scalars=dict(name=name, max_cases=max_cases, refine=refine, threads=threads),
-        axes=dict(
-            depth_m=depth_m,
-            rpm=rpm,
-            omega_rad_s=omega_rad_s,
-            wob_klbf=wob_klbf,
-            wob_n=wob_n,
-            wob_kkgf=wob_kkgf,
-            kc_n_per_m=kc_n_per_m,
-        ),
-    ) + _sim_flags(
-        params, set, window, duration_s, transient_s, max_duration_s, settle_tolerance,
-        start, census, census_seed, method, rtol,
-    )
+        axes={k: kw[k] for k in _CASE_KEYS},
+    ) + _sim_flags(kw)
     for k, v in (axes or {}).items():
         args += ["--axis", f"{k}={_axis(k, v)}"]
     return Result(_drillsweep.grid(args, _progress_bar(progress)))
@@ -429,15 +374,7 @@ def continuation(
     settles on at ``from_``).
     Returns a :class:`Result` with ``branches`` and ``points`` (docs/continuation.md).
     The cycle family needs ``set={"s0_m": 0}`` (an autonomous system)."""
-    args = _case_flags(
-        depth_m=depth_m,
-        rpm=rpm,
-        omega_rad_s=omega_rad_s,
-        wob_klbf=wob_klbf,
-        wob_n=wob_n,
-        wob_kkgf=wob_kkgf,
-        kc_n_per_m=kc_n_per_m,
-    ) + _args(
+    args = _case_flags(dict(locals())) + _args(
         scalars=dict(param=param, to=to, params=params, well=well, start=start,
                      max_points=max_points, rtol=rtol, name=name, threads=threads),
         sets=set,

@@ -18,6 +18,10 @@ use crate::run::levels::run_levels;
 use crate::run::plan::{Batch, Plan};
 use crate::run::refine::signatures;
 
+/// The name of the workers' threads (`NAME-0`, `NAME-1`, ...), as the
+/// operating system lists them.
+pub const WORKER_NAME: &str = "drillsweep";
+
 /// The run was stopped through [`Progress::cancel`].
 #[derive(Debug, thiserror::Error)]
 #[error("interrupted")]
@@ -120,6 +124,7 @@ pub fn run_tables(plan: &Plan, threads: Option<usize>, progress: &Progress) -> R
         .store(plan.total_cases, Ordering::Relaxed);
     let (parts, threads) = rayon::ThreadPoolBuilder::new()
         .num_threads(check_threads(threads)?)
+        .thread_name(|i| format!("{WORKER_NAME}-{i}"))
         .build_scoped(
             |t| t.run(),
             |pool| -> Result<(Option<Vec<Frames>>, usize)> {
