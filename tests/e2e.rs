@@ -2351,3 +2351,84 @@ fn a_refined_grid_splits_only_disagreeing_cells_and_is_deterministic() {
         &["grid.refine = 9", "0 to 8"],
     );
 }
+
+/// `envelope --well SPEC --at-depth-m D --wob-klbf ...`: the (rpm, WOB) map
+/// at one depth of the well, with the well's string and rock there. At 1600
+/// m of the sample well (the paper's bit-bounce point, 176.4 rpm at 4.96
+/// klbf) a bit-bounce band, bounded by grazing, lies within 3 rpm below
+/// 176.4 rpm (the well test above finds the rig's point 0-3 rpm from it);
+/// refusals name the flags.
+#[test]
+fn envelope_at_one_depth_of_a_well_maps_rpm_against_wob() {
+    let d = tmp("envelope-at");
+    let well = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/reservoir-section.toml");
+    let w = well.to_str().unwrap();
+    ok(
+        &[
+            "envelope",
+            "--well",
+            w,
+            "--at-depth-m",
+            "1600",
+            "--wob-klbf",
+            "4.96,10",
+            "--check-starts",
+            "0",
+            "--out",
+            "a",
+            "--no-plot",
+        ],
+        &d,
+    );
+    let e = read(&d.join("a/envelope.parquet"));
+    assert!(
+        !d.join("a/operating.parquet").exists(),
+        "one depth: no operating table"
+    );
+    let (wob, from, to) = (
+        f64s(&e, "f_b_klbf"),
+        f64s(&e, "rpm_from"),
+        f64s(&e, "rpm_to"),
+    );
+    let class = strs(&e, "class");
+    assert!(f64s(&e, "depth_m").iter().all(|&z| z == 1600.0));
+    let k = (0..e.height())
+        .find(|&i| (wob[i] - 4.96).abs() < 1e-9 && class[i] == "bit_bounce")
+        .expect("a bit-bounce band at 4.96 klbf");
+    assert!(
+        to[k] < 176.4 && to[k] > 176.4 - 3.0 && from[k] < to[k],
+        "{e:?}"
+    );
+    assert_eq!(strs(&e, "bound_to")[k], "grazing");
+    refused(
+        &d,
+        &["envelope", "--well", w, "--wob-klbf", "10", "--no-plot"],
+        &["--wob-klbf", "--at-depth-m"],
+    );
+    refused(
+        &d,
+        &[
+            "envelope",
+            "--well",
+            w,
+            "--at-depth-m",
+            "9000",
+            "--wob-klbf",
+            "10",
+            "--no-plot",
+        ],
+        &["--at-depth-m 9000", "1470 to 1810 m"],
+    );
+    refused(
+        &d,
+        &[
+            "envelope",
+            "--at-depth-m",
+            "1600",
+            "--wob-klbf",
+            "10",
+            "--no-plot",
+        ],
+        &["--well"],
+    );
+}

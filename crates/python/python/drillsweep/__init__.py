@@ -392,6 +392,7 @@ def envelope(
     wob_klbf: Optional[Axis] = None,
     well: Optional[Union[str, os.PathLike]] = None,
     every_m: Optional[float] = None,
+    at_depth_m: Optional[float] = None,
     rpm: Tuple[float, float] = (20, 200),
     kc_n_per_m: Optional[float] = None,
     params: Optional[Union[str, os.PathLike]] = None,
@@ -403,7 +404,8 @@ def envelope(
     """The safe operating envelope, as ``drillsweep envelope``: at each depth
     and WOB (``depth_m``, ``wob_klbf``: numbers, lists or ``(start, stop,
     count)``), or along a depth sweep's ``well`` (a spec; ``every_m`` to
-    sample it), the rotary-speed range ``rpm=(A, B)`` cut into intervals of
+    sample it; ``at_depth_m`` with ``wob_klbf`` for the (rpm, WOB) map at
+    one depth of it), the rotary-speed range ``rpm=(A, B)`` cut into intervals of
     ``smooth_only``, ``bistable``, ``stick_slip_only``, ``bit_bounce``...,
     each checked by a census of ``check_starts`` random starts (default 8).
     Returns a :class:`Result` with ``envelope`` (and ``operating`` along a
@@ -411,7 +413,7 @@ def envelope(
     if not (isinstance(rpm, (tuple, list)) and len(rpm) == 2):
         raise ValueError(f"rpm={rpm!r}: expected (A, B), the range searched in rpm")
     args = _args(
-        scalars=dict(well=well, every_m=every_m, kc_n_per_m=kc_n_per_m, params=params,
+        scalars=dict(well=well, every_m=every_m, at_depth_m=at_depth_m, kc_n_per_m=kc_n_per_m, params=params,
                      check_starts=check_starts, name=name, threads=threads),
         axes=dict(depth_m=depth_m, wob_klbf=wob_klbf),
         sets=set,

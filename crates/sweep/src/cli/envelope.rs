@@ -27,8 +27,12 @@ pub(crate) struct EnvelopeArgs {
     /// Along this depth sweep's well instead: one envelope per stretch of
     /// its operating point (at its middle depth and its WOB), and the rig's
     /// logged speed placed in it (`operating.parquet`).
-    #[arg(long, value_name = "SPEC.toml", conflicts_with_all = ["depth_m", "wob_klbf"])]
+    #[arg(long, value_name = "SPEC.toml", conflicts_with = "depth_m")]
     well: Option<PathBuf>,
+    /// With --well and --wob-klbf: the (rpm, WOB) map at this one depth of
+    /// the well (its string, k_c and lithology there), over the WOBs given.
+    #[arg(long, requires_all = ["well", "wob_klbf"], conflicts_with = "every_m", allow_negative_numbers = true)]
+    at_depth_m: Option<f64>,
     /// With --well: one envelope every this many metres instead of one per
     /// stretch (a log's operating point jumps from one metre to the next).
     #[arg(long, requires = "well", allow_negative_numbers = true)]
@@ -86,18 +90,45 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
     if a.every_m.is_some() && a.well.is_none() {
         anyhow::bail!("--every-m samples a well: give --well SPEC.toml");
     }
-    let well = match &a.well {
-        Some(w) => Some(crate::envelope::Stretch::of_well(w, &a.sets, a.every_m)?),
-        None => None,
-    };
     let list = |flag: &str, v: &Option<String>| match v {
         Some(t) => values(flag, t),
         None => Ok(vec![]),
     };
+    let mut depths_m = list("depth-m", &a.depth_m)?;
+    let well = match (&a.well, a.at_depth_m) {
+        (Some(w), Some(z)) => {
+            // One depth of the well: its parameters there, the WOBs given.
+            let path = crate::continuation::well::WellPath::load(w, &a.sets)?;
+            let (lo, hi) = path.range();
+            if !(z.is_finite() && (lo..=hi).contains(&z)) {
+                anyhow::bail!(
+                    "--at-depth-m {z}: expected a depth of the well {} ({lo} to {hi} m)",
+                    w.display()
+                );
+            }
+            params = path
+                .at(z)
+                .map_err(|e| anyhow::anyhow!("--at-depth-m {z}: {e}"))?;
+            if let Some(k) = a.kc_n_per_m {
+                params.formation.k_c_n_per_m = k;
+            }
+            depths_m = vec![z];
+            None
+        }
+        (Some(w), None) => {
+            if a.wob_klbf.is_some() {
+                anyhow::bail!(
+                    "--wob-klbf with --well: the well gives its own WOB; add --at-depth-m D for the (rpm, WOB) map at one depth"
+                );
+            }
+            Some(crate::envelope::Stretch::of_well(w, &a.sets, a.every_m)?)
+        }
+        (None, _) => None,
+    };
     let job = Job {
         name: a.name.clone(),
         params: params.clone(),
-        depths_m: list("depth-m", &a.depth_m)?,
+        depths_m,
         wobs_klbf: list("wob-klbf", &a.wob_klbf)?,
         rpm_from: from,
         rpm_to: to,
@@ -107,6 +138,7 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
     job.check()?;
     let resolved = json!({
         "depth_m": a.depth_m, "wob_klbf": a.wob_klbf, "rpm": a.rpm, "well": a.well,
+        "at_depth_m": a.at_depth_m,
         "params": params, "set": a.sets, "check_starts": a.check_starts,
     });
     Ok((job, resolved))
