@@ -2432,3 +2432,46 @@ fn envelope_at_one_depth_of_a_well_maps_rpm_against_wob() {
         &["--well"],
     );
 }
+
+/// `envelope --resume`: killed after its first batch of pairs (a point the
+/// run reaches, whatever the machine's speed), refused without --resume,
+/// and resumed, it writes the table an uninterrupted run writes.
+#[test]
+fn an_envelope_killed_and_resumed_equals_an_uninterrupted_one() {
+    let d = tmp("envelope-resume");
+    let args = |out: &'static str| -> Vec<&'static str> {
+        vec![
+            "envelope",
+            "--depth-m",
+            "1800",
+            "--wob-klbf",
+            "2:18:5",
+            "--kc-n-per-m",
+            "1.09e7",
+            "--check-starts",
+            "0",
+            "--threads",
+            "1",
+            "--no-plot",
+            "--out",
+            out,
+        ]
+    };
+    ok(&args("whole"), &d);
+    let chunks = d.join("cut/.pairs");
+    kill_at(&d, &args("cut"), "batches:1", &chunks);
+    assert!(!d.join("cut/envelope.parquet").exists());
+    refused(&d, &args("cut"), &["unfinished envelope", "--resume"]);
+    let mut again = args("cut");
+    again.push("--resume");
+    ok(&again, &d);
+    assert!(
+        read(&d.join("cut/envelope.parquet"))
+            .equals_missing(&read(&d.join("whole/envelope.parquet")))
+    );
+    assert!(
+        !chunks.exists(),
+        "the batches are removed once the table is written"
+    );
+    refused(&d, &args("cut"), &["already holds results", "--force"]);
+}

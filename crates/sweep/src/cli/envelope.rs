@@ -58,6 +58,10 @@ pub(crate) struct EnvelopeArgs {
     name: String,
     #[command(flatten)]
     pub(crate) folder: FolderFlags,
+    /// Continue an interrupted run in the output folder (its finished
+    /// batches of pairs are kept).
+    #[arg(long)]
+    resume: bool,
     /// Do not draw the picture.
     #[arg(long)]
     no_plot: bool,
@@ -156,7 +160,14 @@ pub(crate) fn envelope_cmd(a: EnvelopeArgs) -> Result<ExitCode> {
         .well
         .as_ref()
         .map_or(job.depths_m.len() * job.wobs_klbf.len(), Vec::len);
-    let o = crate::envelope::run(&job, &out, a.folder.threads, a.folder.force, &resolved)?;
+    let o = crate::envelope::run(
+        &job,
+        &out,
+        a.folder.threads,
+        a.folder.force,
+        a.resume,
+        &resolved,
+    )?;
     let checked = o.rows.iter().filter(|r| r.check_agrees.is_some()).count();
     eprintln!(
         "{}: {} intervals over {} (depth, WOB) pairs ({} failed); {} check points, {} disagree; in {}",

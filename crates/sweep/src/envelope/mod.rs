@@ -18,6 +18,8 @@ use polars::prelude::*;
 use rayon::prelude::*;
 use serde_json::json;
 
+mod resume;
+
 use crate::output::manifest::{iso_time, version_info, write_json};
 use crate::output::table::{column_of, write_parquet};
 
@@ -187,7 +189,7 @@ impl Job {
 }
 
 /// One interval with its check.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Row {
     /// Depth, m.
     pub depth_m: f64,
@@ -288,13 +290,10 @@ fn pair(job: &Job, depth_m: f64, wob_klbf: f64, given: Option<&Params>) -> Vec<R
         .collect()
 }
 
-/// Computes every pair on `threads` workers (0 or None: all cores).
-pub fn compute(job: &Job, threads: Option<usize>) -> Result<Vec<Row>> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(crate::run::exec::check_threads(threads)?)
-        .build()
-        .context("cannot start the worker threads")?;
-    let pairs: Vec<(f64, f64, Option<&Params>)> = match &job.well {
+/// The (depth, WOB) pairs of the job, in table order, with a stretch's
+/// parameters.
+pub fn pairs(job: &Job) -> Vec<(f64, f64, Option<&Params>)> {
+    match &job.well {
         Some(w) => w
             .iter()
             .map(|s| {
@@ -311,7 +310,24 @@ pub fn compute(job: &Job, threads: Option<usize>) -> Result<Vec<Row>> {
             .iter()
             .flat_map(|&d| job.wobs_klbf.iter().map(move |&w| (d, w, None)))
             .collect(),
-    };
+    }
+}
+
+/// The rows of some pairs (each pair's intervals, or its error row).
+pub fn rows_of(job: &Job, pairs: &[(f64, f64, Option<&Params>)]) -> Vec<Row> {
+    pairs
+        .iter()
+        .flat_map(|&(d, w, p)| pair(job, d, w, p))
+        .collect()
+}
+
+/// Computes every pair on `threads` workers (0 or None: all cores).
+pub fn compute(job: &Job, threads: Option<usize>) -> Result<Vec<Row>> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(crate::run::exec::check_threads(threads)?)
+        .build()
+        .context("cannot start the worker threads")?;
+    let pairs = pairs(job);
     Ok(pool.install(|| {
         pairs
             .par_iter()
@@ -443,16 +459,31 @@ pub struct Outcome {
     pub failed: usize,
 }
 
-/// Runs the job into `out` (refused when it holds results, unless `force`).
+/// Runs the job into `out` (refused when it holds results, unless
+/// `force`), each batch of pairs kept as it finishes so that `resume`
+/// computes only what a killed run had not (`resume.rs`).
 pub fn run(
     job: &Job,
     out: &Path,
     threads: Option<usize>,
     force: bool,
+    resume: bool,
     resolved: &serde_json::Value,
 ) -> Result<Outcome> {
-    crate::output::manifest::fresh_folder(out, force)?;
-    write(job, out, threads, resolved, "manifest.json")
+    let started = std::time::SystemTime::now();
+    let t = Instant::now();
+    let rows = resume::rows(job, out, threads, force, resume, resolved)?;
+    let mut c = assemble(
+        job,
+        rows,
+        threads,
+        resolved,
+        started,
+        t.elapsed().as_secs_f64(),
+    )?;
+    c.write(out, "manifest.json")?;
+    resume::finish(out)?;
+    Ok(c.outcome)
 }
 
 /// The job of a depth sweep's `[envelope]`: the envelope along its well.
@@ -528,7 +559,25 @@ pub fn compute_all(
     let started = std::time::SystemTime::now();
     let t = Instant::now();
     let rows = compute(job, threads)?;
-    let wall_s = t.elapsed().as_secs_f64();
+    assemble(
+        job,
+        rows,
+        threads,
+        resolved,
+        started,
+        t.elapsed().as_secs_f64(),
+    )
+}
+
+/// The tables and account of computed rows.
+pub fn assemble(
+    job: &Job,
+    rows: Vec<Row>,
+    threads: Option<usize>,
+    resolved: &serde_json::Value,
+    started: std::time::SystemTime,
+    wall_s: f64,
+) -> Result<Computed> {
     let envelope = frame(&rows)?;
     let operating = match &job.well {
         Some(w) => Some(operating_frame(w, &rows)?),

@@ -368,7 +368,7 @@ fn remove_leftovers(out: &Path) -> Result<()> {
 
 /// Moments at which the end-to-end tests stop a run to kill it.
 #[derive(PartialEq)]
-enum TestPause {
+pub enum TestPause {
     /// When this many batches have been written.
     AfterBatches(usize),
     /// After the final tables and the complete manifest, before the chunks
@@ -380,7 +380,7 @@ enum TestPause {
 /// `cleanup`) the run writes `DIR/.chunks/paused` at that moment and waits
 /// there to be killed, so that a test kills it at a point the program
 /// creates, not at a time it guesses.
-fn test_pause(chunks: &Path, at: TestPause) {
+pub fn test_pause(chunks: &Path, at: TestPause) {
     let Ok(want) = std::env::var("DRILLSWEEP_TEST_PAUSE") else {
         return;
     };

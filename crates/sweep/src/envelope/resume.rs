@@ -1,0 +1,107 @@
+//! Envelope runs that survive a kill: the (depth, WOB) pairs run in
+//! batches of [`PAIRS_PER_BATCH`], each batch's rows written to
+//! `DIR/.pairs/batch-NNNNNN.json` (temporary name, then rename) as soon as
+//! it finishes. `--resume` checks that the folder's plan is the same job
+//! and computes only the batches that are not there; the tables are then
+//! assembled from every batch, in pair order, as one uninterrupted run
+//! makes them.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use rayon::prelude::*;
+use serde_json::{Value, json};
+
+use super::{Job, Row, pairs, rows_of};
+use crate::output::manifest::{write_json, write_text};
+use crate::run::exec::{TestPause, check_threads, test_pause};
+
+/// Pairs per batch (the grain of resume; a pair takes seconds).
+pub const PAIRS_PER_BATCH: usize = 4;
+
+fn chunks(out: &Path) -> PathBuf {
+    out.join(".pairs")
+}
+
+fn batch_path(dir: &Path, b: usize) -> PathBuf {
+    dir.join(format!("batch-{b:06}.json"))
+}
+
+fn read_batch(p: &Path) -> Option<Vec<Row>> {
+    serde_json::from_str(&std::fs::read_to_string(p).ok()?).ok()
+}
+
+/// The rows of every pair of `job`, computed into `out/.pairs/` (or read
+/// back from it on `resume`).
+pub fn rows(
+    job: &Job,
+    out: &Path,
+    threads: Option<usize>,
+    force: bool,
+    resume: bool,
+    resolved: &Value,
+) -> Result<Vec<Row>> {
+    let dir = chunks(out);
+    let fingerprint = json!({ "envelope": resolved, "pairs_per_batch": PAIRS_PER_BATCH });
+    if out.join("manifest.json").exists() && !force {
+        bail!(
+            "{} already holds results: use --force to replace them, or another --out",
+            out.display()
+        );
+    }
+    if dir.exists() {
+        if force {
+            std::fs::remove_dir_all(&dir)
+                .with_context(|| format!("cannot remove {}", dir.display()))?;
+        } else if !resume {
+            bail!(
+                "{} holds an unfinished envelope: pass --resume to continue it, or --force to start over",
+                out.display()
+            );
+        } else {
+            let old: Value = serde_json::from_str(
+                &std::fs::read_to_string(dir.join("plan.json")).unwrap_or_default(),
+            )
+            .unwrap_or(Value::Null);
+            if old != fingerprint {
+                bail!(
+                    "{}: --resume with a different envelope than the interrupted one; use --force to start over",
+                    out.display()
+                );
+            }
+        }
+    }
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    write_json(&dir.join("plan.json"), &fingerprint)?;
+    let all = pairs(job);
+    let batches: Vec<_> = all.chunks(PAIRS_PER_BATCH).collect();
+    let pending: Vec<usize> = (0..batches.len())
+        .filter(|&b| read_batch(&batch_path(&dir, b)).is_none())
+        .collect();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(check_threads(threads)?)
+        .build()
+        .context("cannot start the worker threads")?;
+    let written = std::sync::atomic::AtomicUsize::new(0);
+    pool.install(|| {
+        pending.par_iter().try_for_each(|&b| -> Result<()> {
+            let rows = rows_of(job, batches[b]);
+            write_text(&batch_path(&dir, b), &serde_json::to_string(&rows)?)?;
+            let n = written.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
+            test_pause(&dir, TestPause::AfterBatches(n));
+            Ok(())
+        })
+    })?;
+    let mut rows = Vec::new();
+    for b in 0..batches.len() {
+        let p = batch_path(&dir, b);
+        rows.extend(read_batch(&p).with_context(|| format!("cannot read {}", p.display()))?);
+    }
+    Ok(rows)
+}
+
+/// Removes the batches once the tables are written.
+pub fn finish(out: &Path) -> Result<()> {
+    let dir = chunks(out);
+    std::fs::remove_dir_all(&dir).with_context(|| format!("cannot remove {}", dir.display()))
+}
