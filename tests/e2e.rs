@@ -2475,3 +2475,40 @@ fn an_envelope_killed_and_resumed_equals_an_uninterrupted_one() {
     );
     refused(&d, &args("cut"), &["already holds results", "--force"]);
 }
+
+/// `envelope --well --shard K/N` and `merge`: two shards of the sample
+/// well's envelope, merged, equal the unsharded run (both tables).
+#[test]
+fn envelope_shards_merged_equal_one_run() {
+    let d = tmp("envelope-shards");
+    let well = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/reservoir-section.toml");
+    let w = well.to_str().unwrap();
+    let run_to = |out: &str, shard: Option<&str>| {
+        let mut a = vec![
+            "envelope",
+            "--well",
+            w,
+            "--check-starts",
+            "0",
+            "--no-plot",
+            "--out",
+            out,
+        ];
+        if let Some(s) = shard {
+            a.extend(["--shard", s]);
+        }
+        ok(&a, &d);
+    };
+    run_to("whole", None);
+    run_to("s0", Some("0/2"));
+    run_to("s1", Some("1/2"));
+    refused(&d, &["merge", "s0", "--out", "m"], &["1/2", "missing"]);
+    ok(&["merge", "s1", "s0", "--out", "m"], &d);
+    for t in ["envelope.parquet", "operating.parquet"] {
+        assert!(
+            read(&d.join("m").join(t)).equals_missing(&read(&d.join("whole").join(t))),
+            "{t} differs"
+        );
+    }
+    ok(&["plot", "m"], &d);
+}

@@ -62,6 +62,11 @@ pub(crate) struct EnvelopeArgs {
     /// batches of pairs are kept).
     #[arg(long)]
     resume: bool,
+    /// Run shard K of N (0-based), for example `--shard 0/4`; `drillsweep
+    /// merge` joins the shards' folders. Also read from SLURM_ARRAY_TASK_ID
+    /// or JOB_COMPLETION_INDEX (K) with DRILLSWEEP_SHARD_COUNT (N).
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
     /// Do not draw the picture.
     #[arg(long)]
     no_plot: bool,
@@ -160,12 +165,19 @@ pub(crate) fn envelope_cmd(a: EnvelopeArgs) -> Result<ExitCode> {
         .well
         .as_ref()
         .map_or(job.depths_m.len() * job.wobs_klbf.len(), Vec::len);
+    let shard = super::sweep::shard_of(&a.shard)?;
+    let out = if a.folder.out.is_none() && shard.count > 1 {
+        super::sweep::default_out(&job.name, shard)
+    } else {
+        out
+    };
     let o = crate::envelope::run(
         &job,
         &out,
         a.folder.threads,
         a.folder.force,
         a.resume,
+        shard,
         &resolved,
     )?;
     let checked = o.rows.iter().filter(|r| r.check_agrees.is_some()).count();

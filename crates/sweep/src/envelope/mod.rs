@@ -461,30 +461,69 @@ pub struct Outcome {
 
 /// Runs the job into `out` (refused when it holds results, unless
 /// `force`), each batch of pairs kept as it finishes so that `resume`
-/// computes only what a killed run had not (`resume.rs`).
+/// computes only what a killed run had not (`resume.rs`). A shard (`K/N`,
+/// N > 1) computes its batches only, and its tables carry `pair_index`
+/// for `drillsweep merge` to put them in order.
 pub fn run(
     job: &Job,
     out: &Path,
     threads: Option<usize>,
     force: bool,
     resume: bool,
+    shard: crate::run::shard::Shard,
     resolved: &serde_json::Value,
 ) -> Result<Outcome> {
     let started = std::time::SystemTime::now();
     let t = Instant::now();
-    let rows = resume::rows(job, out, threads, force, resume, resolved)?;
-    let mut c = assemble(
-        job,
-        rows,
-        threads,
-        resolved,
-        started,
-        t.elapsed().as_secs_f64(),
-    )?;
+    let indexed = resume::rows(job, out, threads, force, resume, shard, resolved)?;
+    let index: Vec<u32> = indexed.iter().map(|(i, _)| *i).collect();
+    let rows = indexed.into_iter().map(|(_, r)| r).collect();
+    let mut c = if shard.count > 1 {
+        // The shard's stretches only, for its operating table.
+        let mut mine = job.clone();
+        if let Some(w) = &mut mine.well {
+            *w = w
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| resume::in_shard(*i, shard))
+                .map(|(_, s)| s.clone())
+                .collect();
+        }
+        let mut c = assemble(
+            &mine,
+            rows,
+            threads,
+            resolved,
+            started,
+            t.elapsed().as_secs_f64(),
+        )?;
+        c.envelope
+            .with_column(Column::new(PAIR_INDEX.into(), index))?;
+        if let Some(o) = &mut c.operating {
+            let stretches: Vec<u32> = (0..job.well.as_ref().map_or(0, Vec::len))
+                .filter(|&i| resume::in_shard(i, shard))
+                .map(|i| i as u32)
+                .collect();
+            o.with_column(Column::new(PAIR_INDEX.into(), stretches))?;
+        }
+        c.account["shard"] = json!({ "index": shard.index, "count": shard.count });
+        c
+    } else {
+        assemble(
+            job,
+            rows,
+            threads,
+            resolved,
+            started,
+            t.elapsed().as_secs_f64(),
+        )?
+    };
     c.write(out, "manifest.json")?;
     resume::finish(out)?;
     Ok(c.outcome)
 }
+
+pub use crate::output::table::PAIR_INDEX;
 
 /// The job of a depth sweep's `[envelope]`: the envelope along its well.
 pub fn job_beside(

@@ -15,6 +15,15 @@ use serde_json::{Value, json};
 use super::{Job, Row, pairs, rows_of};
 use crate::output::manifest::{write_json, write_text};
 use crate::run::exec::{TestPause, check_threads, test_pause};
+use crate::run::shard::Shard;
+
+/// A row and the index of its (depth, WOB) pair in the job.
+pub type Indexed = (u32, Row);
+
+/// Whether pair `i` belongs to `shard` (whole batches are dealt round-robin).
+pub fn in_shard(i: usize, shard: Shard) -> bool {
+    (i / PAIRS_PER_BATCH) % shard.count == shard.index
+}
 
 /// Pairs per batch (the grain of resume; a pair takes seconds).
 pub const PAIRS_PER_BATCH: usize = 4;
@@ -27,22 +36,27 @@ fn batch_path(dir: &Path, b: usize) -> PathBuf {
     dir.join(format!("batch-{b:06}.json"))
 }
 
-fn read_batch(p: &Path) -> Option<Vec<Row>> {
+fn read_batch(p: &Path) -> Option<Vec<Indexed>> {
     serde_json::from_str(&std::fs::read_to_string(p).ok()?).ok()
 }
 
-/// The rows of every pair of `job`, computed into `out/.pairs/` (or read
-/// back from it on `resume`).
+/// The rows of every pair of `job` in `shard`, with their pair indices,
+/// computed into `out/.pairs/` (or read back from it on `resume`).
 pub fn rows(
     job: &Job,
     out: &Path,
     threads: Option<usize>,
     force: bool,
     resume: bool,
+    shard: Shard,
     resolved: &Value,
-) -> Result<Vec<Row>> {
+) -> Result<Vec<Indexed>> {
     let dir = chunks(out);
-    let fingerprint = json!({ "envelope": resolved, "pairs_per_batch": PAIRS_PER_BATCH });
+    let fingerprint = json!({
+        "envelope": resolved,
+        "pairs_per_batch": PAIRS_PER_BATCH,
+        "shard": [shard.index, shard.count],
+    });
     if out.join("manifest.json").exists() && !force {
         bail!(
             "{} already holds results: use --force to replace them, or another --out",
@@ -75,7 +89,12 @@ pub fn rows(
     write_json(&dir.join("plan.json"), &fingerprint)?;
     let all = pairs(job);
     let batches: Vec<_> = all.chunks(PAIRS_PER_BATCH).collect();
-    let pending: Vec<usize> = (0..batches.len())
+    let mine: Vec<usize> = (0..batches.len())
+        .filter(|&b| b % shard.count == shard.index)
+        .collect();
+    let pending: Vec<usize> = mine
+        .iter()
+        .copied()
         .filter(|&b| read_batch(&batch_path(&dir, b)).is_none())
         .collect();
     let pool = rayon::ThreadPoolBuilder::new()
@@ -85,7 +104,16 @@ pub fn rows(
     let written = std::sync::atomic::AtomicUsize::new(0);
     pool.install(|| {
         pending.par_iter().try_for_each(|&b| -> Result<()> {
-            let rows = rows_of(job, batches[b]);
+            let rows: Vec<Indexed> = batches[b]
+                .iter()
+                .enumerate()
+                .flat_map(|(k, p)| {
+                    let i = (b * PAIRS_PER_BATCH + k) as u32;
+                    rows_of(job, std::slice::from_ref(p))
+                        .into_iter()
+                        .map(move |r| (i, r))
+                })
+                .collect();
             write_text(&batch_path(&dir, b), &serde_json::to_string(&rows)?)?;
             let n = written.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
             test_pause(&dir, TestPause::AfterBatches(n));
@@ -93,7 +121,7 @@ pub fn rows(
         })
     })?;
     let mut rows = Vec::new();
-    for b in 0..batches.len() {
+    for &b in &mine {
         let p = batch_path(&dir, b);
         rows.extend(read_batch(&p).with_context(|| format!("cannot read {}", p.display()))?);
     }

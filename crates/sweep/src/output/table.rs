@@ -68,6 +68,11 @@ fn per_summary<T>(rows: &[CaseRow], f: impl Fn(&Summary) -> Option<T>) -> Vec<Op
 /// grid's own points; `[grid] refine`).
 pub const REFINE_LEVEL: &str = "refine_level";
 
+/// The column of an envelope shard's tables with each row's pair (its
+/// stretch, along a well) in the whole job; `drillsweep merge` sorts by it
+/// and drops it.
+pub const PAIR_INDEX: &str = "pair_index";
+
 /// Builds the cases frame. `extra` names the extra axis columns; `well`
 /// adds the measured columns of a depth sweep.
 pub fn cases_frame(

@@ -27,6 +27,122 @@ fn missing_shards(shards: &[Value]) -> Vec<String> {
         .collect()
 }
 
+fn read_manifest(d: &Path) -> Result<Value> {
+    let mpath = d.join("manifest.json");
+    serde_json::from_str(
+        &std::fs::read_to_string(&mpath)
+            .with_context(|| format!("cannot read {}", mpath.display()))?,
+    )
+    .with_context(|| format!("{}: not valid JSON", mpath.display()))
+}
+
+/// The rows of `df` in the order of its `key` column (stable), `key`
+/// dropped.
+fn sorted_by(df: DataFrame, key: &str) -> Result<DataFrame> {
+    let k: Vec<u32> = df.column(key)?.u32()?.into_no_null_iter().collect();
+    let mut order: Vec<IdxSize> = (0..k.len() as IdxSize).collect();
+    order.sort_by_key(|&i| (k[i as usize], i));
+    Ok(df.take(&IdxCa::from_vec("idx".into(), order))?.drop(key)?)
+}
+
+/// Merges the folders of `envelope --shard K/N` runs: their tables in pair
+/// order (`pair_index`, then dropped), as the unsharded run writes them.
+fn merge_envelopes(dirs: &[PathBuf], out: &Path, partial: bool, force: bool) -> Result<()> {
+    use crate::output::table::PAIR_INDEX;
+    if !force && out.join("envelope.parquet").exists() {
+        bail!(
+            "{} already holds results: pass --force to replace them",
+            out.display()
+        );
+    }
+    let first = read_manifest(&dirs[0])?;
+    let mut shards = Vec::new();
+    let mut tables: [Option<DataFrame>; 2] = [None, None];
+    let mut seen = std::collections::BTreeSet::new();
+    for d in dirs {
+        let m = read_manifest(d)?;
+        if m["kind"] != "envelope" || m["shard"].is_null() {
+            bail!(
+                "{}: not the folder of an `envelope --shard K/N` run",
+                d.display()
+            );
+        }
+        if m["spec"] != first["spec"] {
+            bail!(
+                "{}: comes from a different envelope than {}",
+                d.display(),
+                dirs[0].display()
+            );
+        }
+        shards.push(m["shard"].clone());
+        for (k, name) in ["envelope.parquet", "operating.parquet"].iter().enumerate() {
+            let p = d.join(name);
+            if !p.exists() {
+                continue;
+            }
+            let t = read_parquet(&p)?;
+            if k == 0 {
+                let idx: std::collections::BTreeSet<u32> =
+                    t.column(PAIR_INDEX)?.u32()?.into_no_null_iter().collect();
+                if let Some(i) = idx.iter().find(|i| seen.contains(*i)) {
+                    bail!("pair {i} appears in more than one shard ({})", d.display());
+                }
+                seen.extend(idx);
+            }
+            match tables[k].as_mut() {
+                None => tables[k] = Some(t),
+                Some(a) => {
+                    a.vstack_mut(&t)?;
+                }
+            }
+        }
+    }
+    let missing = missing_shards(&shards);
+    if !missing.is_empty() && !partial {
+        bail!(
+            "shards {} of the envelope are missing ({} given); merge them all, or pass --partial",
+            missing.join(", "),
+            dirs.len()
+        );
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let [envelope, operating] = tables;
+    let mut e = sorted_by(
+        envelope.context("no envelope.parquet in the shards")?,
+        PAIR_INDEX,
+    )?;
+    write_parquet(&out.join("envelope.parquet"), &mut e)?;
+    if let Some(o) = operating {
+        write_parquet(
+            &out.join("operating.parquet"),
+            &mut sorted_by(o, PAIR_INDEX)?,
+        )?;
+    }
+    let mut m = first;
+    m["status"] = json!(if missing.is_empty() {
+        "complete"
+    } else {
+        "partial"
+    });
+    m["shard"] = Value::Null;
+    m["shards"] = json!(shards);
+    m["missing_shards"] = json!(missing);
+    m["merged_from"] = json!(
+        dirs.iter()
+            .map(|d| d.display().to_string())
+            .collect::<Vec<_>>()
+    );
+    m["finished"] = json!(iso_time(std::time::SystemTime::now()));
+    write_json(&out.join("manifest.json"), &m)?;
+    eprintln!(
+        "merged {} envelope shards: {} rows into {}",
+        dirs.len(),
+        e.height(),
+        out.display()
+    );
+    Ok(())
+}
+
 fn sorted_by_case(df: DataFrame) -> Result<DataFrame> {
     let ids: Vec<u64> = df.column("case_id")?.u64()?.into_no_null_iter().collect();
     let mut order: Vec<IdxSize> = (0..ids.len() as IdxSize).collect();
@@ -40,6 +156,11 @@ fn sorted_by_case(df: DataFrame) -> Result<DataFrame> {
 /// be there (unless `partial`: the manifest then says `partial`), and `out`
 /// must not hold other results (unless `force`).
 pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool, force: bool) -> Result<()> {
+    if let Some(first) = dirs.first() {
+        if read_manifest(first)?["kind"] == "envelope" {
+            return merge_envelopes(dirs, out, partial, force);
+        }
+    }
     if !force && out.join("cases.parquet").exists() {
         bail!(
             "{} already holds results: pass --force to replace them",
