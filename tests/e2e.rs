@@ -32,6 +32,11 @@ impl Drop for Tmp {
     }
 }
 
+/// The shipped sample well's depth sweep (`sweeps/reservoir-section.toml`).
+fn sample_well() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/reservoir-section.toml")
+}
+
 /// A fresh temporary folder for one test.
 fn tmp(name: &str) -> Tmp {
     let d = std::env::temp_dir().join(format!("drillsweep-e2e-{name}-{}", std::process::id()));
@@ -2030,7 +2035,7 @@ fn rop_fit_recovers_the_constants_of_a_log_made_from_eq_8() {
 #[test]
 fn continuation_along_the_sample_well_follows_each_stretch_of_its_operating_point() {
     let d = tmp("continue-well");
-    let well = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/reservoir-section.toml");
+    let well = sample_well();
     let well = well.to_str().unwrap();
     ok(
         &[
@@ -2131,7 +2136,7 @@ fn continuation_along_the_sample_well_follows_each_stretch_of_its_operating_poin
 #[test]
 fn envelope_along_the_sample_well_places_the_rigs_speed_in_it() {
     let d = tmp("envelope-well");
-    let well = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/reservoir-section.toml");
+    let well = sample_well();
     ok(
         &[
             "envelope",
@@ -2361,7 +2366,7 @@ fn a_refined_grid_splits_only_disagreeing_cells_and_is_deterministic() {
 #[test]
 fn envelope_at_one_depth_of_a_well_maps_rpm_against_wob() {
     let d = tmp("envelope-at");
-    let well = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/reservoir-section.toml");
+    let well = sample_well();
     let w = well.to_str().unwrap();
     ok(
         &[
@@ -2481,7 +2486,7 @@ fn an_envelope_killed_and_resumed_equals_an_uninterrupted_one() {
 #[test]
 fn envelope_shards_merged_equal_one_run() {
     let d = tmp("envelope-shards");
-    let well = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/reservoir-section.toml");
+    let well = sample_well();
     let w = well.to_str().unwrap();
     let run_to = |out: &str, shard: Option<&str>| {
         let mut a = vec![
