@@ -16,6 +16,7 @@ use crate::continuation::{Job, Outcome};
 use crate::input::axis::{AxisKind, AxisSpec};
 use crate::input::params_io::resolve_key;
 use crate::output::plot::{self, Units};
+use crate::run::shard::Shard;
 
 /// The flags of `continue`.
 #[derive(Args, Debug)]
@@ -146,7 +147,7 @@ pub(crate) fn continue_cmd(a: ContinueArgs) -> Result<ExitCode> {
         .folder
         .out
         .clone()
-        .unwrap_or_else(|| Path::new("results").join(&job.name));
+        .unwrap_or_else(|| super::sweep::default_out(&job.name, Shard::ALL));
     let o = execute(
         &job,
         &out,
@@ -177,7 +178,7 @@ pub(crate) fn run_spec(
     let job = spec
         .job(sets)
         .with_context(|| format!("{}", path.display()))?;
-    let out = out.unwrap_or_else(|| Path::new("results").join(&job.name));
+    let out = out.unwrap_or_else(|| super::sweep::default_out(&job.name, Shard::ALL));
     let resolved = json!({ "spec": spec, "set": sets });
     let o = execute(&job, &out, threads, force, &resolved, plots, None, units)?;
     Ok(exit_code(&o))

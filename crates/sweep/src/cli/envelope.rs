@@ -1,7 +1,7 @@
 //! `drillsweep envelope`: the safe rotary-speed window at each depth and
 //! weight on bit, from the continuation's curves, checked by censuses.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
@@ -156,21 +156,16 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
 /// Runs `envelope`.
 pub(crate) fn envelope_cmd(a: EnvelopeArgs) -> Result<ExitCode> {
     let (job, resolved) = job_of(&a)?;
-    let out = a
-        .folder
-        .out
-        .clone()
-        .unwrap_or_else(|| Path::new("results").join(&job.name));
     let pairs = job
         .well
         .as_ref()
         .map_or(job.depths_m.len() * job.wobs_klbf.len(), Vec::len);
     let shard = super::sweep::shard_of(&a.shard)?;
-    let out = if a.folder.out.is_none() && shard.count > 1 {
-        super::sweep::default_out(&job.name, shard)
-    } else {
-        out
-    };
+    let out = a
+        .folder
+        .out
+        .clone()
+        .unwrap_or_else(|| super::sweep::default_out(&job.name, shard));
     let o = crate::envelope::run(
         &job,
         &out,

@@ -478,25 +478,31 @@ pub fn run(
     let indexed = resume::rows(job, out, threads, force, resume, shard, resolved)?;
     let index: Vec<u32> = indexed.iter().map(|(i, _)| *i).collect();
     let rows = indexed.into_iter().map(|(_, r)| r).collect();
-    let mut c = if shard.count > 1 {
-        // The shard's stretches only, for its operating table.
-        let mut mine = job.clone();
-        if let Some(w) = &mut mine.well {
-            *w = w
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| resume::in_shard(*i, shard))
-                .map(|(_, s)| s.clone())
-                .collect();
+    // A shard's operating table holds its own stretches only.
+    let mine;
+    let view = if shard.count > 1 && job.well.is_some() {
+        let mut j = job.clone();
+        if let Some(w) = &mut j.well {
+            let mut i = 0;
+            w.retain(|_| {
+                i += 1;
+                resume::in_shard(i - 1, shard)
+            });
         }
-        let mut c = assemble(
-            &mine,
-            rows,
-            threads,
-            resolved,
-            started,
-            t.elapsed().as_secs_f64(),
-        )?;
+        mine = j;
+        &mine
+    } else {
+        job
+    };
+    let mut c = assemble(
+        view,
+        rows,
+        threads,
+        resolved,
+        started,
+        t.elapsed().as_secs_f64(),
+    )?;
+    if shard.count > 1 {
         c.envelope
             .with_column(Column::new(PAIR_INDEX.into(), index))?;
         if let Some(o) = &mut c.operating {
@@ -507,17 +513,7 @@ pub fn run(
             o.with_column(Column::new(PAIR_INDEX.into(), stretches))?;
         }
         c.account["shard"] = json!({ "index": shard.index, "count": shard.count });
-        c
-    } else {
-        assemble(
-            job,
-            rows,
-            threads,
-            resolved,
-            started,
-            t.elapsed().as_secs_f64(),
-        )?
-    };
+    }
     c.write(out, "manifest.json")?;
     resume::finish(out)?;
     Ok(c.outcome)

@@ -392,40 +392,23 @@ where
             .map_err(drawing_error)?;
             lx += 80;
         }
-    } else if census {
-        for (_, c, _, label) in CLASSES {
+    } else {
+        // One swatch per class (census) or regime, then failed cases.
+        let entries: Vec<(RGBColor, &str)> = if census {
+            CLASSES.iter().map(|&(_, c, _, label)| (c, label)).collect()
+        } else {
+            REGIMES
+                .iter()
+                .map(|&r| (regime_color(Some(r)), regime_label(r)))
+                .collect()
+        };
+        for (c, label) in entries.into_iter().chain([(regime_color(None), "failed")]) {
             head.draw(&Rectangle::new([(lx, 44), (lx + 16, 60)], c.filled()))
                 .map_err(drawing_error)?;
             head.draw(&Text::new(label, (lx + 20, 44), (SANS, 14).into_font()))
                 .map_err(drawing_error)?;
             lx += 30 + 8 * label.len() as i32;
         }
-        head.draw(&Rectangle::new(
-            [(lx, 44), (lx + 16, 60)],
-            regime_color(None).filled(),
-        ))
-        .map_err(drawing_error)?;
-        head.draw(&Text::new("failed", (lx + 20, 44), (SANS, 14).into_font()))
-            .map_err(drawing_error)?;
-    } else {
-        for r in REGIMES {
-            head.draw(&Rectangle::new(
-                [(lx, 44), (lx + 16, 60)],
-                regime_color(Some(r)).filled(),
-            ))
-            .map_err(drawing_error)?;
-            let label = regime_label(r);
-            head.draw(&Text::new(label, (lx + 20, 44), (SANS, 14).into_font()))
-                .map_err(drawing_error)?;
-            lx += 30 + 8 * label.len() as i32;
-        }
-        head.draw(&Rectangle::new(
-            [(lx, 44), (lx + 16, 60)],
-            regime_color(None).filled(),
-        ))
-        .map_err(drawing_error)?;
-        head.draw(&Text::new("failed", (lx + 20, 44), (SANS, 14).into_font()))
-            .map_err(drawing_error)?;
     }
     if d.cells.iter().any(|c| c.rotation_stable.is_some()) {
         let x0 = 20;
