@@ -334,6 +334,13 @@ pub struct SectionObserver {
     quiet_span_s: f64,
     /// Section points: time and scaled `(g, g', theta)`.
     pub points: Vec<(f64, [f64; 3])>,
+    /// Each point's recurrence lag (0: none), see [`Self::circuit`].
+    recurrence: Vec<u32>,
+    /// Each point's range of `w - omega_mr` since the previous return,
+    /// rad/s (at the steps' ends and midpoints).
+    speed_ranges: Vec<(f64, f64)>,
+    /// The range of `w - omega_mr` since the last return, rad/s.
+    speed_range: (f64, f64),
     /// Largest `|w - omega_mr|` since `quiet_since_s`.
     amplitude: f64,
     quiet_since_s: f64,
@@ -356,6 +363,10 @@ const TAIL: usize = 4;
 /// Section returns per block of the stationarity test.
 pub const STATIONARY_RETURNS: usize = 32;
 
+/// Consecutive recurrent returns, with agreeing lags, that give the circuit
+/// of a slowly traced torus ([`SectionObserver::circuit`]).
+pub const RECURRENCE_RETURNS: usize = 8;
+
 impl SectionObserver {
     /// An observer for `sys` started at `t0_s`.
     pub fn new(sys: &DrillString, settle: &Settle, t0_s: f64) -> Self {
@@ -372,6 +383,9 @@ impl SectionObserver {
             max_k: settle.max_period_returns.max(1) as usize,
             quiet_span_s: 2.0 * 2.0 * std::f64::consts::PI / w_tors,
             points: Vec::new(),
+            recurrence: Vec::new(),
+            speed_ranges: Vec::new(),
+            speed_range: (f64::INFINITY, f64::NEG_INFINITY),
             amplitude: 0.0,
             quiet_since_s: t0_s,
             verdict: None,
@@ -480,13 +494,85 @@ impl SectionObserver {
     }
 
     /// Whether the section points have stopped drifting without closing:
-    /// the last [`STATIONARY_RETURNS`] points and the ones before them have
-    /// the same mean (within the tolerance) and the same extent (within the
-    /// tolerance plus 5 %) in every coordinate.
+    /// over blocks of [`STATIONARY_RETURNS`] returns, or over the last two
+    /// circuits of a slowly traced closed curve ([`Self::on_circuits`]).
     fn stationary(&self) -> bool {
+        self.blocks_agree(STATIONARY_RETURNS) || self.circuit().is_some_and(|c| self.on_circuits(c))
+    }
+
+    /// Whether the last two circuits of `c` returns trace the same closed
+    /// curve: in every coordinate the same mean (within the tolerance) and
+    /// the same extent (within the tolerance plus 10 %: a block of whole
+    /// returns catches a sharp extreme of the curve or misses it), the
+    /// same length (the summed steps between returns, within 5 %: on a
+    /// slow approach to an orbit it shrinks), an extent of at least five
+    /// tolerances summed over the coordinates (a smaller curve is left to the period test), a bit
+    /// speed that leaves the table speed by more than [`SAME_SPEED`] (a
+    /// curve about steady rotation is as often a slowly decaying torsional
+    /// mode beating with the forced response: left to the period test and
+    /// the blocks of [`STATIONARY_RETURNS`]), and no
+    /// period of k returns, k from 2 to
+    /// [`Settle::max_period_returns`], showing through (points k returns
+    /// apart closer than a quarter of the smallest step between successive
+    /// returns: an orbit of period k, perhaps still converging, which
+    /// recurs at every multiple of k).
+    fn on_circuits(&self, c: usize) -> bool {
         let n = self.points.len();
-        let m = STATIONARY_RETURNS;
-        if n < 2 * m {
+        if n < 2 * c + self.max_k {
+            return false;
+        }
+        let (a, b) = (&self.points[n - 2 * c..n - c], &self.points[n - c..]);
+        let block = |pts: &[(f64, [f64; 3])]| {
+            let mut lo = [f64::INFINITY; 3];
+            let mut hi = [f64::NEG_INFINITY; 3];
+            let mut sum = [0.0; 3];
+            for (_, p) in pts {
+                for i in 0..3 {
+                    lo[i] = lo[i].min(p[i]);
+                    hi[i] = hi[i].max(p[i]);
+                    sum[i] += p[i];
+                }
+            }
+            (
+                sum.map(|v| v / pts.len() as f64),
+                [0, 1, 2].map(|i| hi[i] - lo[i]),
+            )
+        };
+        let ((ma, ra), (mb, rb)) = (block(a), block(b));
+        if rb.iter().sum::<f64>() < 5.0 * self.tolerance {
+            return false;
+        }
+        let (lo, hi) = self.speed_ranges[n - 2 * c..]
+            .iter()
+            .fold((0.0f64, 0.0f64), |(lo, hi), r| (lo.min(r.0), hi.max(r.1)));
+        if hi - lo <= SAME_SPEED * self.omega {
+            return false;
+        }
+        let same = |i: usize| {
+            (ma[i] - mb[i]).abs() < self.tolerance
+                && (ra[i] - rb[i]).abs() < self.tolerance + 0.1 * ra[i].max(rb[i])
+        };
+        let length = |pts: &[(f64, [f64; 3])]| -> f64 {
+            pts.windows(2)
+                .map(|w| Self::distance(&w[0].1, &w[1].1))
+                .sum()
+        };
+        if !(0..3).all(same) || length(b) < 0.95 * length(a) {
+            return false;
+        }
+        let lag = |i: usize, k: usize| Self::distance(&self.points[i].1, &self.points[i - k].1);
+        let step = (n - c..n).map(|i| lag(i, 1)).fold(f64::INFINITY, f64::min);
+        !(2..=self.max_k).any(|k| (n - c..n).all(|i| lag(i, k) < 0.25 * step))
+    }
+
+    /// Whether the last `m` points and the `m` before them have the same
+    /// mean (within the tolerance) and the same extent (within the
+    /// tolerance plus 5 %) in every coordinate, and their steps between
+    /// returns do not shrink by more than a tenth from one block to the
+    /// next (as they do on a slow approach to a periodic orbit).
+    fn blocks_agree(&self, m: usize) -> bool {
+        let n = self.points.len();
+        if m == 0 || n < 2 * m {
             return false;
         }
         let stats = |block: &[(f64, [f64; 3])], c: usize| {
@@ -499,8 +585,6 @@ impl SectionObserver {
             (sum / block.len() as f64, hi - lo)
         };
         let (a, b) = (&self.points[n - 2 * m..n - m], &self.points[n - m..]);
-        // Not a slow approach to an orbit: the steps between returns must
-        // not shrink (by more than a tenth from one block to the next).
         let steps = |block: &[(f64, [f64; 3])]| -> f64 {
             block
                 .windows(2)
@@ -515,6 +599,63 @@ impl SectionObserver {
             (ma - mb).abs() < self.tolerance && (ra - rb).abs() < self.tolerance + 0.05 * ra.max(rb)
         })
     }
+
+    /// The number of returns of one circuit of a closed curve traced
+    /// slowly (a torus whose section points advance a little along it at
+    /// each return): where each of the last [`RECURRENCE_RETURNS`] points
+    /// came back within the tolerance of the polyline of earlier returns
+    /// (the segment between two successive ones) after leaving twice the
+    /// tolerance's distance, more than [`Settle::max_period_returns`]
+    /// returns back, and those lags agree within two returns: the newest
+    /// lag. Recurrence alone is not settling (a slowly contracting spiral
+    /// recurs too); [`Self::on_circuits`] decides.
+    fn circuit(&self) -> Option<usize> {
+        let n = self.recurrence.len();
+        if n < RECURRENCE_RETURNS {
+            return None;
+        }
+        let last = &self.recurrence[n - RECURRENCE_RETURNS..];
+        let (lo, hi) = last
+            .iter()
+            .fold((u32::MAX, 0), |(lo, hi), &c| (lo.min(c), hi.max(c)));
+        (lo > 0 && hi - lo <= 2).then_some(self.recurrence[n - 1] as usize)
+    }
+
+    /// The recurrence lag of the newest point (0: none): the most recent
+    /// segment of earlier returns, ending more than
+    /// [`Settle::max_period_returns`] returns back, within the tolerance of
+    /// it, once the points in between have gone twice the tolerance away.
+    fn recurrence_lag(&self) -> u32 {
+        let n = self.points.len();
+        let p = &self.points[n - 1].1;
+        let mut away = 0.0f64;
+        // Segments (j, j + 1), newest first; the points after j + 1 first.
+        for i in (n.saturating_sub(self.max_k + 1)..n - 1).rev() {
+            away = away.max(Self::distance(p, &self.points[i].1));
+        }
+        for j in (0..n.saturating_sub(self.max_k + 2)).rev() {
+            let (a, b) = (&self.points[j].1, &self.points[j + 1].1);
+            away = away.max(Self::distance(p, b));
+            if away > 2.0 * self.tolerance && segment_distance(p, a, b) < self.tolerance {
+                return (n - 1 - j) as u32;
+            }
+        }
+        0
+    }
+}
+
+/// The distance of `p` to the segment from `a` to `b`.
+fn segment_distance(p: &[f64; 3], a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let ap = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
+    let len2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
+    let u = if len2 > 0.0 {
+        ((ap[0] * ab[0] + ap[1] * ab[1] + ap[2] * ab[2]) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let q = [a[0] + u * ab[0], a[1] + u * ab[1], a[2] + u * ab[2]];
+    SectionObserver::distance(p, &q)
 }
 
 impl SectionObserver {
@@ -554,6 +695,8 @@ impl StepObserver for SectionObserver {
         let m = 0.5 * (s.t0 + s.t1);
         let wm = s.component_at(3, m) - self.omega;
         self.amplitude = self.amplitude.max(wm.abs());
+        let (lo, hi) = self.speed_range;
+        self.speed_range = (lo.min(w0).min(wm).min(w1), hi.max(w0).max(wm).max(w1));
         for (a, b, fa, fb) in [(s.t0, m, w0, wm), (m, s.t1, wm, w1)] {
             if fa < 0.0 && fb >= 0.0 {
                 let t = find_root(a, b, fa, fb, |t| s.component_at(3, t) - self.omega);
@@ -562,6 +705,10 @@ impl StepObserver for SectionObserver {
                 let (g, dg) = sys.gap_and_rate(t, &y);
                 let p = [g * sc[0], dg * sc[1], y[2] * sc[2]];
                 self.points.push((t, p));
+                let lag = self.recurrence_lag();
+                self.recurrence.push(lag);
+                self.speed_ranges.push(self.speed_range);
+                self.speed_range = (0.0, 0.0);
                 if let Some(attractor) = self.near_known(&p) {
                     self.verdict = Some(Verdict::Known { attractor, at_s: t });
                     return;
@@ -586,6 +733,23 @@ impl StepObserver for SectionObserver {
         } else if s.t1 - self.quiet_since_s >= self.quiet_span_s {
             self.verdict = Some(Verdict::Quiet { at_s: s.t1 });
         }
+    }
+
+    /// Only near the section: where the bit speed at the step's ends or
+    /// the Hermite cubic's midpoint comes within the step's own variation
+    /// of the table speed (a crossing is located on the seventh-order
+    /// interpolant, as before; elsewhere only the quiet amplitude reads the
+    /// Hermite midpoint).
+    fn needs_dense(&self, s: &Step) -> bool {
+        if self.verdict.is_some() {
+            return false;
+        }
+        let (w0, w1) = (s.y0[3] - self.omega, s.y1[3] - self.omega);
+        let wm = s.component_at(3, 0.5 * (s.t0 + s.t1)) - self.omega;
+        let lo = w0.min(w1).min(wm);
+        let hi = w0.max(w1).max(wm);
+        let margin = hi - lo;
+        lo - margin < 0.0 && hi + margin > 0.0
     }
 
     fn done(&self) -> bool {

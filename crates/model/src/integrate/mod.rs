@@ -355,6 +355,15 @@ pub trait StepObserver {
         f64::NEG_INFINITY
     }
 
+    /// Whether this step needs DOP853's dense output (seventh order, three
+    /// more right-hand sides), asked before it is computed (a DOP853 step's
+    /// `tail` is then zero: the cubic Hermite interpolant of its ends). An
+    /// observer that needs the interpolant only near an event says no
+    /// elsewhere and is then called with the Hermite cubic. Default: yes.
+    fn needs_dense(&self, _step: &Step) -> bool {
+        true
+    }
+
     /// Whether the observer has seen enough: the integration stops after
     /// the step that made this true (settling detection).
     fn done(&self) -> bool {
@@ -376,6 +385,11 @@ impl<A: StepObserver, B: StepObserver> StepObserver for (A, B) {
         self.0.needed_from_s().min(self.1.needed_from_s())
     }
 
+    fn needs_dense(&self, step: &Step) -> bool {
+        (step.t1 >= self.0.needed_from_s() && self.0.needs_dense(step))
+            || (step.t1 >= self.1.needed_from_s() && self.1.needs_dense(step))
+    }
+
     fn done(&self) -> bool {
         self.0.done() || self.1.done()
     }
@@ -388,6 +402,10 @@ impl<O: StepObserver + ?Sized> StepObserver for &mut O {
 
     fn needed_from_s(&self) -> f64 {
         (**self).needed_from_s()
+    }
+
+    fn needs_dense(&self, step: &Step) -> bool {
+        (**self).needs_dense(step)
     }
 
     fn done(&self) -> bool {
@@ -589,22 +607,20 @@ pub fn integrate(
                 return Err(SolveError::NonFinite { t_s: t1 });
             }
             if observed {
-                if stepper == Stepper::Dop853 {
+                let mut step = Step {
+                    t0: t,
+                    t1,
+                    y0: y,
+                    y1,
+                    f0,
+                    f1,
+                    tail,
+                };
+                if stepper == Stepper::Dop853 && obs.needs_dense(&step) {
                     stats.rhs_evals += dop853::RHS_PER_DENSE;
-                    tail = dop853::dense(sys, t, &y, &stages, h);
+                    step.tail = dop853::dense(sys, t, &y, &stages, h);
                 }
-                obs.step(
-                    sys,
-                    &Step {
-                        t0: t,
-                        t1,
-                        y0: y,
-                        y1,
-                        f0,
-                        f1,
-                        tail,
-                    },
-                );
+                obs.step(sys, &step);
             }
             stats.steps += 1;
             if running {
