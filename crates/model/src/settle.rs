@@ -48,15 +48,34 @@
 //! forcing periods.
 //!
 //! # Settled without a period
-//! Where the section points stop drifting without closing (the last 32
-//! returns and the 32 before them have the same mean, within the
-//! tolerance, and the same extent, within the tolerance plus 5 %, in every
-//! coordinate, and the steps between returns do not shrink by more than a
-//! tenth from one block to the next, as they do on a slow approach to a
-//! periodic orbit), the motion is on a torus or a chaotic attractor: a
-//! finite-size Lyapunov exponent (`crate::simulate`) tells **chaotic**
-//! (above [`Settle::chaos_rate_per_s`]) from **quasi-periodic**, and its
-//! run is the summary window.
+//! Where the section points stop drifting without closing, the motion is
+//! on a torus or a chaotic attractor: a finite-size Lyapunov exponent
+//! (`crate::simulate`) tells **chaotic** (above [`Settle::chaos_rate_per_s`])
+//! from **quasi-periodic**, and its run is the summary window. Two tests say
+//! the points stopped drifting:
+//! - blocks of returns: the last 32 returns and the 32 before them have the
+//!   same mean, within the tolerance, and the same extent, within the
+//!   tolerance plus 5 %, in every coordinate, and the steps between returns
+//!   do not shrink by more than a tenth from one block to the next (as they
+//!   do on a slow approach to a periodic orbit). This recognises a torus
+//!   whose points spread over its curve within 32 returns;
+//! - whole circuits (recurrence): a torus traced slowly (a stick-slip cycle
+//!   nearly locked to the surface period, its points advancing a little
+//!   along a closed curve at each return) covers different arcs in two
+//!   blocks of 32. Each new point is checked against the polyline of the
+//!   earlier returns: the most recent segment, ending more than
+//!   [`Settle::max_period_returns`] returns back, that it comes within the
+//!   tolerance of, once the points in between went twice the tolerance
+//!   away, gives its lag. Where the last 8 lags agree within two returns,
+//!   that lag is the circuit, and the last two circuits must trace the same
+//!   curve: the same mean (within the tolerance) and extent (within the
+//!   tolerance plus 10 %) in every coordinate, the same length (summed
+//!   steps, within 5 %), an extent of at least five tolerances, a bit speed
+//!   that leaves the table speed by more than [`SAME_SPEED`] (about steady
+//!   rotation a slowly decaying torsional mode beating with the forced
+//!   response draws such curves: left to the other tests), and no period
+//!   of 2 to [`Settle::max_period_returns`] returns showing through (an
+//!   orbit of period k recurs at every multiple of k).
 //!
 //! # At the cap
 //! Where neither is found by [`Settle::max_duration_s`], the last third of
@@ -64,10 +83,8 @@
 //! distances shrinking or growing by more than 2 % per return on a
 //! log-linear fit), **unsettled**: its regime column says `unsettled`, and
 //! its fractions describe the [`Settle::min_summary_s`] after the cap;
-//! otherwise the Lyapunov test decides as above. A torus traced slowly (a
-//! stick-slip cycle nearly locked to the surface period, its phase slipping
-//! by a few thousandths of a cycle per return) is recognised only here,
-//! at the cost of the whole cap.
+//! otherwise the Lyapunov test decides as above. A torus whose circuit
+//! takes more than half the cap is judged only here.
 
 use serde::{Deserialize, Serialize};
 
@@ -259,6 +276,10 @@ pub enum Verdict {
     Stationary {
         /// When it was judged, s.
         at_s: f64,
+        /// The duration of one circuit of a slowly traced torus, where the
+        /// circuits decided, s (zero where the blocks of returns did): the
+        /// summary covers at least one.
+        circuit_s: f64,
     },
     /// The motion came close to an attractor already found (census early
     /// stopping), judged at `at_s`.
@@ -495,9 +516,15 @@ impl SectionObserver {
 
     /// Whether the section points have stopped drifting without closing:
     /// over blocks of [`STATIONARY_RETURNS`] returns, or over the last two
-    /// circuits of a slowly traced closed curve ([`Self::on_circuits`]).
-    fn stationary(&self) -> bool {
-        self.blocks_agree(STATIONARY_RETURNS) || self.circuit().is_some_and(|c| self.on_circuits(c))
+    /// circuits of a slowly traced closed curve ([`Self::on_circuits`]):
+    /// the duration of a circuit (zero for the blocks), s.
+    fn stationary(&self) -> Option<f64> {
+        if self.blocks_agree(STATIONARY_RETURNS) {
+            return Some(0.0);
+        }
+        let c = self.circuit().filter(|&c| self.on_circuits(c))?;
+        let n = self.points.len();
+        Some(self.points[n - 1].0 - self.points[n - 1 - c].0)
     }
 
     /// Whether the last two circuits of `c` returns trace the same closed
@@ -721,8 +748,8 @@ impl StepObserver for SectionObserver {
                     });
                     return;
                 }
-                if self.stationary() {
-                    self.verdict = Some(Verdict::Stationary { at_s: t });
+                if let Some(circuit_s) = self.stationary() {
+                    self.verdict = Some(Verdict::Stationary { at_s: t, circuit_s });
                     return;
                 }
             }

@@ -377,12 +377,12 @@ impl<'a> Run<'a> {
                     returns,
                 });
             }
-            Some(Verdict::Stationary { at_s }) => {
-                let r = self.irregular(t1, y1, Some(at_s), returns, rec, stats)?;
+            Some(Verdict::Stationary { at_s, circuit_s }) => {
+                let r = self.irregular(t1, y1, Some(at_s), circuit_s, returns, rec, stats)?;
                 return Ok(Settled::Done(Box::new(r), section.attractor_points(None)));
             }
             None if !section.still_drifting() => {
-                let r = self.irregular(t1, y1, None, returns, rec, stats)?;
+                let r = self.irregular(t1, y1, None, 0.0, returns, rec, stats)?;
                 return Ok(Settled::Done(Box::new(r), section.attractor_points(None)));
             }
             None => (AttractorKind::Unsettled, None, None),
@@ -418,18 +418,27 @@ impl<'a> Run<'a> {
     }
 
     /// A motion without a period: the Lyapunov test tells chaotic from
-    /// quasi-periodic, and its run is the summary.
+    /// quasi-periodic, and its run is the summary, continued to cover
+    /// `circuit_s` (one circuit of a slowly traced torus: an arc of it is
+    /// not its summary).
+    #[allow(clippy::too_many_arguments)]
     fn irregular(
         &self,
         t1: f64,
         y1: State,
         settle_time_s: Option<f64>,
+        circuit_s: f64,
         returns: u64,
         rec: &mut MaybeRecord<'_>,
         stats: &mut SolverStats,
     ) -> Result<RunResult, SimError> {
         let st = self.case.window.settle;
-        let (obs, lyap, t, y) = self.lyapunov(t1, y1, rec, stats)?;
+        let (mut obs, lyap, t, y) = self.lyapunov(t1, y1, rec, stats)?;
+        let (t, y) = if t - t1 < circuit_s {
+            self.integrate(t, y, t1 + circuit_s, &mut (&mut obs, &mut *rec), stats)?
+        } else {
+            (t, y)
+        };
         let kind = if lyap > st.chaos_rate_per_s {
             AttractorKind::Chaotic
         } else {

@@ -1,0 +1,83 @@
+//! Tori traced slowly on the section: recognised by their circuits, not
+//! at the cap, and summarised over a whole circuit; decaying oscillations
+//! that draw closed curves on the section are not taken for tori.
+
+use drillsweep_model::units::{klbf_to_n, rpm_to_rad_s};
+use drillsweep_model::{AttractorKind, Case, InitialState, Params, Regime, Settle, simulate};
+
+/// The 170-case grid's operating point at 1800 m, k_c 1.09e7 N/m, from rest.
+fn grid_case(rpm: f64, wob_klbf: f64) -> Case {
+    let mut p = Params::default();
+    p.operating.depth_m = 1800.0;
+    p.operating.omega_mr_rad_s = rpm_to_rad_s(rpm);
+    p.operating.f_b_n = klbf_to_n(wob_klbf);
+    p.formation.k_c_n_per_m = 1.09e7;
+    Case::new(p, InitialState::Rest)
+}
+
+#[test]
+fn a_slowly_traced_torus_is_recognised_by_its_circuits() {
+    // 160 rpm, 16 klbf: stick-slip whose section points advance about 1 %
+    // of their closed curve per return (a circuit of about 90 returns,
+    // 400 s), so two blocks of 32 returns cover different arcs; it used to
+    // wait for the 2,000 s cap.
+    let case = grid_case(160.0, 16.0);
+    let s = simulate(&case, None).unwrap();
+    let st = &s.settling;
+    assert_eq!(st.kind, AttractorKind::QuasiPeriodic, "{st:?}");
+    assert_eq!(s.regime, Regime::StickSlip);
+    let cap = Settle::default().max_duration_s;
+    let at = st.settle_time_s.unwrap();
+    assert!(at < cap / 2.0, "judged at {at} s");
+    // Not chaotic, and the summary covers at least one circuit (> 300 s,
+    // beyond the 200 s Lyapunov run).
+    assert!(st.lyapunov_per_s.unwrap() < Settle::default().chaos_rate_per_s);
+    assert!(st.window_to_s - st.window_from_s > 300.0, "{st:?}");
+    // Its stick fraction against a run summarised over 1,500 s after the
+    // cap's verdict would take: the same within 0.005 (an arc of the
+    // circuit differs by up to 0.015 on this grid).
+    let mut long = case.clone();
+    long.window.settle.chaos_test_s = 1500.0;
+    long.window.settle.tolerance = 1e-9; // never settled: judged at the cap
+    let l = simulate(&long, None).unwrap();
+    assert!(
+        (l.stick_fraction - s.stick_fraction).abs() < 0.005,
+        "{} against {}",
+        s.stick_fraction,
+        l.stick_fraction
+    );
+}
+
+#[test]
+fn a_decaying_torsional_beat_about_steady_rotation_is_no_torus() {
+    // 170 rpm, 8 klbf and 140 rpm, 4 klbf: smooth drilling whose forced
+    // response beats with a slowly decaying torsional mode; its section
+    // points trace a closed curve for hundreds of seconds. Settled on the
+    // forced periodic orbit, as before the recurrence test.
+    for (rpm, wob) in [(170.0, 8.0), (140.0, 4.0)] {
+        let s = simulate(&grid_case(rpm, wob), None).unwrap();
+        assert_eq!(
+            s.settling.kind,
+            AttractorKind::Periodic { returns: 1 },
+            "{rpm} rpm, {wob} klbf: {:?}",
+            s.settling
+        );
+        assert_eq!(s.regime, Regime::Normal);
+    }
+}
+
+#[test]
+fn a_converging_period_k_orbit_is_not_taken_for_a_torus() {
+    // 110 rpm, 14 klbf and 130 rpm, 18 klbf: stick-slip locked to the
+    // surface on 7 and 5 returns; they recur at every multiple of k before
+    // the period test has converged.
+    for (rpm, wob, k) in [(110.0, 14.0, 7), (130.0, 18.0, 5)] {
+        let s = simulate(&grid_case(rpm, wob), None).unwrap();
+        assert_eq!(
+            s.settling.kind,
+            AttractorKind::Periodic { returns: k },
+            "{rpm} rpm, {wob} klbf: {:?}",
+            s.settling
+        );
+    }
+}
