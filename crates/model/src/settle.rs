@@ -732,6 +732,10 @@ impl StepObserver for SectionObserver {
                 let (g, dg) = sys.gap_and_rate(t, &y);
                 let p = [g * sc[0], dg * sc[1], y[2] * sc[2]];
                 self.points.push((t, p));
+                if self.tolerance == 0.0 {
+                    // Collecting only: no verdict can be reached.
+                    continue;
+                }
                 let lag = self.recurrence_lag();
                 self.recurrence.push(lag);
                 self.speed_ranges.push(self.speed_range);
