@@ -147,7 +147,7 @@ pub(crate) fn continue_cmd(a: ContinueArgs) -> Result<ExitCode> {
         .folder
         .out
         .clone()
-        .unwrap_or_else(|| super::sweep::default_out(&job.name, Shard::ALL));
+        .unwrap_or_else(|| super::flags::default_out(&job.name, Shard::ALL));
     let o = execute(
         &job,
         &out,
@@ -178,7 +178,7 @@ pub(crate) fn run_spec(
     let job = spec
         .job(sets)
         .with_context(|| format!("{}", path.display()))?;
-    let out = out.unwrap_or_else(|| super::sweep::default_out(&job.name, Shard::ALL));
+    let out = out.unwrap_or_else(|| super::flags::default_out(&job.name, Shard::ALL));
     let resolved = json!({ "spec": spec, "set": sets });
     let o = execute(&job, &out, threads, force, &resolved, plots, None, units)?;
     Ok(exit_code(&o))

@@ -165,7 +165,7 @@ pub(crate) fn envelope_cmd(a: EnvelopeArgs) -> Result<ExitCode> {
         .folder
         .out
         .clone()
-        .unwrap_or_else(|| super::sweep::default_out(&job.name, shard));
+        .unwrap_or_else(|| super::flags::default_out(&job.name, shard));
     let o = crate::envelope::run(
         &job,
         &out,

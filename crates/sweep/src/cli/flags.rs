@@ -1,7 +1,7 @@
 //! Flags shared by several commands: the case, the simulation window and
 //! parameters, and the execution of a sweep.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Result, bail};
 use clap::Args;
@@ -11,6 +11,7 @@ use drillsweep_model::{Case, CensusOptions, Method, Params, WindowMode};
 use crate::input::params_io::{build_params, parse_name};
 use crate::input::spec::{MAX_CENSUS_STARTS, StartSpec, WindowSpec};
 use crate::output::plot::Units;
+use crate::run::shard::Shard;
 
 /// Flags shared by `simulate`, `grid` and `continue`: the simulation
 /// window and the parameters.
@@ -234,5 +235,16 @@ pub(crate) fn apply_solver(case: &mut Case, sim: &SimFlags) {
     }
     if let Some(r) = sim.rtol {
         case.solver.rtol = r;
+    }
+}
+
+/// The folder a command writes to without `--out`: `results/NAME`, and a
+/// shard's own folder under it.
+pub(crate) fn default_out(name: &str, shard: Shard) -> PathBuf {
+    let base = Path::new("results").join(name);
+    if shard.count > 1 {
+        base.join(format!("shard-{}-of-{}", shard.index, shard.count))
+    } else {
+        base
     }
 }

@@ -1,6 +1,6 @@
 //! `drillsweep run` and `drillsweep grid`: a sweep into a result folder.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
@@ -9,7 +9,7 @@ use drillsweep_model::CensusOptions;
 use serde_json::json;
 
 use super::console::report_plots;
-use super::flags::{ExecFlags, SimFlags};
+use super::flags::{ExecFlags, SimFlags, default_out};
 use crate::continuation::spec::ContinueSpec;
 use crate::input::axis::DEFAULT_MAX_CASES;
 use crate::input::params_io::{build_params, resolve_key};
@@ -95,15 +95,6 @@ pub(crate) fn shard_of(flag: &Option<String>) -> Result<Shard> {
     match flag {
         Some(s) => Shard::parse(s),
         None => Ok(Shard::from_env()?.unwrap_or(Shard::ALL)),
-    }
-}
-
-pub(crate) fn default_out(name: &str, shard: Shard) -> PathBuf {
-    let base = Path::new("results").join(name);
-    if shard.count > 1 {
-        base.join(format!("shard-{}-of-{}", shard.index, shard.count))
-    } else {
-        base
     }
 }
 
