@@ -53,8 +53,11 @@ fn a_decaying_torsional_beat_about_steady_rotation_is_no_torus() {
     // 170 rpm, 8 klbf and 140 rpm, 4 klbf: smooth drilling whose forced
     // response beats with a slowly decaying torsional mode; its section
     // points trace a closed curve for hundreds of seconds. Settled on the
-    // forced periodic orbit, as before the recurrence test.
-    for (rpm, wob) in [(170.0, 8.0), (140.0, 4.0)] {
+    // forced periodic orbit.
+    // 190 rpm, 2 klbf: the same beat, whose two blocks of 32 returns
+    // agreed at 716 s (called quasi-periodic before the blocks, too, had
+    // to leave the table speed by more than 2 %); periodic at 749 s.
+    for (rpm, wob) in [(170.0, 8.0), (140.0, 4.0), (190.0, 2.0)] {
         let s = simulate(&grid_case(rpm, wob), None).unwrap();
         assert_eq!(
             s.settling.kind,

@@ -10,12 +10,28 @@ impl SectionObserver {
     /// circuits of a slowly traced closed curve ([`Self::on_circuits`]):
     /// the duration of a circuit (zero for the blocks), s.
     pub(super) fn stationary(&self) -> Option<f64> {
-        if self.blocks_agree(STATIONARY_RETURNS) {
+        if self.blocks_agree(STATIONARY_RETURNS) && self.leaves_table_speed(2 * STATIONARY_RETURNS)
+        {
             return Some(0.0);
         }
         let c = self.circuit().filter(|&c| self.on_circuits(c))?;
         let n = self.points.len();
         Some(self.points[n - 1].0 - self.points[n - 1 - c].0)
+    }
+
+    /// Whether the bit speed over the last `m` returns left the table speed
+    /// by more than [`SAME_SPEED`] of it. Closer, the motion is smooth
+    /// drilling about steady rotation, whose section points trace the
+    /// forced response's own closed curve wherever a torsional mode beats
+    /// with it; while that mode decays (for minutes at light damping) two
+    /// blocks or two circuits can agree within the tolerance, so there
+    /// only the period test (or the cap) decides.
+    fn leaves_table_speed(&self, m: usize) -> bool {
+        let n = self.speed_ranges.len();
+        let (lo, hi) = self.speed_ranges[n.saturating_sub(m)..]
+            .iter()
+            .fold((0.0f64, 0.0f64), |(lo, hi), r| (lo.min(r.0), hi.max(r.1)));
+        hi - lo > SAME_SPEED * self.omega
     }
 
     /// Whether the last two circuits of `c` returns trace the same closed
@@ -60,10 +76,7 @@ impl SectionObserver {
         if rb.iter().sum::<f64>() < 5.0 * self.tolerance {
             return false;
         }
-        let (lo, hi) = self.speed_ranges[n - 2 * c..]
-            .iter()
-            .fold((0.0f64, 0.0f64), |(lo, hi), r| (lo.min(r.0), hi.max(r.1)));
-        if hi - lo <= SAME_SPEED * self.omega {
+        if !self.leaves_table_speed(2 * c) {
             return false;
         }
         let same = |i: usize| {
