@@ -25,6 +25,8 @@ def main(old_dir: str, new_dir: str) -> None:
         f"at the 2,000 s cap: {old.filter(pl.col('settle_time_s') >= 2000).height} before, "
         f"{new.filter(pl.col('settle_time_s') >= 2000).height} now"
     )
+    regime_kept = both.filter(pl.col("regime") == pl.col("regime_new")).height
+    print(f"  regime alone: {regime_kept} of {n} ({100 * regime_kept / max(n, 1):.2f} %)")
     summary = changed.group_by(
         "regime", "attractor_kind", "regime_new", "attractor_kind_new"
     ).len()
