@@ -22,6 +22,9 @@ pub enum Family {
     /// A limit cycle of the autonomous system (`s0 = 0`): the torsional
     /// oscillation born at a Hopf point, stick-slip once it sticks.
     Cycle,
+    /// The orbit of twice the surface period born at a period doubling of
+    /// steady rotation (`s0 > 0`).
+    Period2,
 }
 
 impl Family {
@@ -30,6 +33,7 @@ impl Family {
         match self {
             Self::SteadyRotation => "steady_rotation",
             Self::Cycle => "cycle",
+            Self::Period2 => "period_2",
         }
     }
 }

@@ -13,7 +13,7 @@ use super::branch::{
 };
 use super::flow;
 use super::palc::{continuation, continuation_with_tangent};
-use super::problems::{Cycle, Equilibrium, Forced, ParamAxis};
+use super::problems::{Cycle, Equilibrium, Forced, ParamAxis, forced_monodromy};
 use crate::params::Params;
 use crate::start::{InitialState, initial_state};
 use crate::system::{DrillString, State};
@@ -52,7 +52,7 @@ pub fn steady_rotation(
         let raw = continuation(&Equilibrium(setup), &u0, settings.from, dir, &pal);
         finish(Family::SteadyRotation, axis, raw, true)
     } else {
-        let raw = continuation(&Forced(setup), &u0, settings.from, dir, &pal);
+        let raw = continuation(&Forced::new(setup), &u0, settings.from, dir, &pal);
         finish(Family::SteadyRotation, axis, raw, false)
     })
 }
@@ -191,26 +191,79 @@ pub fn cycle_from_state(
     Ok(finish(Family::Cycle, axis, raw, false))
 }
 
-/// Steady rotation over the range and, where `s0 = 0`, the cycle family
-/// from each Hopf point found on it: the branches in order (steady rotation
-/// first).
+/// Steady rotation over the range and the families born on it: where
+/// `s0 = 0` the cycle family from each Hopf point, where `s0 > 0` the
+/// doubled orbit from each period doubling; the branches in order (steady
+/// rotation first, then in the order of their points).
 pub fn continue_families(
     base: &Params,
     axis: &ParamAxis,
     settings: &ContinuationSettings,
 ) -> Result<Vec<Branch>, ContinuationError> {
     let rot = steady_rotation(base, axis, settings)?;
-    let hopfs: Vec<SpecialPoint> = rot
+    let born: Vec<SpecialPoint> = rot
         .specials
         .iter()
-        .filter(|s| s.kind == SpecialKind::Hopf)
+        .filter(|s| matches!(s.kind, SpecialKind::Hopf | SpecialKind::PeriodDoubling))
         .cloned()
         .collect();
     let mut out = vec![rot];
-    for h in &hopfs {
-        out.push(cycles_from_hopf(base, axis, settings, h)?);
+    for b in &born {
+        out.push(match b.kind {
+            SpecialKind::Hopf => cycles_from_hopf(base, axis, settings, b)?,
+            _ => doubled_from_period_doubling(base, axis, settings, b)?,
+        });
     }
     Ok(out)
+}
+
+/// The orbit of twice the surface period born at a period doubling of
+/// steady rotation (`s0 > 0`), continued over the settings' range
+/// (branch switching): at the point the orbit of the surface period is
+/// also an orbit of twice it, where the doubled problem `P(P(u)) - u`
+/// has a branch point whose new direction is the eigenvector `v` of the
+/// multiplier -1 (a pitchfork: the parameter does not move along it); the
+/// first step goes from the orbit along `v`, and its corrector, held at
+/// the step's distance from the orbit, lands on the doubled orbit (the
+/// first step's size, halved until it converges, sets how far).
+pub fn doubled_from_period_doubling(
+    base: &Params,
+    axis: &ParamAxis,
+    settings: &ContinuationSettings,
+    pd: &SpecialPoint,
+) -> Result<Branch, ContinuationError> {
+    settings.check().map_err(ContinuationError::Settings)?;
+    let p_d = pd.point.param_value;
+    let fail = |why: &str| Branch {
+        family: Family::Period2,
+        param: axis.name.clone(),
+        points: vec![],
+        specials: vec![],
+        end: format!("no converged first point: {why}"),
+        ended_normally: false,
+    };
+    let setup = settings.setup(base, axis, p_d);
+    let single = Forced::new(setup.clone());
+    let u = DVector::from_fn(4, |i, _| pd.point.state[i]);
+    let m = match forced_monodromy(&single, &u, p_d) {
+        Ok(m) => m,
+        Err(e) => return Ok(fail(&e)),
+    };
+    let Some(v) = eigenvector(&m, Complex::new(-1.0, 0.0)) else {
+        return Ok(fail("no eigenvector of the multiplier -1"));
+    };
+    // A real multiplier has a real eigenvector up to a complex factor:
+    // rotate it onto its largest component and keep the real part.
+    let k = (0..4)
+        .max_by(|&a, &b| v[a].norm().total_cmp(&v[b].norm()))
+        .unwrap_or(0);
+    let rot = v[k].conj() / v[k].norm();
+    let t0 = DVector::from_fn(4, |i, _| (v[i] * rot).re);
+    let mut pal = settings.palc();
+    pal.p_min = pal.p_min.min(p_d);
+    pal.p_max = pal.p_max.max(p_d);
+    let raw = continuation_with_tangent(&Forced::doubled(setup), &u, p_d, &t0, &pal);
+    Ok(finish(Family::Period2, axis, raw, false))
 }
 
 /// The cycle through a state anywhere on an attractor (the end of a run
@@ -284,7 +337,7 @@ pub fn steady_rotation_at(p: &Params, rtol: f64, stick_speed_rad_s: f64) -> Opti
     let raw = if p.formation.s0_m == 0.0 {
         continuation(&Equilibrium(setup), &u0, 0.0, 1.0, &pal)
     } else {
-        continuation(&Forced(setup), &u0, 0.0, 1.0, &pal)
+        continuation(&Forced::new(setup), &u0, 0.0, 1.0, &pal)
     };
     raw.points.first().map(to_point)
 }

@@ -7,7 +7,8 @@
 //!   column means one thing on every family.
 //! - [`Forced`]: steady rotation with the lobed surface (`s0 > 0`): the
 //!   orbit of the surface period, a fixed point of the stroboscopic map,
-//!   `P(u) - u = 0` with `u = y(0)`.
+//!   `P(u) - u = 0` with `u = y(0)`; with `periods = 2`, the orbit of twice
+//!   the surface period born at its period doubling (`P(P(u)) - u = 0`).
 //! - [`Cycle`]: a limit cycle of the autonomous system (`s0 = 0`), stick-slip
 //!   among them: `u = (x, v, theta, T)` on the section `w = omega_mr` (the
 //!   phase condition: a hyperplane every cycle about steady rotation
@@ -302,9 +303,32 @@ impl Problem for Equilibrium {
 }
 
 /// Steady rotation with the lobed surface: the orbit of the surface
-/// period.
+/// period, or (`periods = 2`) the orbit of twice it born at a period
+/// doubling of the first.
 #[derive(Debug, Clone)]
-pub struct Forced(pub Setup);
+pub struct Forced {
+    /// The problem's setup.
+    pub setup: Setup,
+    /// Surface periods per orbit: 1 for steady rotation, 2 for the doubled
+    /// orbit.
+    pub periods: u32,
+}
+
+impl Forced {
+    /// The orbit of the surface period.
+    pub fn new(setup: Setup) -> Self {
+        Self { setup, periods: 1 }
+    }
+
+    /// The orbit of twice the surface period.
+    pub fn doubled(setup: Setup) -> Self {
+        Self { setup, periods: 2 }
+    }
+
+    fn period(&self, sys: &DrillString) -> f64 {
+        f64::from(self.periods) * surface_period(sys)
+    }
+}
 
 fn surface_period(sys: &DrillString) -> f64 {
     2.0 * PI / (sys.n_b * sys.omega_rad_s).abs().max(1e-12)
@@ -318,7 +342,7 @@ impl Problem for Forced {
     }
 
     fn scales(&self) -> (DVector<f64>, f64) {
-        self.0.state_scales()
+        self.setup.state_scales()
     }
 
     fn residual_scales(&self) -> DVector<f64> {
@@ -326,23 +350,23 @@ impl Problem for Forced {
     }
 
     fn eval(&self, u: &DVector<f64>, p: f64) -> Result<Eval, String> {
-        let sys = self.0.sys(p)?;
-        let dp = self.0.dp();
-        let sys_p = self.0.sys(p + dp)?;
+        let sys = self.setup.sys(p)?;
+        let dp = self.setup.dp();
+        let sys_p = self.setup.sys(p + dp)?;
         let y0 = to_state(u);
-        let t = surface_period(&sys);
+        let t = self.period(&sys);
         let fl = flow(
             &sys,
             Some(ParamShift { sys: &sys_p, dp }),
             0.0,
             y0,
             t,
-            &self.0.tol,
+            &self.setup.tol,
         )
         .map_err(|e| e.to_string())?;
         // The period moves with the parameter (the rotary speed): dF/dp
         // gains f(y(T)) dT/dp.
-        let dt_dp = (surface_period(&sys_p) - t) / dp;
+        let dt_dp = (self.period(&sys_p) - t) / dp;
         let fp = fl.dp.expect("asked for") + fl.f_end * dt_dp;
         let r = fl.y - y0;
         Ok(Eval {
@@ -353,10 +377,10 @@ impl Problem for Forced {
     }
 
     fn info(&self, u: &DVector<f64>, p: f64) -> Result<OrbitInfo, String> {
-        let sys = self.0.sys(p)?;
+        let sys = self.setup.sys(p)?;
         let y0 = to_state(u);
-        let t = surface_period(&sys);
-        let fl = flow(&sys, None, 0.0, y0, t, &self.0.tol).map_err(|e| e.to_string())?;
+        let t = self.period(&sys);
+        let fl = flow(&sys, None, 0.0, y0, t, &self.setup.tol).map_err(|e| e.to_string())?;
         Ok(OrbitInfo {
             multipliers: fl.m.complex_eigenvalues().iter().copied().collect(),
             trivial: None,
@@ -368,8 +392,27 @@ impl Problem for Forced {
     }
 
     fn tests(&self, info: &OrbitInfo) -> Vec<f64> {
-        orbit_tests(info, self.0.tol.stick_speed_rad_s)
+        orbit_tests(info, self.setup.tol.stick_speed_rad_s)
     }
+}
+
+/// The monodromy over one orbit of `problem` through `u` at `p`.
+pub fn forced_monodromy(
+    problem: &Forced,
+    u: &DVector<f64>,
+    p: f64,
+) -> Result<Matrix4<f64>, String> {
+    let sys = problem.setup.sys(p)?;
+    let fl = flow(
+        &sys,
+        None,
+        0.0,
+        to_state(u),
+        problem.period(&sys),
+        &problem.setup.tol,
+    )
+    .map_err(|e| e.to_string())?;
+    Ok(fl.m)
 }
 
 /// The index of the multiplier closest to 1.

@@ -91,10 +91,10 @@ fn describe(param: &str) -> String {
 }
 
 fn family_color(f: &str) -> RGBColor {
-    if f == "cycle" {
-        RGBColor(0, 150, 60)
-    } else {
-        RGBColor(60, 60, 60)
+    match f {
+        "cycle" => RGBColor(0, 150, 60),
+        "period_2" => RGBColor(150, 60, 170),
+        _ => RGBColor(60, 60, 60),
     }
 }
 
@@ -430,7 +430,11 @@ where
             .map_err(drawing_error)?;
         Ok(())
     };
-    for (fam, name) in [("steady_rotation", "steady rotation"), ("cycle", "cycle")] {
+    for (fam, name) in [
+        ("steady_rotation", "steady rotation"),
+        ("cycle", "cycle"),
+        ("period_2", "period-2 orbit"),
+    ] {
         if d.points.iter().any(|p| p.family == fam) {
             line(
                 &right,
