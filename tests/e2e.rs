@@ -1286,7 +1286,7 @@ max = 0.9
 
 #[test]
 fn a_census_along_a_well_follows_its_branches_the_same_on_any_threads() {
-    // 1700 to 1800 m at 120 rpm and 10 klbf: stick-slip and smooth
+    // 1700 to 1800 m at 110 rpm and 10 klbf: stick-slip and smooth
     // rotation coexist at every depth; each depth's census starts from the
     // previous depth's attractors, and both branches keep their ids.
     let d = tmp("census-well");
@@ -1307,7 +1307,7 @@ to_m = 1900.0
 lithology = "shale"
 k_c_n_per_m = 1.09e7
 wob_klbf = 10.0
-rpm = 120.0
+rpm = 110.0
 "#;
     write_spec(&d, "w.toml", spec);
     sweep(&d, "w.toml", "one", &["--threads", "1"]);
@@ -1337,7 +1337,7 @@ rpm = 120.0
 
 #[test]
 fn calibration_labels_can_claim_that_a_regime_exists_or_is_the_only_one() {
-    // At 1800 m, 120 rpm, 10 klbf stick-slip and smooth rotation coexist:
+    // At 1800 m, 110 rpm, 10 klbf stick-slip and smooth rotation coexist:
     // "stick-slip exists here" holds, "only normal here" fails, whatever
     // the (narrow) box.
     let d = tmp("claims");
@@ -1355,7 +1355,7 @@ max = 1.1e-5
 [[label]]
 name = "exists"
 depth_m = 1800.0
-rpm = 120.0
+rpm = 110.0
 wob_klbf = 10.0
 k_c_n_per_m = 1.09e7
 regime = "stick_slip"
@@ -1363,7 +1363,7 @@ claim = "exists"
 [[label]]
 name = "only"
 depth_m = 1800.0
-rpm = 120.0
+rpm = 110.0
 wob_klbf = 10.0
 k_c_n_per_m = 1.09e7
 regime = "normal"

@@ -41,7 +41,9 @@
 //! smooth oscillation (regime normal, not on steady rotation) cannot be told
 //! from that transient: it is counted for no attractor and in
 //! [`Census::undecided_starts`], not as one more `quasi_periodic`
-//! attractor per amplitude it happened to have at the cap.
+//! attractor per amplitude it happened to have at the cap. So is a start
+//! that ends `unsettled` (no attractor shown by the cap): a transient is
+//! no attractor.
 //!
 //! # Along a well
 //! [`census_seeded`] starts first from the end states of the previous
@@ -177,7 +179,8 @@ pub struct Census {
     pub rotation: Option<RotationStability>,
     /// Starts that ended in a smooth oscillation about weakly damped stable
     /// steady rotation, still there at the cap: one slow transient, not an
-    /// attractor each ([`crate::decide::undecided`]); counted for none.
+    /// attractor each ([`crate::decide::undecided`]); and starts that end
+    /// `unsettled` at the cap. Counted for none.
     #[serde(default)]
     pub undecided_starts: u32,
 }
@@ -384,7 +387,8 @@ pub fn census_seeded(
             // A smooth oscillation about weakly damped stable rotation,
             // still there at the cap: undecided, counted for no attractor.
             StartOutcome::Summarised(s)
-                if crate::decide::undecided(case, &s, rotation).is_some() =>
+                if s.settling.kind == crate::settle::AttractorKind::Unsettled
+                    || crate::decide::undecided(case, &s, rotation).is_some() =>
             {
                 undecided_starts += 1;
                 (None, false, s.settling.window_to_s)

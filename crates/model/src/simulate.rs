@@ -418,7 +418,8 @@ impl<'a> Run<'a> {
     }
 
     /// A motion without a period: the Lyapunov test tells chaotic from
-    /// quasi-periodic, and its run is the summary, continued to cover
+    /// quasi-periodic (from unsettled at the cap), and its run is the
+    /// summary, continued to cover
     /// `circuit_s` (one circuit of a slowly traced torus: an arc of it is
     /// not its summary).
     #[allow(clippy::too_many_arguments)]
@@ -439,14 +440,32 @@ impl<'a> Run<'a> {
         } else {
             (t, y)
         };
+        // At the cap (no verdict of the section), a motion that is not
+        // chaotic and leaves the table speed by more than SAME_SPEED is no
+        // torus shown: neither two blocks of returns nor two circuits agreed
+        // within the cap, so it may be a torus whose circuit takes more
+        // than half the cap or a slow transient (on the 170-case grid, one
+        // leaves its stick-slip torus at 2,300 s). Closer to the table
+        // speed it is smooth drilling about steady rotation whatever its
+        // detail (a weakly damped torsional mode still decaying): kept
+        // `quasi_periodic`, its regime normal, as before.
+        let tol = crate::settle::SAME_SPEED * self.sys.omega_rad_s;
+        let about_rotation = (obs.w_range.0 - self.sys.omega_rad_s).abs() <= tol
+            && (obs.w_range.1 - self.sys.omega_rad_s).abs() <= tol;
         let kind = if lyap > st.chaos_rate_per_s {
             AttractorKind::Chaotic
+        } else if settle_time_s.is_none() && !about_rotation {
+            AttractorKind::Unsettled
         } else {
             AttractorKind::QuasiPeriodic
         };
         let settling = Settling {
             kind,
-            settle_time_s: settle_time_s.or(Some(t1)),
+            settle_time_s: if kind == AttractorKind::Unsettled {
+                None
+            } else {
+                settle_time_s.or(Some(t1))
+            },
             period_s: None,
             returns,
             lyapunov_per_s: Some(lyap),

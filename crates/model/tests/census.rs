@@ -16,16 +16,18 @@ const OPTS: CensusOptions = CensusOptions {
 };
 
 #[test]
-fn stick_slip_and_smooth_rotation_coexist_at_120_rpm() {
-    // 1800 m, 120 rpm, 10 klbf, k_c 1.09e7: from rest the bit sticks and
-    // slips; from a rotating start it drills smoothly; both persist.
-    let c = census(&case(120.0), &OPTS).unwrap();
+fn stick_slip_and_smooth_rotation_coexist_at_110_rpm() {
+    // 1800 m, 110 rpm, 10 klbf, k_c 1.09e7: from rest the bit sticks and
+    // slips; from a rotating start it drills smoothly; both persist. (At
+    // 120 rpm the start from rest leaves its stick-slip torus at about
+    // 2,300 s and is `unsettled` at the cap.)
+    let c = census(&case(110.0), &OPTS).unwrap();
     let regimes: Vec<Regime> = c.attractors.iter().map(|a| a.summary.regime).collect();
     assert_eq!(regimes, [Regime::StickSlip, Regime::Normal], "{c:#?}");
     assert_eq!(c.regime_from(StartKind::Rest), Some(Regime::StickSlip));
     assert_eq!(c.regime_from(StartKind::Rotating), Some(Regime::Normal));
     let smooth = &c.attractors[1].summary;
-    let omega = 120.0 * std::f64::consts::PI / 30.0;
+    let omega = 110.0 * std::f64::consts::PI / 30.0;
     assert!(
         (smooth.bit_speed_min_rad_s - omega).abs() < 0.02 * omega
             && (smooth.bit_speed_max_rad_s - omega).abs() < 0.02 * omega,

@@ -64,9 +64,9 @@ def test_simulate_equals_cli_json_on_paper_points(depth, rpm, klbf, kc):
 
 
 def test_simulate_census_equals_cli():
-    kw = dict(depth_m=1800, rpm=120, wob_klbf=10, kc_n_per_m=1.09e7, census=4, census_seed=7)
+    kw = dict(depth_m=1800, rpm=110, wob_klbf=10, kc_n_per_m=1.09e7, census=4, census_seed=7)
     got = drillsweep.simulate(**kw)
-    p = cli("simulate", "--depth-m", "1800", "--rpm", "120", "--wob-klbf", "10",
+    p = cli("simulate", "--depth-m", "1800", "--rpm", "110", "--wob-klbf", "10",
             "--kc-n-per-m", "1.09e7", "--census", "4", "--census-seed", "7", "--json", "--no-plot")
     assert p.returncode == 0, p.stderr
     want = json.loads(p.stdout)

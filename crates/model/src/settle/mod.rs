@@ -83,8 +83,14 @@
 //! distances shrinking or growing by more than 2 % per return on a
 //! log-linear fit), **unsettled**: its regime column says `unsettled`, and
 //! its fractions describe the [`Settle::min_summary_s`] after the cap;
-//! otherwise the Lyapunov test decides as above. A torus whose circuit
-//! takes more than half the cap is judged only here.
+//! otherwise the Lyapunov test runs: **chaotic** above its threshold, and
+//! otherwise, where the bit speed leaves the table speed by more than
+//! [`SAME_SPEED`], **unsettled** too (its summary the Lyapunov run): no two
+//! blocks or circuits agreed within the cap, so the motion may be a torus
+//! whose circuit takes more than half the cap or a slow transient, and
+//! neither is an attractor shown. Within [`SAME_SPEED`] it is smooth
+//! drilling about steady rotation (a weakly damped torsional mode still
+//! decaying), `quasi_periodic` with its regime normal.
 
 use serde::{Deserialize, Serialize};
 
