@@ -74,7 +74,11 @@ fn interruptible<T: Send>(
                 Some(cb) => {
                     let n = state.cases_done.load(Ordering::Relaxed);
                     let of = state.cases_planned.load(Ordering::Relaxed);
-                    cb.call1((n, of, done)).map(|_| ())
+                    // A signal the callback itself raised (or received)
+                    // but Python has not turned into an exception yet is
+                    // looked for at once, not at the next poll (which a
+                    // finished run never reaches).
+                    cb.call1((n, of, done)).and_then(|_| py.check_signals())
                 }
                 None => Ok(()),
             }
