@@ -18,10 +18,10 @@ use crate::params::Params;
 use crate::start::{InitialState, initial_state};
 use crate::system::{DrillString, State};
 
-/// A cycle branch that could not start, with the reason.
-fn failed_cycle(axis: &ParamAxis, why: &str) -> Branch {
+/// A branch of `family` that could not start, with the reason.
+fn failed(family: Family, axis: &ParamAxis, why: &str) -> Branch {
     Branch {
-        family: Family::Cycle,
+        family,
         param: axis.name.clone(),
         points: vec![],
         specials: vec![],
@@ -109,7 +109,7 @@ pub fn cycles_from_hopf(
         })
         .copied();
     let setup = settings.setup(base, axis, p_h);
-    let fail = |why: &str| failed_cycle(axis, why);
+    let fail = |why: &str| failed(Family::Cycle, axis, why);
     let Some(lambda) = lambda else {
         return Ok(fail("no complex eigenvalue pair at the Hopf point"));
     };
@@ -178,7 +178,7 @@ pub fn cycle_from_state(
     };
     let sys = DrillString::new(&p, 0.0);
     let y0 = State::new(state[0], state[1], state[2], sys.omega_rad_s);
-    let fail = |why: String| failed_cycle(axis, &why);
+    let fail = |why: String| failed(Family::Cycle, axis, &why);
     if !(period_s.is_finite() && period_s > 0.0) {
         return Ok(fail(format!("period {period_s} s")));
     }
@@ -234,14 +234,7 @@ pub fn doubled_from_period_doubling(
 ) -> Result<Branch, ContinuationError> {
     settings.check().map_err(ContinuationError::Settings)?;
     let p_d = pd.point.param_value;
-    let fail = |why: &str| Branch {
-        family: Family::Period2,
-        param: axis.name.clone(),
-        points: vec![],
-        specials: vec![],
-        end: format!("no converged first point: {why}"),
-        ended_normally: false,
-    };
+    let fail = |why: &str| failed(Family::Period2, axis, why);
     let setup = settings.setup(base, axis, p_d);
     let single = Forced::new(setup.clone());
     let u = DVector::from_fn(4, |i, _| pd.point.state[i]);
@@ -283,7 +276,7 @@ pub fn cycle_from_run(
     let w = sys.omega_rad_s;
     let h = period_s / 128.0;
     let mut y = State::new(state[0], state[1], state[2], state[3]);
-    let fail = |why: String| failed_cycle(axis, &why);
+    let fail = |why: String| failed(Family::Cycle, axis, &why);
     if !(h.is_finite() && h > 0.0) {
         return Ok(fail(format!("period {period_s} s")));
     }
