@@ -36,13 +36,43 @@ fn read_manifest(d: &Path) -> Result<Value> {
     .with_context(|| format!("{}: not valid JSON", mpath.display()))
 }
 
+/// The row order that sorts `keys` (stable).
+fn stable_order<T: Ord + Copy>(keys: &[T]) -> IdxCa {
+    let mut order: Vec<IdxSize> = (0..keys.len() as IdxSize).collect();
+    order.sort_by_key(|&i| (keys[i as usize], i));
+    IdxCa::from_vec("idx".into(), order)
+}
+
 /// The rows of `df` in the order of its `key` column (stable), `key`
 /// dropped.
 fn sorted_by(df: DataFrame, key: &str) -> Result<DataFrame> {
     let k: Vec<u32> = df.column(key)?.u32()?.into_no_null_iter().collect();
-    let mut order: Vec<IdxSize> = (0..k.len() as IdxSize).collect();
-    order.sort_by_key(|&i| (k[i as usize], i));
-    Ok(df.take(&IdxCa::from_vec("idx".into(), order))?.drop(key)?)
+    Ok(df.take(&stable_order(&k))?.drop(key)?)
+}
+
+/// `t` appended to the rows gathered so far (the first table starts them).
+fn append(acc: &mut Option<DataFrame>, t: DataFrame) -> PolarsResult<()> {
+    match acc.as_mut() {
+        None => *acc = Some(t),
+        Some(a) => {
+            a.vstack_mut(&t)?;
+        }
+    }
+    Ok(())
+}
+
+/// The shards of the run that the manifests' entries lack; an error
+/// naming them unless `partial` (`what`: the sweep or the envelope, of
+/// `given` folders).
+fn require_all(shards: &[Value], partial: bool, what: &str, given: usize) -> Result<Vec<String>> {
+    let missing = missing_shards(shards);
+    if !missing.is_empty() && !partial {
+        bail!(
+            "shards {} of the {what} are missing ({given} given); merge them all, or pass --partial",
+            missing.join(", "),
+        );
+    }
+    Ok(missing)
 }
 
 /// Merges the folders of `envelope --shard K/N` runs: their tables in pair
@@ -89,22 +119,10 @@ fn merge_envelopes(dirs: &[PathBuf], out: &Path, partial: bool, force: bool) -> 
                 }
                 seen.extend(idx);
             }
-            match tables[k].as_mut() {
-                None => tables[k] = Some(t),
-                Some(a) => {
-                    a.vstack_mut(&t)?;
-                }
-            }
+            append(&mut tables[k], t)?;
         }
     }
-    let missing = missing_shards(&shards);
-    if !missing.is_empty() && !partial {
-        bail!(
-            "shards {} of the envelope are missing ({} given); merge them all, or pass --partial",
-            missing.join(", "),
-            dirs.len()
-        );
-    }
+    let missing = require_all(&shards, partial, "envelope", dirs.len())?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let [envelope, operating] = tables;
     let mut e = sorted_by(
@@ -145,9 +163,7 @@ fn merge_envelopes(dirs: &[PathBuf], out: &Path, partial: bool, force: bool) -> 
 
 fn sorted_by_case(df: DataFrame) -> Result<DataFrame> {
     let ids: Vec<u64> = df.column("case_id")?.u64()?.into_no_null_iter().collect();
-    let mut order: Vec<IdxSize> = (0..ids.len() as IdxSize).collect();
-    order.sort_by_key(|&i| (ids[i as usize], i));
-    Ok(df.take(&IdxCa::from_vec("idx".into(), order))?)
+    Ok(df.take(&stable_order(&ids))?)
 }
 
 /// Merges the `cases.parquet` and `maxima.parquet` of several shard folders
@@ -174,12 +190,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool, force: bool) -> Result
     let (mut planned, mut total) = (0u64, 0u64);
     let mut shards = Vec::new();
     for d in dirs {
-        let mpath = d.join("manifest.json");
-        let m: Value = serde_json::from_str(
-            &std::fs::read_to_string(&mpath)
-                .with_context(|| format!("cannot read {}", mpath.display()))?,
-        )
-        .with_context(|| format!("{}: not valid JSON", mpath.display()))?;
+        let m = read_manifest(d)?;
         if m["status"] != "complete" {
             bail!(
                 "{}: the shard is not complete (status {}); resume it first",
@@ -203,29 +214,13 @@ pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool, force: bool) -> Result
         shards.push(m["shard"].clone());
         let c = read_parquet(&d.join("cases.parquet"))?;
         let x = read_parquet(&d.join("maxima.parquet"))?;
-        match cases.as_mut() {
-            None => cases = Some(c),
-            Some(a) => {
-                a.vstack_mut(&c)
-                    .map_err(anyhow::Error::from)
-                    .with_context(|| format!("{}: cases.parquet has other columns", d.display()))?;
-            }
-        }
-        match maxima.as_mut() {
-            None => maxima = Some(x),
-            Some(a) => {
-                a.vstack_mut(&x)?;
-            }
-        }
+        append(&mut cases, c)
+            .map_err(anyhow::Error::from)
+            .with_context(|| format!("{}: cases.parquet has other columns", d.display()))?;
+        append(&mut maxima, x)?;
         let apath = d.join("attractors.parquet");
         if apath.exists() {
-            let x = read_parquet(&apath)?;
-            match attractors.as_mut() {
-                None => attractors = Some(x),
-                Some(a) => {
-                    a.vstack_mut(&x)?;
-                }
-            }
+            append(&mut attractors, read_parquet(&apath)?)?;
         }
     }
     let mut cases = sorted_by_case(cases.context("no shard folders")?)?;
@@ -238,14 +233,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool, force: bool) -> Result
     if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
         bail!("case {} appears in more than one shard", w[0]);
     }
-    let missing = missing_shards(&shards);
-    if !missing.is_empty() && !partial {
-        bail!(
-            "shards {} of the sweep are missing ({} given); merge them all, or pass --partial",
-            missing.join(", "),
-            dirs.len()
-        );
-    }
+    let missing = require_all(&shards, partial, "sweep", dirs.len())?;
 
     let failed = cases
         .column("status")?
