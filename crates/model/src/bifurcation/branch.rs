@@ -275,6 +275,15 @@ impl ContinuationSettings {
         }
     }
 
+    /// [`Self::palc`] with its range widened to hold `p` (a family switched
+    /// onto at a bifurcation point `p` extends from there).
+    pub(crate) fn palc_including(&self, p: f64) -> PalcSettings {
+        let mut pal = self.palc();
+        pal.p_min = pal.p_min.min(p);
+        pal.p_max = pal.p_max.max(p);
+        pal
+    }
+
     pub(crate) fn setup(&self, base: &Params, axis: &ParamAxis, p_start: f64) -> Setup {
         Setup {
             base: base.clone(),

@@ -13,7 +13,7 @@ use super::branch::{
 };
 use super::flow;
 use super::palc::{continuation, continuation_with_tangent};
-use super::problems::{Cycle, Equilibrium, Forced, ParamAxis, forced_monodromy};
+use super::problems::{Cycle, Equilibrium, Forced, ParamAxis};
 use crate::params::Params;
 use crate::start::{InitialState, initial_state};
 use crate::system::{DrillString, State};
@@ -135,10 +135,8 @@ pub fn cycles_from_hopf(
         let e = Complex::from_polar(1.0, 2.0 * PI * k as f64 / n as f64);
         q.map(|z| (z * e).re)
     });
-    let mut pal = settings.palc();
     // Wide enough to hold the whole family around the Hopf point.
-    pal.p_min = pal.p_min.min(p_h);
-    pal.p_max = pal.p_max.max(p_h);
+    let pal = settings.palc_including(p_h);
     let raw = continuation_with_tangent(&cycle, &u0, p_h, &t0, &pal);
     Ok(finish(Family::Cycle, axis, raw, false))
 }
@@ -236,10 +234,9 @@ pub fn doubled_from_period_doubling(
     let p_d = pd.point.param_value;
     let fail = |why: &str| failed(Family::Period2, axis, why);
     let setup = settings.setup(base, axis, p_d);
-    let single = Forced::new(setup.clone());
     let u = DVector::from_fn(4, |i, _| pd.point.state[i]);
-    let m = match forced_monodromy(&single, &u, p_d) {
-        Ok(m) => m,
+    let m = match Forced::new(setup.clone()).flow_at(&u, p_d) {
+        Ok((f, _)) => f.m,
         Err(e) => return Ok(fail(&e)),
     };
     let Some(v) = eigenvector(&m, Complex::new(-1.0, 0.0)) else {
@@ -252,9 +249,7 @@ pub fn doubled_from_period_doubling(
         .unwrap_or(0);
     let rot = v[k].conj() / v[k].norm();
     let t0 = DVector::from_fn(4, |i, _| (v[i] * rot).re);
-    let mut pal = settings.palc();
-    pal.p_min = pal.p_min.min(p_d);
-    pal.p_max = pal.p_max.max(p_d);
+    let pal = settings.palc_including(p_d);
     let raw = continuation_with_tangent(&Forced::doubled(setup), &u, p_d, &t0, &pal);
     Ok(finish(Family::Period2, axis, raw, false))
 }

@@ -27,7 +27,7 @@ use std::sync::Arc;
 
 use nalgebra::{Complex, DMatrix, DVector, Matrix4};
 
-use super::flow::{FlowTol, OrbitStats, ParamShift, flow};
+use super::flow::{Flow, FlowTol, OrbitStats, ParamShift, flow};
 use super::palc::{Eval, Problem};
 use crate::params::Params;
 use crate::system::{DrillString, State};
@@ -328,6 +328,16 @@ impl Forced {
     fn period(&self, sys: &DrillString) -> f64 {
         f64::from(self.periods) * surface_period(sys)
     }
+
+    /// The flow over one orbit from `u` at `p`, with its monodromy (no
+    /// derivative in the parameter), and the orbit's period, s.
+    pub fn flow_at(&self, u: &DVector<f64>, p: f64) -> Result<(Flow, f64), String> {
+        let sys = self.setup.sys(p)?;
+        let t = self.period(&sys);
+        let fl =
+            flow(&sys, None, 0.0, to_state(u), t, &self.setup.tol).map_err(|e| e.to_string())?;
+        Ok((fl, t))
+    }
 }
 
 fn surface_period(sys: &DrillString) -> f64 {
@@ -377,16 +387,13 @@ impl Problem for Forced {
     }
 
     fn info(&self, u: &DVector<f64>, p: f64) -> Result<OrbitInfo, String> {
-        let sys = self.setup.sys(p)?;
-        let y0 = to_state(u);
-        let t = self.period(&sys);
-        let fl = flow(&sys, None, 0.0, y0, t, &self.setup.tol).map_err(|e| e.to_string())?;
+        let (fl, period_s) = self.flow_at(u, p)?;
         Ok(OrbitInfo {
             multipliers: fl.m.complex_eigenvalues().iter().copied().collect(),
             trivial: None,
-            period_s: t,
+            period_s,
             stats: fl.stats,
-            state: y0,
+            state: to_state(u),
             eigenvalues: vec![],
         })
     }
@@ -394,25 +401,6 @@ impl Problem for Forced {
     fn tests(&self, info: &OrbitInfo) -> Vec<f64> {
         orbit_tests(info, self.setup.tol.stick_speed_rad_s)
     }
-}
-
-/// The monodromy over one orbit of `problem` through `u` at `p`.
-pub fn forced_monodromy(
-    problem: &Forced,
-    u: &DVector<f64>,
-    p: f64,
-) -> Result<Matrix4<f64>, String> {
-    let sys = problem.setup.sys(p)?;
-    let fl = flow(
-        &sys,
-        None,
-        0.0,
-        to_state(u),
-        problem.period(&sys),
-        &problem.setup.tol,
-    )
-    .map_err(|e| e.to_string())?;
-    Ok(fl.m)
 }
 
 /// The index of the multiplier closest to 1.
