@@ -159,7 +159,7 @@ pub struct Summary {
     pub rotation: Option<RotationStability>,
     /// Scaled section points on the attractor (settled window; empty in the
     /// fixed one, and for a quiet or unsettled motion): what a continued
-    /// depth ([`simulate_continued`]) and a census start compare themselves
+    /// depth ([`crate::simulate_continued`]) and a census start compare themselves
     /// with.
     #[serde(skip)]
     pub section: Vec<[f64; 3]>,

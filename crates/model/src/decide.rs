@@ -61,8 +61,10 @@ pub const UNSTABLE_ROTATION_KICK: f64 = 0.01;
 /// and the bit speed within [`crate::settle::SAME_SPEED`] of the table
 /// speed all along.
 pub fn on_steady_rotation(s: &Summary, omega_rad_s: f64) -> bool {
-    let tol = crate::settle::SAME_SPEED * omega_rad_s;
     s.regime == Regime::Normal
-        && (s.bit_speed_min_rad_s - omega_rad_s).abs() <= tol
-        && (s.bit_speed_max_rad_s - omega_rad_s).abs() <= tol
+        && crate::settle::about_table_speed(
+            s.bit_speed_min_rad_s,
+            s.bit_speed_max_rad_s,
+            omega_rad_s,
+        )
 }

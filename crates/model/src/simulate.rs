@@ -449,9 +449,8 @@ impl<'a> Run<'a> {
         // speed it is smooth drilling about steady rotation whatever its
         // detail (a weakly damped torsional mode still decaying): kept
         // `quasi_periodic`, its regime normal, as before.
-        let tol = crate::settle::SAME_SPEED * self.sys.omega_rad_s;
-        let about_rotation = (obs.w_range.0 - self.sys.omega_rad_s).abs() <= tol
-            && (obs.w_range.1 - self.sys.omega_rad_s).abs() <= tol;
+        let about_rotation =
+            crate::settle::about_table_speed(obs.w_range.0, obs.w_range.1, self.sys.omega_rad_s);
         let kind = if lyap > st.chaos_rate_per_s {
             AttractorKind::Chaotic
         } else if settle_time_s.is_none() && !about_rotation {

@@ -174,7 +174,7 @@ pub struct ContinuationSettings {
     /// Bit speed at or below which the bit is stuck, rad/s.
     pub stick_speed_rad_s: f64,
     /// Shooting segments of a cycle (multiple shooting; see
-    /// [`problems::Cycle`]).
+    /// [`super::problems::Cycle`]).
     pub segments: usize,
     /// End a branch at its first fold where stability changes (what the
     /// envelope needs of the stick-slip branch).

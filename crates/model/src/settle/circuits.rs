@@ -2,7 +2,7 @@
 //! blocks of returns and the circuits of a slowly traced torus (see the
 //! parent module's documentation, "Settled without a period").
 
-use super::{RECURRENCE_RETURNS, SAME_SPEED, STATIONARY_RETURNS, SectionObserver};
+use super::{RECURRENCE_RETURNS, STATIONARY_RETURNS, SectionObserver, about_table_speed};
 
 impl SectionObserver {
     /// Whether the section points have stopped drifting without closing:
@@ -20,7 +20,8 @@ impl SectionObserver {
     }
 
     /// Whether the bit speed over the last `m` returns left the table speed
-    /// by more than [`SAME_SPEED`] of it. Closer, the motion is smooth
+    /// by more than [`super::SAME_SPEED`] of it ([`about_table_speed`] not).
+    /// Closer, the motion is smooth
     /// drilling about steady rotation, whose section points trace the
     /// forced response's own closed curve wherever a torsional mode beats
     /// with it; while that mode decays (for minutes at light damping) two
@@ -31,7 +32,7 @@ impl SectionObserver {
         let (lo, hi) = self.speed_ranges[n.saturating_sub(m)..]
             .iter()
             .fold((0.0f64, 0.0f64), |(lo, hi), r| (lo.min(r.0), hi.max(r.1)));
-        hi - lo > SAME_SPEED * self.omega
+        !about_table_speed(self.omega + lo, self.omega + hi, self.omega)
     }
 
     /// Whether the last two circuits of `c` returns trace the same closed
@@ -41,13 +42,11 @@ impl SectionObserver {
     /// same length (the summed steps between returns, within 5 %: on a
     /// slow approach to an orbit it shrinks), an extent of at least five
     /// tolerances summed over the coordinates (a smaller curve is left to
-    /// the period test), a bit speed that leaves the table speed by more than [`SAME_SPEED`] (a
-    /// curve about steady rotation is as often a slowly decaying torsional
-    /// mode beating with the forced response: left to the period test and
-    /// the blocks of [`STATIONARY_RETURNS`]), and no
-    /// period of k returns, k from 2 to
-    /// [`super::Settle::max_period_returns`], showing through (points k returns
-    /// apart closer than a quarter of the smallest step between successive
+    /// the period test), a bit speed that leaves the table speed by more
+    /// than [`super::SAME_SPEED`] ([`Self::leaves_table_speed`]), and no period of
+    /// k returns, k from 2 to [`super::Settle::max_period_returns`],
+    /// showing through (points k returns apart closer than a quarter of the
+    /// smallest step between successive
     /// returns: an orbit of period k, perhaps still converging, which
     /// recurs at every multiple of k).
     fn on_circuits(&self, c: usize) -> bool {

@@ -186,6 +186,14 @@ impl Settle {
 /// motion within it of the table speed all along is steady rotation).
 pub const SAME_SPEED: f64 = 0.02;
 
+/// Whether a bit speed ranging from `lo` to `hi` stays within
+/// [`SAME_SPEED`] of the table speed `omega` all along (rad/s): the motion
+/// is about steady rotation.
+pub fn about_table_speed(lo_rad_s: f64, hi_rad_s: f64, omega_rad_s: f64) -> bool {
+    let tol = SAME_SPEED * omega_rad_s;
+    (lo_rad_s - omega_rad_s).abs() <= tol && (hi_rad_s - omega_rad_s).abs() <= tol
+}
+
 /// What kind of attractor a case's motion is on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -393,7 +401,8 @@ const TAIL: usize = 4;
 pub const STATIONARY_RETURNS: usize = 32;
 
 /// Consecutive recurrent returns, with agreeing lags, that give the circuit
-/// of a slowly traced torus ([`SectionObserver::circuit`]).
+/// of a slowly traced torus (see the module documentation, "Settled without
+/// a period").
 pub const RECURRENCE_RETURNS: usize = 8;
 
 impl SectionObserver {
