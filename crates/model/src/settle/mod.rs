@@ -376,7 +376,8 @@ pub struct SectionObserver {
     /// Each point's range of `w - omega_mr` since the previous return,
     /// rad/s (at the steps' ends and midpoints).
     speed_ranges: Vec<(f64, f64)>,
-    /// The range of `w - omega_mr` since the last return, rad/s.
+    /// The range of `w - omega_mr` since the last return, rad/s (it holds
+    /// zero: every return crosses it).
     speed_range: (f64, f64),
     /// Largest `|w - omega_mr|` since `quiet_since_s`.
     amplitude: f64,
@@ -423,7 +424,7 @@ impl SectionObserver {
             points: Vec::new(),
             recurrence: Vec::new(),
             speed_ranges: Vec::new(),
-            speed_range: (f64::INFINITY, f64::NEG_INFINITY),
+            speed_range: (0.0, 0.0),
             amplitude: 0.0,
             quiet_since_s: t0_s,
             verdict: None,

@@ -366,12 +366,14 @@ def continuation(
     and the stick-slip cycle family followed in ``param`` (``"rpm"``,
     ``"wob_klbf"``, ``"depth_m"``, ``"kc_n_per_m"`` or a parameter path)
     from ``from_`` to ``to`` (``from`` is a Python keyword), with their
-    special points (Hopf, fold, Neimark-Sacker, grazing, onset of sticking).
-    ``second=("wob_klbf", (2, 20, 10))`` repeats it along a second parameter
-    and adds the two-parameter ``curves``; ``well`` follows a depth sweep's
-    well instead. ``start``: ``"steady-rotation"`` (default: the cycle family
-    from each Hopf point on it) or ``"cycle"`` (the cycle a run from rest
-    settles on at ``from_``).
+    special points (Hopf, fold, Neimark-Sacker, period doubling, grazing,
+    onset of sticking). ``second=("wob_klbf", (2, 20, 10))`` repeats it along
+    a second parameter and adds the two-parameter ``curves``; ``well`` follows
+    a depth sweep's well instead. ``start``: ``"steady-rotation"`` (default:
+    with it the cycle family from each Hopf point on it and the orbit of
+    twice the surface period, family ``period_2``, from each period
+    doubling) or ``"cycle"`` (the cycle a run from rest settles on at
+    ``from_``).
     Returns a :class:`Result` with ``branches`` and ``points`` (docs/continuation.md).
     The cycle family needs ``set={"s0_m": 0}`` (an autonomous system)."""
     args = _case_flags(dict(locals())) + _args(
