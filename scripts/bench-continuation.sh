@@ -6,18 +6,12 @@
 # grid (16 random starts) that draws the same boundaries to 10 rpm. One run
 # each of the release binary on this machine; prints a Markdown table.
 #   scripts/bench-continuation.sh
-set -euo pipefail
-cd "$(dirname "$0")/.."
-export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/drillsweep-target}"
-cargo build --release --locked -q
-bin="$CARGO_TARGET_DIR/release/drillsweep"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+source "$(dirname "$0")/bench-common.sh"
 measure() { # label, then the command; prints "| label | wall s | peak MB |"
   local label=$1; shift
-  /usr/bin/time -f "%e %M" -o "$work/time" "$@" --no-plot --force >/dev/null 2>"$work/err" || { cat "$work/err"; exit 1; }
-  read -r wall kb < "$work/time"
-  echo "| $label | $wall | $((kb / 1024)) |"
+  local w m
+  read -r w m <<< "$(timed "$@" --no-plot --force)"
+  echo "| $label | $w | $m |"
 }
 case=(--depth-m 1800 --kc-n-per-m 1.09e7)
 echo "| run (2 cores) | wall (s) | peak RSS (MB) |"

@@ -9,30 +9,16 @@
 # environment).
 #   scripts/bench-settled.sh            # this checkout's release binary
 #   OLD_BIN=... scripts/bench-settled.sh
-set -euo pipefail
-cd "$(dirname "$0")/.."
-export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/drillsweep-target}"
-cargo build --release --locked -q
-new="$CARGO_TARGET_DIR/release/drillsweep"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+source "$(dirname "$0")/bench-common.sh"
+new="$bin"
 grid=(grid --rpm 40:200:17 --wob-klbf 2:20:10 --kc-n-per-m 1.09e7 --depth-m 1800 --quiet --no-plot --force)
 best5() { # out-dir, then the command: best wall of five runs, and the peak RSS (MB)
   local out=$1; shift
-  local best="" mb=0
-  for _ in 1 2 3 4 5; do
-    /usr/bin/time -f "%e %M" -o "$work/time" "$@" --out "$out" >/dev/null 2>"$work/err" || { cat "$work/err"; exit 1; }
-    read -r w kb < "$work/time"
-    if [ -z "$best" ] || awk -v a="$w" -v b="$best" 'BEGIN{exit !(a < b)}'; then best=$w; fi
-    [ $((kb / 1024)) -gt "$mb" ] && mb=$((kb / 1024))
-  done
-  echo "$best $mb"
+  best_of 5 "$@" --out "$out"
 }
 once() { # out-dir, then the command: wall of one run, and the peak RSS (MB)
   local out=$1; shift
-  /usr/bin/time -f "%e %M" -o "$work/time" "$@" --out "$out" >/dev/null 2>"$work/err" || { cat "$work/err"; exit 1; }
-  read -r w kb < "$work/time"
-  echo "$w $((kb / 1024))"
+  timed "$@" --out "$out"
 }
 report() { # label, binary
   local label=$1 bin=$2

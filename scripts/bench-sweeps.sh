@@ -5,28 +5,18 @@
 # sample). Prints a Markdown table; every figure is one run of the release
 # binary on this machine.
 #   scripts/bench-sweeps.sh
-set -euo pipefail
-cd "$(dirname "$0")/.."
-export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/drillsweep-target}"
-cargo build --release --locked -q
-bin="$CARGO_TARGET_DIR/release/drillsweep"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-measure() { # label, then the command; prints "label | wall s | peak MB" (one run)
+source "$(dirname "$0")/bench-common.sh"
+measure() { # label, then the command; prints "label|wall s|peak MB" (one run)
   local label=$1; shift
-  /usr/bin/time -f "%e %M" -o "$work/time" "$@" --quiet --no-plot --force >/dev/null 2>"$work/err" || { cat "$work/err"; exit 1; }
-  read -r wall kb < "$work/time"
-  echo "$label|$wall|$((kb / 1024))"
+  local w m
+  read -r w m <<< "$(timed "$@" --quiet --no-plot --force)"
+  echo "$label|$w|$m"
 }
 best3() { # as measure, the best wall of three runs (and the largest RSS)
   local label=$1; shift
-  local best="" mb=0 w m
-  for _ in 1 2 3; do
-    IFS='|' read -r _ w m <<< "$(measure "$label" "$@")"
-    if [ -z "$best" ] || awk -v a="$w" -v b="$best" 'BEGIN{exit !(a < b)}'; then best=$w; fi
-    [ "$m" -gt "$mb" ] && mb=$m
-  done
-  echo "$label|$best|$mb"
+  local w m
+  read -r w m <<< "$(best_of 3 "$@" --quiet --no-plot --force)"
+  echo "$label|$w|$m"
 }
 echo "| run | wall (s) | peak RSS (MB) | cases/s |"
 echo "|---|---|---|---|"

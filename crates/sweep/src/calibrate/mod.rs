@@ -57,10 +57,7 @@ pub fn calibrate(
         .with_context(|| format!("{}: [params]", spec_path.display()))?;
     let out = out.unwrap_or_else(|| Path::new("results").join(&spec.name));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(crate::run::exec::check_threads(threads)?)
-        .build()
-        .context("cannot start the worker threads")?;
+    let pool = crate::run::exec::worker_pool(threads)?;
     let problem = Problem {
         spec,
         base: toml::Table::try_from(&base_params)?,

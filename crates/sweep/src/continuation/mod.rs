@@ -17,7 +17,7 @@ pub mod well;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use drillsweep_model::bifurcation::{
     Branch, ContinuationSettings, ParamAxis, continue_families, cycle_from_run, steady_rotation,
 };
@@ -123,10 +123,7 @@ fn slice_branches(
 
 /// Runs the job on `threads` workers (None: all cores).
 pub fn compute(job: &Job, threads: Option<usize>) -> Result<Vec<Slice>> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(crate::run::exec::check_threads(threads)?)
-        .build()
-        .context("cannot start the worker threads")?;
+    let pool = crate::run::exec::worker_pool(threads)?;
     // One slice per value of the second parameter; along a well, one per
     // stretch of smoothly changing operating point (each with its own
     // range of depth).

@@ -323,10 +323,7 @@ pub fn rows_of(job: &Job, pairs: &[(f64, f64, Option<&Params>)]) -> Vec<Row> {
 
 /// Computes every pair on `threads` workers (0 or None: all cores).
 pub fn compute(job: &Job, threads: Option<usize>) -> Result<Vec<Row>> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(crate::run::exec::check_threads(threads)?)
-        .build()
-        .context("cannot start the worker threads")?;
+    let pool = crate::run::exec::worker_pool(threads)?;
     let pairs = pairs(job);
     Ok(pool.install(|| {
         pairs
@@ -478,17 +475,19 @@ pub fn run(
     let indexed = resume::rows(job, out, threads, force, resume, shard, resolved)?;
     let index: Vec<u32> = indexed.iter().map(|(i, _)| *i).collect();
     let rows = indexed.into_iter().map(|(_, r)| r).collect();
-    // A shard's operating table holds its own stretches only.
+    // A shard's operating table holds its own stretches only (their
+    // indices along the well are its pair_index there).
+    let sharded = shard.count > 1;
+    let stretches: Vec<usize> = (0..job.well.as_ref().map_or(0, Vec::len))
+        .filter(|&i| !sharded || resume::in_shard(i, shard))
+        .collect();
     let mine;
-    let view = if shard.count > 1 && job.well.is_some() {
+    let view = if sharded && job.well.is_some() {
         let mut j = job.clone();
-        if let Some(w) = &mut j.well {
-            let mut i = 0;
-            w.retain(|_| {
-                i += 1;
-                resume::in_shard(i - 1, shard)
-            });
-        }
+        j.well = job
+            .well
+            .as_ref()
+            .map(|w| stretches.iter().map(|&i| w[i].clone()).collect());
         mine = j;
         &mine
     } else {
@@ -502,15 +501,12 @@ pub fn run(
         started,
         t.elapsed().as_secs_f64(),
     )?;
-    if shard.count > 1 {
+    if sharded {
         c.envelope
             .with_column(Column::new(PAIR_INDEX.into(), index))?;
         if let Some(o) = &mut c.operating {
-            let stretches: Vec<u32> = (0..job.well.as_ref().map_or(0, Vec::len))
-                .filter(|&i| resume::in_shard(i, shard))
-                .map(|i| i as u32)
-                .collect();
-            o.with_column(Column::new(PAIR_INDEX.into(), stretches))?;
+            let idx: Vec<u32> = stretches.iter().map(|&i| i as u32).collect();
+            o.with_column(Column::new(PAIR_INDEX.into(), idx))?;
         }
         c.account["shard"] = json!({ "index": shard.index, "count": shard.count });
     }

@@ -14,7 +14,7 @@ use serde_json::{Value, json};
 
 use super::{Job, Row, pairs, rows_of};
 use crate::output::manifest::{write_json, write_text};
-use crate::run::exec::{TestPause, check_threads, test_pause};
+use crate::run::exec::{TestPause, test_pause, worker_pool};
 use crate::run::shard::Shard;
 
 /// A row and the index of its (depth, WOB) pair in the job.
@@ -97,10 +97,7 @@ pub fn rows(
         .copied()
         .filter(|&b| read_batch(&batch_path(&dir, b)).is_none())
         .collect();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(check_threads(threads)?)
-        .build()
-        .context("cannot start the worker threads")?;
+    let pool = worker_pool(threads)?;
     let written = std::sync::atomic::AtomicUsize::new(0);
     pool.install(|| {
         pending.par_iter().try_for_each(|&b| -> Result<()> {

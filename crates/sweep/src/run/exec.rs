@@ -77,6 +77,14 @@ pub fn check_threads(threads: Option<usize>) -> Result<usize> {
     }
 }
 
+/// The rayon pool of a run's workers ([`check_threads`]).
+pub fn worker_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(check_threads(threads)?)
+        .build()
+        .context("cannot start the worker threads")
+}
+
 /// The case's summary where it is the census's start from rest.
 fn rest_summary<'a>(case: &Case, s: &'a Summary) -> Option<&'a Summary> {
     (case.start == InitialState::Rest).then_some(s)
@@ -577,10 +585,7 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
             .map(|&i| batch_cases(&batches[i]))
             .sum::<u64>();
     let bar = progress_bar(opts.quiet, planned, already);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(check_threads(opts.threads)?)
-        .build()
-        .context("cannot start the worker threads")?;
+    let pool = worker_pool(opts.threads)?;
     // Batches written by this run (base and refinement levels alike).
     let finished = AtomicUsize::new(0);
     run_pending(plan, &batches, &pool, &chunks, &pending, &bar, &finished)?;
