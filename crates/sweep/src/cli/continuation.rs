@@ -174,14 +174,21 @@ pub(crate) fn run_spec(
     plots: bool,
     units: Units,
 ) -> Result<ExitCode> {
+    let (job, resolved) = spec_job(path, sets)?;
+    let out = out.unwrap_or_else(|| super::flags::default_out(&job.name, Shard::ALL));
+    let o = execute(&job, &out, threads, force, &resolved, plots, None, units)?;
+    Ok(exit_code(&o))
+}
+
+/// A continuation spec's job (with `--set`) and what its manifest records
+/// of it.
+pub(crate) fn spec_job(path: &Path, sets: &[String]) -> Result<(Job, serde_json::Value)> {
     let spec = ContinueSpec::load(path)?;
     let job = spec
         .job(sets)
         .with_context(|| format!("{}", path.display()))?;
-    let out = out.unwrap_or_else(|| super::flags::default_out(&job.name, Shard::ALL));
     let resolved = json!({ "spec": spec, "set": sets });
-    let o = execute(&job, &out, threads, force, &resolved, plots, None, units)?;
-    Ok(exit_code(&o))
+    Ok((job, resolved))
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -127,11 +127,7 @@ pub fn run(args: &[String], progress: &Progress) -> Result<Output> {
                 a.spec.display()
             );
         }
-        let spec = ContinueSpec::load(&a.spec)?;
-        let job = spec
-            .job(&a.sets)
-            .with_context(|| format!("{}", a.spec.display()))?;
-        let resolved = json!({ "spec": spec, "set": a.sets });
+        let (job, resolved) = super::continuation::spec_job(&a.spec, &a.sets)?;
         return continuation_output(&job, a.exec.threads, &resolved);
     }
     let spec = overridden(SweepSpec::load(&a.spec)?, &a)?;
