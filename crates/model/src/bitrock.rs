@@ -8,8 +8,26 @@ use crate::params::{Bit, FrictionLaw, Params, RopConstants};
 use crate::units::{deg_to_rad, m_to_in};
 
 /// The regularised direction factor `(2/pi) atan(eps w)`, in (-1, 1).
+///
+/// Where `|eps w| >= 64` (the bit faster than 6.4e-3 rad/s at the default
+/// eps: every slip and smooth-drilling evaluation) it is `sign(z) - (2/pi)
+/// atan(1/z)` with the arctangent of `u = 1/z` by its odd series through
+/// `u^7` (the first term left out, `u^9/9`, is below 6e-18, under a
+/// twentieth of the result's rounding): the same value to rounding (the
+/// test below bounds the difference by 3e-16), at a division and four
+/// multiply-adds instead of the library arctangent (a sixth of a case's
+/// instructions, measured by callgrind on the paper's 1580 m point). In
+/// stick (`|z| < 64`) the library arctangent.
+#[inline]
 pub fn direction_factor(eps_s_per_rad: f64, w_rad_s: f64) -> f64 {
-    2.0 / PI * (eps_s_per_rad * w_rad_s).atan()
+    let z = eps_s_per_rad * w_rad_s;
+    if z.abs() < 64.0 {
+        return 2.0 / PI * z.atan();
+    }
+    let u = 1.0 / z;
+    let u2 = u * u;
+    let atan_u = u * (1.0 - u2 * (1.0 / 3.0 - u2 * (1.0 / 5.0 - u2 * (1.0 / 7.0))));
+    1.0f64.copysign(z) - std::f64::consts::FRAC_2_PI * atan_u
 }
 
 /// Derivative of [`direction_factor`] with respect to w, s/rad.
@@ -139,6 +157,22 @@ pub fn estimate_k_c(p: &Params, f_b_n: f64, omega_rad_s: f64) -> Option<KcEstima
 mod tests {
     use super::*;
     use crate::units::{klbf_to_n, rpm_to_rad_s};
+
+    #[test]
+    fn direction_factor_is_the_arctangent_to_rounding() {
+        // Both branches and the switch at |z| = 64, over twelve decades of
+        // z, both signs: within 3e-16 (about one rounding of a number near
+        // 1) of the library arctangent.
+        let mut worst = 0.0f64;
+        for k in 0..=24_000 {
+            let z = 10f64.powf(-1.0 + k as f64 * 12.0 / 24_000.0);
+            for z in [z, -z, 64.0, -64.0, 64.0 - 1e-12] {
+                let exact = 2.0 / PI * z.atan();
+                worst = worst.max((direction_factor(1.0, z) - exact).abs());
+            }
+        }
+        assert!(worst <= 3e-16, "worst difference {worst:e}");
+    }
 
     #[test]
     fn eq8_gives_the_model_notes_values() {

@@ -266,6 +266,7 @@ impl DrillString {
     }
 
     /// WOB, TOB and gap at (t, y).
+    #[inline]
     pub fn forces(&self, t: f64, y: &State) -> BitForces {
         let g = self.gap(t, y);
         let wt = self.weights(g);
@@ -278,7 +279,7 @@ impl DrillString {
     }
 
     /// The right-hand side y' = f(t, y).
-    #[inline]
+    #[inline(always)]
     pub fn rhs(&self, t: f64, y: &State) -> State {
         let p = &self.props;
         let f = self.forces(t, y);
