@@ -375,7 +375,7 @@ pub fn census_seeded(
             (StartKind::Rest, Some(s)) if seeds.is_empty() => {
                 StartOutcome::Summarised(Box::new(s.clone()))
             }
-            _ => simulate_start(&c, give)?,
+            _ => simulate_start(&c, give, rotation.as_ref())?,
         };
         let (index, early, simulated_s) = match outcome {
             StartOutcome::Known {

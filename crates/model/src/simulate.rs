@@ -12,7 +12,8 @@ use crate::integrate::{SolverStats, StepObserver, integrate};
 use crate::observe::{Recorder, Regime, SummaryObserver};
 use crate::params::Params;
 use crate::settle::{
-    AttractorKind, KnownAttractor, SectionObserver, Settle, Settling, Verdict, WindowMode,
+    ArrivalObserver, AttractorKind, KnownAttractor, SectionObserver, Settle, Settling, Verdict,
+    WindowMode,
 };
 use crate::stability::{RotationStability, rotation_stability};
 pub use crate::start::{BitState, InitialState, initial_state};
@@ -102,20 +103,21 @@ fn simulate_once(case: &Case, recorder: Option<&mut Recorder>) -> Result<Summary
     let run = Run::new(&sys, case);
     let mut stats = SolverStats::default();
     let mut rec = MaybeRecord(recorder);
+    let rotation = rotation_stability(p, case.criteria.stick_speed_rad_s);
     let (obs, settling, y_end, t_end) = match case.window.mode {
         WindowMode::Fixed => run.fixed(y0, &mut rec, &mut stats)?,
-        WindowMode::Settled => match run.settled(y0, &mut rec, &mut stats, Vec::new())? {
-            Settled::Done(r, points) => {
-                let (obs, settling, y, t) = *r;
-                let rotation = rotation_stability(p, case.criteria.stick_speed_rad_s);
-                let mut s = finish(&sys, p, &obs, stats, y, t, settling, rotation);
-                s.section = points;
-                return Ok(s);
+        WindowMode::Settled => {
+            match run.settled(y0, &mut rec, &mut stats, Vec::new(), rotation.as_ref())? {
+                Settled::Done(r, points) => {
+                    let (obs, settling, y, t) = *r;
+                    let mut s = finish(&sys, p, &obs, stats, y, t, settling, rotation);
+                    s.section = points;
+                    return Ok(s);
+                }
+                Settled::Known { .. } => unreachable!("no known attractors were given"),
             }
-            Settled::Known { .. } => unreachable!("no known attractors were given"),
-        },
+        }
     };
-    let rotation = rotation_stability(p, case.criteria.stick_speed_rad_s);
     Ok(finish(
         &sys, p, &obs, stats, y_end, t_end, settling, rotation,
     ))
@@ -148,7 +150,7 @@ pub fn simulate_continued(case: &Case, previous: &Summary) -> Result<Summary, Si
     let mut rec = MaybeRecord(None);
     let known = vec![KnownAttractor::new(previous.section.clone())];
     let rotation = rotation_stability(p, case.criteria.stick_speed_rad_s);
-    match run.settled(y0, &mut rec, &mut stats, known)? {
+    match run.settled(y0, &mut rec, &mut stats, known, rotation.as_ref())? {
         Settled::Done(r, points) => {
             let (obs, settling, y, t) = *r;
             let mut s = finish(&sys, p, &obs, stats, y, t, settling, rotation);
@@ -218,25 +220,32 @@ pub enum StartOutcome {
 
 /// One start of a census: [`simulate`] in the settled mode, stopped early
 /// when the motion comes close to one of `known` (see
-/// [`crate::settle::EARLY_STOP_DISTANCE`]). The steady rotation's stability
-/// is not computed (the census does it once per case).
-pub fn simulate_start(case: &Case, known: Vec<KnownAttractor>) -> Result<StartOutcome, SimError> {
+/// [`crate::settle::EARLY_STOP_DISTANCE`]), or arriving at linearly stable
+/// steady rotation where `rotation` gives it (the census computes it once
+/// per case; the summary's own is left out).
+pub fn simulate_start(
+    case: &Case,
+    known: Vec<KnownAttractor>,
+    rotation: Option<&RotationStability>,
+) -> Result<StartOutcome, SimError> {
     let (sys, y0) = compile(case)?;
     let p = &case.params;
     let run = Run::new(&sys, case);
     let mut stats = SolverStats::default();
     let mut rec = MaybeRecord(None);
-    Ok(match run.settled(y0, &mut rec, &mut stats, known)? {
-        Settled::Known {
-            attractor, at_s, ..
-        } => StartOutcome::Known { attractor, at_s },
-        Settled::Done(r, points) => {
-            let (obs, settling, y, t) = *r;
-            let mut s = finish(&sys, p, &obs, stats, y, t, settling, None);
-            s.section = points;
-            StartOutcome::Summarised(Box::new(s))
-        }
-    })
+    Ok(
+        match run.settled(y0, &mut rec, &mut stats, known, rotation)? {
+            Settled::Known {
+                attractor, at_s, ..
+            } => StartOutcome::Known { attractor, at_s },
+            Settled::Done(r, points) => {
+                let (obs, settling, y, t) = *r;
+                let mut s = finish(&sys, p, &obs, stats, y, t, settling, None);
+                s.section = points;
+                StartOutcome::Summarised(Box::new(s))
+            }
+        },
+    )
 }
 
 /// How the settled pass ended.
@@ -338,19 +347,41 @@ impl<'a> Run<'a> {
         rec: &mut MaybeRecord<'_>,
         stats: &mut SolverStats,
         known: Vec<KnownAttractor>,
+        rotation: Option<&RotationStability>,
     ) -> Result<Settled, SimError> {
         let st = self.case.window.settle;
         let mut section = SectionObserver::new(self.sys, &st, 0.0).with_known(known);
+        let mut arrival = rotation.and_then(|r| ArrivalObserver::new(self.sys, r, 0.0));
         let (t1, y1) = self.integrate(
             0.0,
             y0,
             st.max_duration_s,
-            &mut (&mut section, &mut *rec),
+            &mut (&mut section, (&mut arrival, &mut *rec)),
             stats,
         )?;
         let returns = section.points.len() as u64;
         let forcing_s = 2.0 * PI / (self.sys.n_b * self.sys.omega_rad_s);
+        // Where the summary starts: where the run stopped, or on the orbit
+        // itself after arrival at linearly stable steady rotation.
+        let (mut t1, mut y1) = (t1, y1);
+        let arrived = arrival
+            .as_ref()
+            .zip(rotation)
+            .and_then(|(a, r)| a.arrived_at_s.map(|at| (a.sample_time_from(t1), at, r)));
         let (kind, settle_time_s, period_s) = match section.verdict {
+            None if arrived.is_some() => {
+                let (t_on, at_s, r) = arrived.expect("arrived");
+                (t1, y1) = (t_on, State::from_column_slice(&r.state));
+                if self.sys.s0_m == 0.0 {
+                    (AttractorKind::Equilibrium, Some(at_s), None)
+                } else {
+                    (
+                        AttractorKind::Periodic { returns: 1 },
+                        Some(at_s),
+                        Some(r.period_s),
+                    )
+                }
+            }
             Some(Verdict::Periodic {
                 returns,
                 period_s,
@@ -410,8 +441,10 @@ impl<'a> Run<'a> {
             (AttractorKind::Periodic { returns }, Some(Verdict::Periodic { .. })) => {
                 section.attractor_points(Some(returns))
             }
-            // A forced response below resolution: its last crossings.
+            // A forced response below resolution, or arrived at steady
+            // rotation: its last crossings.
             (_, Some(Verdict::Quiet { .. })) => section.attractor_points(Some(3)),
+            (_, None) if arrived.is_some() => section.attractor_points(Some(3)),
             _ => Vec::new(),
         };
         Ok(Settled::Done(Box::new((obs, settling, y, t)), points))

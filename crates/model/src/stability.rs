@@ -34,6 +34,16 @@ pub struct RotationStability {
     pub bit_speed_min_rad_s: f64,
     /// Newton iterations taken.
     pub iterations: u32,
+    /// The orbit's state `(x m, x' m/s, twist rad, phi' rad/s)` where the
+    /// table angle is a whole number of surface periods (`n_b phi_mr` a
+    /// multiple of 2 pi); the equilibrium where `s0 = 0`.
+    pub state: [f64; 4],
+    /// The surface period `2 pi / (n_b omega_mr)`, s: the orbit's period,
+    /// over which the multipliers are taken.
+    pub period_s: f64,
+    /// The argument of the largest multiplier, rad in [0, pi]: how far the
+    /// slowest mode turns per period (0 for a real multiplier).
+    pub max_multiplier_angle_rad: f64,
 }
 
 /// The steady-rotation solution of `p` and its stability: Newton on the
@@ -48,10 +58,18 @@ pub fn rotation_stability(p: &Params, stick_speed_rad_s: f64) -> Option<Rotation
     if pt.bit_speed_min_rad_s <= stick_speed_rad_s {
         return None;
     }
+    let angle = pt
+        .multipliers
+        .iter()
+        .max_by(|a, b| a.0.hypot(a.1).total_cmp(&b.0.hypot(b.1)))
+        .map_or(0.0, |m| m.1.atan2(m.0).abs());
     Some(RotationStability {
         stable: pt.stable,
         max_multiplier: pt.max_multiplier,
         bit_speed_min_rad_s: pt.bit_speed_min_rad_s,
         iterations: pt.newton_iterations,
+        state: pt.state,
+        period_s: pt.period_s,
+        max_multiplier_angle_rad: angle,
     })
 }

@@ -490,12 +490,12 @@ fn solver_work_of_the_reference_cases_is_pinned() {
 
 /// See [`solver_work_of_the_reference_cases_is_pinned`].
 const PINNED_WORK: [(&str, [u64; 4]); 6] = [
-    ("normal_1500m", [1928, 264, 27780, 25]),
-    ("stick_slip_1800m", [2252, 496, 34629, 25]),
+    ("normal_1500m", [1934, 247, 27648, 25]),
+    ("stick_slip_1800m", [2255, 496, 34665, 25]),
     ("bit_bounce_1600m", [2602, 424, 38034, 25]),
-    ("both_1580m", [6361, 149, 82860, 25]),
-    ("stick_slip_reference", [4377, 1111, 49866, 2842]),
-    ("bit_bounce_reference", [5496, 4098, 119186, 27]),
+    ("both_1580m", [6360, 151, 82869, 25]),
+    ("stick_slip_reference", [4383, 1112, 50045, 2827]),
+    ("bit_bounce_reference", [5218, 3640, 110174, 27]),
 ];
 
 #[test]

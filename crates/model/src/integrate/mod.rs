@@ -395,6 +395,28 @@ impl<A: StepObserver, B: StepObserver> StepObserver for (A, B) {
     }
 }
 
+/// An observer that may be absent (then it sees nothing and never stops
+/// the run).
+impl<O: StepObserver> StepObserver for Option<O> {
+    fn step(&mut self, sys: &DrillString, step: &Step) {
+        if let Some(o) = self {
+            o.step(sys, step);
+        }
+    }
+
+    fn needed_from_s(&self) -> f64 {
+        self.as_ref().map_or(f64::INFINITY, O::needed_from_s)
+    }
+
+    fn needs_dense(&self, step: &Step) -> bool {
+        self.as_ref().is_some_and(|o| o.needs_dense(step))
+    }
+
+    fn done(&self) -> bool {
+        self.as_ref().is_some_and(O::done)
+    }
+}
+
 impl<O: StepObserver + ?Sized> StepObserver for &mut O {
     fn step(&mut self, sys: &DrillString, step: &Step) {
         (**self).step(sys, step);

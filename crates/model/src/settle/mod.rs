@@ -98,7 +98,10 @@ use crate::integrate::{Step, StepObserver};
 use crate::observe::find_root;
 use crate::system::DrillString;
 
+mod arrival;
 mod circuits;
+
+pub use arrival::{ARRIVAL_BLOCKS, ARRIVAL_DISTANCE, ArrivalObserver};
 
 /// How each case is summarised.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]

@@ -1,0 +1,176 @@
+//! Arrival at linearly stable steady rotation, from its Floquet
+//! multipliers.
+//!
+//! Smooth drilling from rest ends in a torsional oscillation about steady
+//! rotation that decays at the rate of the largest Floquet multiplier
+//! (`rho` per surface period `T`: e-fold times of a minute at the paper's
+//! damping), so the section's period test, which waits until successive
+//! returns agree within the settling tolerance, takes 500 to 750 s on the
+//! 170-case grid. Where the orbit is known (Newton's, with its multipliers,
+//! [`crate::stability::rotation_stability`]) and linearly stable, arrival
+//! can be seen long before: the trajectory, sampled once per surface period
+//! at the orbit's own phase, is within [`ARRIVAL_DISTANCE`] of the orbit
+//! (scaled as the section is) and its distance has fallen, block after
+//! block, at least at half the linear rate.
+//!
+//! Why half the linear rate: near a subcritical Hopf point stable steady
+//! rotation is surrounded by an unstable cycle, and a start inside it
+//! decays more slowly the closer it is (at amplitude `A` the normal form
+//! `A' = -r A + c A^3` decays at `r - c A^2`, zero on the cycle). A decay
+//! at `r/2` or faster puts the motion within `1/sqrt(2)` of the way out to
+//! that cycle, and it keeps decaying: it is in the orbit's basin, and the
+//! rest of its approach is linear. A blocks' maximum rather than single
+//! samples: the slowest mode is an oscillation (complex multipliers) whose
+//! samples rise and fall with the angle of the multiplier; a block spans
+//! one turn of it (`2 pi / angle` periods, at least [`ARRIVAL_MIN_BLOCK`]).
+//!
+//! The summary is then the orbit's own (the run restarts on it at the next
+//! sample time), not the remaining transient's.
+
+use std::collections::VecDeque;
+use std::f64::consts::PI;
+
+use crate::integrate::{Step, StepObserver};
+use crate::stability::RotationStability;
+use crate::system::{DrillString, State};
+
+/// Scaled distance to the orbit within which the approach is linear: 2 %
+/// (the same size as [`super::SAME_SPEED`]) of the way to each of the
+/// model's nonlinearities, the largest component counting. Each component
+/// is over the deviation that reaches one: the static penetration `x_s`
+/// (the bit leaves the rock), its rate at the in-contact axial frequency,
+/// the table speed (the bit stops) and the twist whose torsional
+/// oscillation stops the bit, `omega / w_tors` (the section's own scale,
+/// the static wind-up, measures resolution, not nonlinearity: a twist
+/// deviation of a tenth of it is a bit-speed swing of a few per cent).
+pub const ARRIVAL_DISTANCE: f64 = 2e-2;
+
+/// Consecutive blocks whose maxima must fall at least at half the linear
+/// rate (three ratios).
+pub const ARRIVAL_BLOCKS: usize = 4;
+
+/// Fewest surface periods in a block.
+pub const ARRIVAL_MIN_BLOCK: usize = 10;
+
+/// Most surface periods in a block: a slower turn of the slowest mode
+/// leaves arrival to the section's own tests.
+pub const ARRIVAL_MAX_BLOCK: usize = 1000;
+
+/// Watches a run for arrival at linearly stable steady rotation.
+#[derive(Debug, Clone)]
+pub struct ArrivalObserver {
+    orbit: State,
+    inv_scale: State,
+    period_s: f64,
+    /// The next sample time, s.
+    next_s: f64,
+    block: usize,
+    in_block: usize,
+    block_max: f64,
+    /// `rho^(block/2)`: the largest ratio of successive block maxima.
+    allowed_ratio: f64,
+    maxima: VecDeque<f64>,
+    /// When arrival was seen, s.
+    pub arrived_at_s: Option<f64>,
+}
+
+impl ArrivalObserver {
+    /// For a run of `sys` (its table angle at t = 0 is `sys.phi_mr(0)`)
+    /// from `t0_s`; `None` where steady rotation is not linearly stable or
+    /// its slowest mode turns too slowly ([`ARRIVAL_MAX_BLOCK`]).
+    pub fn new(sys: &DrillString, rotation: &RotationStability, t0_s: f64) -> Option<Self> {
+        let rho = rotation.max_multiplier;
+        if !(rotation.stable && rho > 0.0 && rho < 1.0 && rotation.period_s > 0.0) {
+            return None;
+        }
+        let angle = rotation.max_multiplier_angle_rad;
+        let block = if angle > 2.0 * PI / ARRIVAL_MAX_BLOCK as f64 {
+            ((2.0 * PI / angle).ceil() as usize).max(ARRIVAL_MIN_BLOCK)
+        } else if angle == 0.0 {
+            ARRIVAL_MIN_BLOCK
+        } else {
+            return None;
+        };
+        let period_s = rotation.period_s;
+        // The orbit's state is at table angles n_b phi_mr = 2 pi k; this
+        // run's table angle is phi_mr(0) + omega t.
+        let omega = sys.omega_rad_s;
+        let phase_s = (-sys.phi_mr(0.0) / omega).rem_euclid(period_s);
+        let k = ((t0_s - phase_s) / period_s).floor() + 1.0;
+        let sc = sys.scales();
+        let scale = State::new(
+            sc.x_s_m,
+            sc.x_s_m * sc.w_axial_rad_s,
+            omega / sc.w_tors_rad_s,
+            omega,
+        );
+        Some(Self {
+            orbit: State::from_column_slice(&rotation.state),
+            inv_scale: scale.map(|s| 1.0 / s),
+            period_s,
+            next_s: phase_s + k * period_s,
+            block,
+            in_block: 0,
+            block_max: 0.0,
+            allowed_ratio: rho.powf(block as f64 / 2.0),
+            maxima: VecDeque::with_capacity(ARRIVAL_BLOCKS),
+            arrived_at_s: None,
+        })
+    }
+
+    /// The first sample time at or after `t_s`, s: where the orbit's state
+    /// is [`RotationStability::state`].
+    pub fn sample_time_from(&self, t_s: f64) -> f64 {
+        let k = ((t_s - self.next_s) / self.period_s).ceil();
+        self.next_s + k * self.period_s
+    }
+
+    fn sample(&mut self, t_s: f64, y: &State) {
+        let d = (y - self.orbit).component_mul(&self.inv_scale).amax();
+        self.block_max = self.block_max.max(d);
+        self.in_block += 1;
+        if self.in_block < self.block {
+            return;
+        }
+        if self.maxima.len() == ARRIVAL_BLOCKS {
+            self.maxima.pop_front();
+        }
+        self.maxima.push_back(self.block_max);
+        self.in_block = 0;
+        self.block_max = 0.0;
+        let decaying = self
+            .maxima
+            .iter()
+            .zip(self.maxima.iter().skip(1))
+            .all(|(a, b)| *b <= *a * self.allowed_ratio);
+        if self.maxima.len() == ARRIVAL_BLOCKS
+            && decaying
+            && self.maxima.back().is_some_and(|m| *m <= ARRIVAL_DISTANCE)
+        {
+            self.arrived_at_s = Some(t_s);
+        }
+    }
+}
+
+impl StepObserver for ArrivalObserver {
+    fn step(&mut self, _sys: &DrillString, step: &Step) {
+        while self.next_s <= step.t1 && self.arrived_at_s.is_none() {
+            let t = self.next_s;
+            if t >= step.t0 {
+                self.sample(t, &step.at(t));
+            }
+            self.next_s += self.period_s;
+        }
+    }
+
+    fn needs_dense(&self, step: &Step) -> bool {
+        // The method's own interpolant on the steps that hold a sample: the
+        // cubic Hermite of a step's ends is off by a few per cent of a fast
+        // axial oscillation's amplitude at the largest steps.
+        self.arrived_at_s.is_none() && self.next_s <= step.t1
+    }
+
+    fn done(&self) -> bool {
+        self.arrived_at_s.is_some()
+    }
+}
