@@ -48,11 +48,15 @@ def drillsweep(depth, rpm, klbf, kc):
     args = [str(BIN), "simulate", "--depth-m", str(depth), "--rpm", str(rpm), "--wob-klbf", str(klbf),
             "--kc-n-per-m", str(kc), "--json", "--no-plot", "--window", "fixed", "--duration-s", str(DURATION),
             "--transient-s", str(TRANSIENT)] + ([] if RTOL is None else ["--rtol", RTOL])
-    best, out = math.inf, None
+    # The run (solver.wall_ms), and the run with the steady rotation's
+    # Floquet analysis that drillsweep computes before it (rotation_ms,
+    # which scipy does not do).
+    best, best_all, out = math.inf, math.inf, None
     for _ in range(5):
         out = json.loads(subprocess.run(args, check=True, capture_output=True, text=True).stdout)
         best = min(best, out["solver"]["wall_ms"])
-    return out, best / 1e3
+        best_all = min(best_all, out["solver"]["wall_ms"] + out["solver"]["rotation_ms"])
+    return out, best / 1e3, best_all / 1e3
 
 
 class Model:
@@ -158,11 +162,11 @@ def main():
     print(f"rtol {RTOL or 'drillsweep default'} (the value each row used is drillsweep's reported one), "
           f"{DURATION:.0f} s from rest, steady window from {TRANSIENT:.0f} s; times are the best of repeated runs")
     print()
-    print("| case | rtol | drillsweep (ms) | method | scipy (s) | ratio | regime agrees | mean x_max diff (m) | x maxima (ds, scipy) |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    worst = math.inf
+    print("| case | rtol | drillsweep (ms) | with Floquet (ms) | method | scipy (s) | ratio | with Floquet | regime agrees | mean x_max diff (m) | x maxima (ds, scipy) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    worst, worst_all = math.inf, math.inf
     for name, depth, rpm, klbf, kc in POINTS + EXTRA:
-        ds, t_ds = drillsweep(depth, rpm, klbf, kc)
+        ds, t_ds, t_all = drillsweep(depth, rpm, klbf, kc)
         rtol = ds["solver"]["rtol"]
         model = Model(ds["params"])
         p = ds["params"]
@@ -172,13 +176,16 @@ def main():
             r, wall = scipy_case(model, y0, method, rtol)
             best = min(best, wall)
             dmean = abs(np.mean(r["xmax"]) - np.mean(ds["x_max"])) if r["xmax"] else float("nan")
-            print(f"| {name} | {rtol:g} | {t_ds * 1e3:.2f} | {method} | {wall:.2f} | {wall / t_ds:.0f} | "
+            print(f"| {name} | {rtol:g} | {t_ds * 1e3:.2f} | {t_all * 1e3:.2f} | {method} | {wall:.2f} | "
+                  f"{wall / t_ds:.0f} | {wall / t_all:.0f} | "
                   f"{r['regime'] == ds['regime']} ({r['regime']}) | {dmean:.2e} | {len(ds['x_max'])}, {len(r['xmax'])} |")
             sys.stdout.flush()
         if (name, depth, rpm, klbf, kc) in POINTS:
             worst = min(worst, best / t_ds)
+            worst_all = min(worst_all, best / t_all)
     print()
-    print(f"smallest ratio of the best scipy method to drillsweep over the four paper points: {worst:.0f}")
+    print(f"smallest ratio of the best scipy method to drillsweep over the four paper points: {worst:.0f} "
+          f"({worst_all:.0f} with the Floquet analysis)")
 
 
 if __name__ == "__main__":

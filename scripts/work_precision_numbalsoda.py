@@ -11,6 +11,12 @@ parabola through the three samples around it; that refinement leaves an
 error of about 1.7e-10 m (where numbalsoda's errors stop falling with
 rtol), so smaller errors are not resolved on its side.
 
+drillsweep's time is its run (`solver.wall_ms`: the integration with its
+event location, settling and summary); the Newton shooting of steady
+rotation with its Floquet multipliers, which every drillsweep case also
+computes and numbalsoda does not, is timed apart (`solver.rotation_ms`) and
+shown as a second ratio. The last lines sum the four points at each rtol.
+
     $(scripts/setup-peers.sh) scripts/work_precision_numbalsoda.py
 """
 import json
@@ -81,8 +87,9 @@ def case(fn, y0, p, rtol):
 
 def main():
     fn = rhs.address
-    print("| point | rtol | drillsweep error (m) | drillsweep (ms) | numbalsoda error (m) | numbalsoda (ms) | numbalsoda / drillsweep |")
-    print("|---|---|---|---|---|---|---|")
+    print("| point | rtol | drillsweep error (m) | drillsweep (ms) | with Floquet (ms) | numbalsoda error (m) | numbalsoda (ms) | numbalsoda / drillsweep | with Floquet |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    sums = {}
     for name, depth, rpm, klbf, kc in b.POINTS:
         args = [str(b.BIN), "simulate", "--depth-m", str(depth), "--rpm", str(rpm), "--wob-klbf", str(klbf),
                 "--kc-n-per-m", str(kc), "--json", "--no-plot", "--window", "fixed",
@@ -94,15 +101,24 @@ def main():
         model = b.Model(p)
         y0 = [p["operating"]["f_b_n"] / p["formation"]["k_c_n_per_m"], 0.0, 0.0, 0.0]
         for rtol in RTOLS:
-            best, ds = math.inf, None
+            best, best_all, ds = math.inf, math.inf, None
             for _ in range(3):
                 ds = json.loads(subprocess.run(args + ["--rtol", f"{rtol:g}"], check=True, capture_output=True,
                                                text=True).stdout)
                 best = min(best, ds["solver"]["wall_ms"] / 1e3)
+                best_all = min(best_all, (ds["solver"]["wall_ms"] + ds["solver"]["rotation_ms"]) / 1e3)
             e_ds = abs(float(np.mean(ds["x_max"])) - ref_mean)
             m_nb, t_nb = case(fn, y0, data(model), rtol)
-            print(f"| {name} | {rtol:g} | {e_ds:.1e} | {best * 1e3:.2f} | {abs(m_nb - ref_mean):.1e} | "
-                  f"{t_nb * 1e3:.1f} | {t_nb / best:.1f} |", flush=True)
+            print(f"| {name} | {rtol:g} | {e_ds:.1e} | {best * 1e3:.2f} | {best_all * 1e3:.2f} | "
+                  f"{abs(m_nb - ref_mean):.1e} | {t_nb * 1e3:.1f} | {t_nb / best:.1f} | {t_nb / best_all:.1f} |",
+                  flush=True)
+            s = sums.setdefault(rtol, [0.0, 0.0, 0.0])
+            s[0] += best
+            s[1] += best_all
+            s[2] += t_nb
+    for rtol, (ds_s, all_s, nb_s) in sums.items():
+        print(f"sum of the four points at rtol {rtol:g}: drillsweep {ds_s * 1e3:.2f} ms ({all_s * 1e3:.2f} ms with "
+              f"Floquet), numbalsoda {nb_s * 1e3:.1f} ms: {nb_s / ds_s:.1f}x ({nb_s / all_s:.1f}x with Floquet)")
 
 
 if __name__ == "__main__":

@@ -42,8 +42,32 @@ fn check_case(case: &Case) -> Result<(), SimError> {
 /// With a recorder, also records the time history (the recorder chooses its
 /// own interval and start).
 pub fn simulate(case: &Case, recorder: Option<&mut Recorder>) -> Result<Summary, SimError> {
+    let rotation = steady_rotation_of(case)?;
+    simulate_with_rotation(case, recorder, rotation)
+}
+
+/// The case's steady rotation and its stability
+/// ([`rotation_stability`] of its parameters, after checking the case):
+/// what [`simulate`] computes before the run.
+pub fn steady_rotation_of(case: &Case) -> Result<Option<RotationStability>, SimError> {
+    check_case(case)?;
+    Ok(rotation_stability(
+        &case.params,
+        case.criteria.stick_speed_rad_s,
+    ))
+}
+
+/// [`simulate`] with the case's steady rotation already computed
+/// ([`steady_rotation_of`]): for a caller that times the run apart from the
+/// Floquet analysis (`drillsweep simulate --json` reports both) or has it
+/// already.
+pub fn simulate_with_rotation(
+    case: &Case,
+    recorder: Option<&mut Recorder>,
+    rotation: Option<RotationStability>,
+) -> Result<Summary, SimError> {
     let mut recorder = recorder;
-    let first = simulate_once(case, recorder.as_deref_mut())?;
+    let first = simulate_once(case, recorder.as_deref_mut(), rotation)?;
     decided(case, first, recorder)
 }
 
@@ -73,7 +97,7 @@ fn decided(
     let mut c = case.clone();
     c.start = InitialState::Given(kicked);
     let mut rec2 = recorder.as_ref().map(|r| r.continued(t0));
-    let mut s = simulate_once(&c, rec2.as_mut())?;
+    let mut s = simulate_once(&c, rec2.as_mut(), first.rotation)?;
     if let (Some(r), Some(r2)) = (recorder, rec2) {
         r.append_continued(r2, t0);
     }
@@ -97,13 +121,16 @@ fn decided(
 }
 
 /// [`simulate`] without the check for unstable steady rotation.
-fn simulate_once(case: &Case, recorder: Option<&mut Recorder>) -> Result<Summary, SimError> {
+fn simulate_once(
+    case: &Case,
+    recorder: Option<&mut Recorder>,
+    rotation: Option<RotationStability>,
+) -> Result<Summary, SimError> {
     let (sys, y0) = compile(case)?;
     let p = &case.params;
     let run = Run::new(&sys, case);
     let mut stats = SolverStats::default();
     let mut rec = MaybeRecord(recorder);
-    let rotation = rotation_stability(p, case.criteria.stick_speed_rad_s);
     let (obs, settling, y_end, t_end) = match case.window.mode {
         WindowMode::Fixed => run.fixed(y0, &mut rec, &mut stats)?,
         WindowMode::Settled => {

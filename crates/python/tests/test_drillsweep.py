@@ -49,6 +49,7 @@ def cli(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
 def without_wall(v: dict) -> dict:
     v = json.loads(json.dumps(v))
     v["solver"].pop("wall_ms")
+    v["solver"].pop("rotation_ms")
     return v
 
 

@@ -4,7 +4,14 @@ use drillsweep_model::units::rad_s_to_rpm;
 use drillsweep_model::{Case, Summary};
 use serde_json::json;
 
-pub(crate) fn summary_json(case: &Case, s: &Summary, wall_ms: f64) -> serde_json::Value {
+/// `wall_ms`: the run (integration, settling, summary); `rotation_ms`: the
+/// steady rotation's Floquet analysis before it.
+pub(crate) fn summary_json(
+    case: &Case,
+    s: &Summary,
+    wall_ms: f64,
+    rotation_ms: f64,
+) -> serde_json::Value {
     let st = &s.settling;
     json!({
         "regime": s.regime.as_str(),
@@ -36,7 +43,7 @@ pub(crate) fn summary_json(case: &Case, s: &Summary, wall_ms: f64) -> serde_json
         "mse_pa": s.mse_pa,
         "stick_events": s.stick_events,
         "contact_losses": s.contact_losses,
-        "solver": { "method": case.solver.method, "rtol": case.solver.rtol, "stats": s.stats, "wall_ms": wall_ms },
+        "solver": { "method": case.solver.method, "rtol": case.solver.rtol, "stats": s.stats, "wall_ms": wall_ms, "rotation_ms": rotation_ms },
         "final_state": s.final_state,
         "start": case.start,
         "window": case.window,
@@ -142,7 +149,7 @@ pub(crate) fn census_text(c: &drillsweep_model::Census) -> String {
 /// The human summary of one case.
 // writeln! into a String cannot fail: its Results carry nothing.
 #[allow(unused_must_use)]
-pub(crate) fn summary_text(case: &Case, s: &Summary, wall_ms: f64) -> String {
+pub(crate) fn summary_text(case: &Case, s: &Summary, wall_ms: f64, rotation_ms: f64) -> String {
     use std::fmt::Write as _;
     let mut out = String::new();
     let p = &case.params;
@@ -248,13 +255,14 @@ pub(crate) fn summary_text(case: &Case, s: &Summary, wall_ms: f64) -> String {
     };
     writeln!(
         out,
-        "solver            {}: {} steps, {} rejected, {} rhs, {} jac, {:.1} ms",
+        "solver            {}: {} steps, {} rejected, {} rhs, {} jac, {:.1} ms (and {:.1} ms for steady rotation's Floquet multipliers)",
         crate::input::params_io::name_of(&case.solver.method),
         s.stats.steps,
         s.stats.rejected,
         s.stats.rhs_evals,
         s.stats.jac_evals,
-        wall_ms
+        wall_ms,
+        rotation_ms
     );
     out
 }

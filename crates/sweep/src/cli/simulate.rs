@@ -7,7 +7,8 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use drillsweep_model::observe::Recorder;
-use drillsweep_model::{Case, WindowMode, census_seeded, simulate};
+use drillsweep_model::simulate::{simulate_with_rotation, steady_rotation_of};
+use drillsweep_model::{Case, WindowMode, census_seeded};
 
 use super::console::{emit, report_plots};
 use super::flags::{CaseFlags, SimFlags, apply_solver};
@@ -51,13 +52,17 @@ pub(crate) struct Simulated {
     pub(crate) census: Option<drillsweep_model::Census>,
     /// The recorded time history (empty unless asked for).
     pub(crate) recorder: Recorder,
+    /// The run's time: integration, settling and summary, ms.
     pub(crate) wall_ms: f64,
+    /// The steady rotation's Newton shooting and Floquet multipliers, timed
+    /// apart (before the run), ms.
+    pub(crate) rotation_ms: f64,
 }
 
 impl Simulated {
     /// What `simulate --json` prints.
     pub(crate) fn json(&self) -> serde_json::Value {
-        let mut v = summary_json(&self.case, &self.summary, self.wall_ms);
+        let mut v = summary_json(&self.case, &self.summary, self.wall_ms, self.rotation_ms);
         if let Some(c) = &self.census {
             v["census"] = census_json(c);
         }
@@ -104,7 +109,10 @@ pub(crate) fn compute(a: &SimulateArgs, record: bool, from_start: bool) -> Resul
         a.record_dt_s,
     );
     let t = std::time::Instant::now();
-    let s = simulate(&case, record.then_some(&mut rec))?;
+    let rotation = steady_rotation_of(&case)?;
+    let rotation_ms = t.elapsed().as_secs_f64() * 1e3;
+    let t = std::time::Instant::now();
+    let s = simulate_with_rotation(&case, record.then_some(&mut rec), rotation)?;
     let wall_ms = t.elapsed().as_secs_f64() * 1e3;
     let census = match a.sim.census() {
         // From rest, the census's own start from rest is the run above.
@@ -122,6 +130,7 @@ pub(crate) fn compute(a: &SimulateArgs, record: bool, from_start: bool) -> Resul
         census,
         recorder: rec,
         wall_ms,
+        rotation_ms,
     })
 }
 
@@ -129,14 +138,14 @@ pub(crate) fn compute(a: &SimulateArgs, record: bool, from_start: bool) -> Resul
 pub(crate) fn simulate_cmd(a: SimulateArgs) -> Result<ExitCode> {
     let want_record = a.trajectory.is_some() || !a.no_plot;
     let r = compute(&a, want_record, a.trajectory.is_some())?;
-    let (case, s, census, rec, wall_ms) = (&r.case, &r.summary, &r.census, &r.recorder, r.wall_ms);
+    let (case, s, census, rec) = (&r.case, &r.summary, &r.census, &r.recorder);
     if let Some(f) = &a.trajectory {
         plot::write_trajectory(f, &rec.samples)?;
     }
     if a.json {
         emit(&(serde_json::to_string_pretty(&r.json())? + "\n"))?;
     } else {
-        emit(&summary_text(case, s, wall_ms))?;
+        emit(&summary_text(case, s, r.wall_ms, r.rotation_ms))?;
         if let Some(c) = &census {
             emit(&census_text(c))?;
         }
