@@ -125,8 +125,13 @@ impl ArrivalObserver {
         self.next_s + k * self.period_s
     }
 
+    /// The scaled distance of `y` to the orbit's state.
+    fn distance(&self, y: &State) -> f64 {
+        (y - self.orbit).component_mul(&self.inv_scale).amax()
+    }
+
     fn sample(&mut self, t_s: f64, y: &State) {
-        let d = (y - self.orbit).component_mul(&self.inv_scale).amax();
+        let d = self.distance(y);
         self.block_max = self.block_max.max(d);
         self.in_block += 1;
         if self.in_block < self.block {
@@ -164,10 +169,14 @@ impl StepObserver for ArrivalObserver {
     }
 
     fn needs_dense(&self, step: &Step) -> bool {
-        // The method's own interpolant on the steps that hold a sample: the
-        // cubic Hermite of a step's ends is off by a few per cent of a fast
-        // axial oscillation's amplitude at the largest steps.
-        self.arrived_at_s.is_none() && self.next_s <= step.t1
+        // The method's own interpolant on the steps that hold a sample near
+        // the orbit: the cubic Hermite of a step's ends (the step as asked
+        // about) is off by a few per cent of a fast axial oscillation's
+        // amplitude at the largest steps, which matters only within a few
+        // times the arrival distance.
+        self.arrived_at_s.is_none()
+            && self.next_s <= step.t1
+            && self.distance(&step.at(self.next_s.max(step.t0))) <= 5.0 * ARRIVAL_DISTANCE
     }
 
     fn done(&self) -> bool {
