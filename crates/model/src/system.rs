@@ -67,6 +67,21 @@ impl Scales {
             omega_rad_s,
         )
     }
+
+    /// The deviations from steady rotation that reach one of the model's
+    /// nonlinearities, `(x_s, x_s w_axial, omega / w_tors, omega)`: the
+    /// penetration (the bit leaves the rock), its rate, the twist whose
+    /// torsional oscillation stops the bit, and the table speed (the bit
+    /// stops). [`Self::state`] with the twist's nonlinear scale instead of
+    /// the static wind-up (a resolution).
+    pub fn nonlinearity(&self, omega_rad_s: f64) -> State {
+        State::new(
+            self.x_s_m,
+            self.x_s_m * self.w_axial_rad_s,
+            omega_rad_s / self.w_tors_rad_s,
+            omega_rad_s,
+        )
+    }
 }
 
 /// All constants of the right-hand side of one case, precomputed.

@@ -51,14 +51,7 @@ fn arrival_is_where_the_long_run_goes_and_the_summary_is_the_orbits() {
     let f = l.final_state;
     let y = State::new(f.x_m, f.v_m_s, f.twist_rad, f.phi_dot_rad_s);
     let sys = DrillString::new(&p, 0.0);
-    let sc = sys.scales();
-    let omega = sys.omega_rad_s;
-    let scale = State::new(
-        sc.x_s_m,
-        sc.x_s_m * sc.w_axial_rad_s,
-        omega / sc.w_tors_rad_s,
-        omega,
-    );
+    let scale = sys.scales().nonlinearity(sys.omega_rad_s);
     let d = (y - State::from_column_slice(&r.state))
         .component_div(&scale)
         .amax();

@@ -97,13 +97,7 @@ impl ArrivalObserver {
         let omega = sys.omega_rad_s;
         let phase_s = (-sys.phi_mr(0.0) / omega).rem_euclid(period_s);
         let k = ((t0_s - phase_s) / period_s).floor() + 1.0;
-        let sc = sys.scales();
-        let scale = State::new(
-            sc.x_s_m,
-            sc.x_s_m * sc.w_axial_rad_s,
-            omega / sc.w_tors_rad_s,
-            omega,
-        );
+        let scale = sys.scales().nonlinearity(omega);
         Some(Self {
             orbit: State::from_column_slice(&rotation.state),
             inv_scale: scale.map(|s| 1.0 / s),
