@@ -388,9 +388,28 @@ impl<'a> Run<'a> {
         )?;
         let returns = section.points.len() as u64;
         let forcing_s = 2.0 * PI / (self.sys.n_b * self.sys.omega_rad_s);
+        let (mut t1, mut y1) = (t1, y1);
+        // A stationary section whose motion closes in on stable steady
+        // rotation at its linear rate is a slow approach, not a torus: on
+        // until arrival; at the cap without it, the stationary verdict
+        // stands (summarised from there).
+        if matches!(section.verdict, Some(Verdict::Stationary { .. }))
+            && arrival.as_ref().is_some_and(ArrivalObserver::approaching)
+        {
+            let stationary = section.verdict.take();
+            (t1, y1) = self.integrate(
+                t1,
+                y1,
+                st.max_duration_s,
+                &mut (&mut arrival, &mut *rec),
+                stats,
+            )?;
+            if arrival.as_ref().is_none_or(|a| a.arrived_at_s.is_none()) {
+                section.verdict = stationary;
+            }
+        }
         // Where the summary starts: where the run stopped, or on the orbit
         // itself after arrival at linearly stable steady rotation.
-        let (mut t1, mut y1) = (t1, y1);
         let arrived = arrival
             .as_ref()
             .zip(rotation)

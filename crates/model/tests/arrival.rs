@@ -81,3 +81,41 @@ fn a_start_that_leaves_for_stick_slip_is_not_taken_for_stable_rotation() {
     let at = rot.settling.settle_time_s.unwrap();
     assert!(at < 150.0, "rotating start arrived at {at} s");
 }
+
+#[test]
+fn a_slow_approach_to_a_stable_bouncing_orbit_is_no_torus() {
+    // s0 = 1 mm: steady rotation is linearly stable (at 6 klbf it bounces,
+    // off the rock for part of each period; at 20 klbf it stays on it), but
+    // its slowest mode decays at only 1 % a second. From rest the section's blocks of returns agreed (at
+    // 517 s at 6 klbf, 419 s at 20 klbf) and the runs were called
+    // quasi-periodic; run on to 3,000 s they end on the orbit. Now both
+    // arrive (at 20 klbf the stationary verdict is set aside while the
+    // distance to the orbit falls at its linear rate), `periodic`, with
+    // the orbit's bit-speed range: the 3,000 s run's within 1e-3 rad/s.
+    for klbf in [6.0, 20.0] {
+        let mut p = shale(150.0, klbf);
+        p.formation.s0_m = 1e-3;
+        let s = simulate(&Case::new(p.clone(), InitialState::Rest), None).unwrap();
+        let r = s.rotation.expect("steady rotation found");
+        assert!(r.stable, "{klbf} klbf: {r:?}");
+        assert_eq!(s.bounce, klbf < 10.0, "{klbf} klbf: {:?}", s.regime);
+        assert_eq!(
+            s.settling.kind,
+            AttractorKind::Periodic { returns: 1 },
+            "{klbf} klbf"
+        );
+        let t_end = (3000.0 / r.period_s).ceil() * r.period_s;
+        let mut long = Case::new(p, InitialState::Rest);
+        long.window = Window::fixed(t_end, t_end - 50.0);
+        let l = simulate(&long, None).unwrap();
+        for (got, want) in [
+            (s.bit_speed_min_rad_s, l.bit_speed_min_rad_s),
+            (s.bit_speed_max_rad_s, l.bit_speed_max_rad_s),
+        ] {
+            assert!(
+                (got - want).abs() < 1e-3,
+                "{klbf} klbf: bit speed {got} against {want} at 3,000 s"
+            );
+        }
+    }
+}

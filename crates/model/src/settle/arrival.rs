@@ -10,8 +10,9 @@
 //! [`crate::stability::rotation_stability`]) and linearly stable, arrival
 //! can be seen long before: the trajectory, sampled once per surface period
 //! at the orbit's own phase, is within [`ARRIVAL_DISTANCE`] of the orbit
-//! (scaled as the section is) and its distance has fallen, block after
-//! block, at least at half the linear rate.
+//! (each component over the deviation that reaches a nonlinearity,
+//! [`crate::system::Scales::nonlinearity`]) and its distance has fallen
+//! over [`ARRIVAL_BLOCKS`] blocks at least at half the linear rate.
 //!
 //! Why half the linear rate: near a subcritical Hopf point stable steady
 //! rotation is surrounded by an unstable cycle, and a start inside it
@@ -25,7 +26,10 @@
 //! one turn of it (`2 pi / angle` periods, at least [`ARRIVAL_MIN_BLOCK`]).
 //!
 //! The summary is then the orbit's own (the run restarts on it at the next
-//! sample time), not the remaining transient's.
+//! sample time), not the remaining transient's. A section that finds the
+//! motion stationary while it closes in on the orbit within
+//! [`APPROACH_DISTANCE`] ([`ArrivalObserver::approaching`]) has seen a slow
+//! approach, not a torus (`crate::simulate` runs on until arrival).
 
 use std::collections::VecDeque;
 use std::f64::consts::PI;
@@ -45,9 +49,16 @@ use crate::system::{DrillString, State};
 /// deviation of a tenth of it is a bit-speed swing of a few per cent).
 pub const ARRIVAL_DISTANCE: f64 = 2e-2;
 
+/// Scaled distance within which a motion whose distance to the orbit falls
+/// at least at half the linear rate is taken as approaching it (not as a
+/// torus, whatever the section's blocks say): a quarter of the way to a
+/// nonlinearity, where the linear rate still describes the decay (the
+/// normal form's correction `c A^2` is what the rate test bounds).
+pub const APPROACH_DISTANCE: f64 = 0.25;
+
 /// Consecutive blocks whose maxima must fall at least at half the linear
-/// rate (three ratios).
-pub const ARRIVAL_BLOCKS: usize = 4;
+/// rate (by the slope of a least-squares line through their logarithms).
+pub const ARRIVAL_BLOCKS: usize = 6;
 
 /// Fewest surface periods in a block.
 pub const ARRIVAL_MIN_BLOCK: usize = 10;
@@ -67,7 +78,8 @@ pub struct ArrivalObserver {
     block: usize,
     in_block: usize,
     block_max: f64,
-    /// `rho^(block/2)`: the largest ratio of successive block maxima.
+    /// `rho^(block/2)`: the decay per block, at half the linear rate, that
+    /// the block maxima must at least show.
     allowed_ratio: f64,
     maxima: VecDeque<f64>,
     /// When arrival was seen, s.
@@ -137,17 +149,41 @@ impl ArrivalObserver {
         self.maxima.push_back(self.block_max);
         self.in_block = 0;
         self.block_max = 0.0;
-        let decaying = self
-            .maxima
-            .iter()
-            .zip(self.maxima.iter().skip(1))
-            .all(|(a, b)| *b <= *a * self.allowed_ratio);
-        if self.maxima.len() == ARRIVAL_BLOCKS
-            && decaying
-            && self.maxima.back().is_some_and(|m| *m <= ARRIVAL_DISTANCE)
-        {
+        if self.closing_in_within(ARRIVAL_DISTANCE) {
             self.arrived_at_s = Some(t_s);
         }
+    }
+
+    /// Whether the last [`ARRIVAL_BLOCKS`] block maxima fell at least at
+    /// half the linear rate (the least-squares slope of their logarithms,
+    /// per block, at most `ln rho^(block/2)`: a second, faster mode beats
+    /// the maxima up and down by several per cent from one block to the
+    /// next), the last one within `distance`.
+    fn closing_in_within(&self, distance: f64) -> bool {
+        if self.maxima.len() < ARRIVAL_BLOCKS
+            || self.maxima.back().is_none_or(|m| *m > distance)
+            || self.maxima.iter().any(|m| *m <= 0.0)
+        {
+            return false;
+        }
+        let n = self.maxima.len() as f64;
+        let mean_j = (n - 1.0) / 2.0;
+        let mean_ln = self.maxima.iter().map(|m| m.ln()).sum::<f64>() / n;
+        let (mut sxy, mut sxx) = (0.0, 0.0);
+        for (j, m) in self.maxima.iter().enumerate() {
+            let dj = j as f64 - mean_j;
+            sxy += dj * (m.ln() - mean_ln);
+            sxx += dj * dj;
+        }
+        sxy / sxx <= self.allowed_ratio.ln()
+    }
+
+    /// Whether the run is closing in on the orbit though not yet within
+    /// [`ARRIVAL_DISTANCE`]: the arrival test with [`APPROACH_DISTANCE`].
+    /// A section that finds such a motion stationary has seen a slow
+    /// approach to stable steady rotation, not a torus.
+    pub fn approaching(&self) -> bool {
+        self.arrived_at_s.is_none() && self.closing_in_within(APPROACH_DISTANCE)
     }
 }
 

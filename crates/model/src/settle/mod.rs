@@ -101,7 +101,10 @@ use crate::system::DrillString;
 mod arrival;
 mod circuits;
 
-pub use arrival::{ARRIVAL_BLOCKS, ARRIVAL_DISTANCE, ArrivalObserver};
+pub use arrival::{
+    APPROACH_DISTANCE, ARRIVAL_BLOCKS, ARRIVAL_DISTANCE, ARRIVAL_MAX_BLOCK, ARRIVAL_MIN_BLOCK,
+    ArrivalObserver,
+};
 
 /// How each case is summarised.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
