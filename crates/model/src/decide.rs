@@ -4,8 +4,6 @@
 //! damped stable rotation still there at the cap cannot be told from that
 //! slow transient ([`undecided`]).
 
-use std::f64::consts::PI;
-
 use crate::case::{Case, Summary};
 use crate::observe::Regime;
 use crate::settle::{AttractorKind, WindowMode};
@@ -17,9 +15,7 @@ use crate::stability::RotationStability;
 /// transient, not an attractor (it decays by less than e^-3 over the cap).
 pub fn undecidable_decay_s(case: &Case, rotation: Option<RotationStability>) -> Option<f64> {
     let r = rotation.filter(|r| r.stable && r.max_multiplier > 0.0)?;
-    let p = &case.params;
-    let t = 2.0 * PI / (f64::from(p.formation.n_b) * p.operating.omega_mr_rad_s).abs();
-    let tau = t / -r.max_multiplier.ln();
+    let tau = r.period_s / -r.max_multiplier.ln();
     (tau.is_finite() && tau > case.window.settle.max_duration_s / 3.0).then_some(tau)
 }
 

@@ -130,7 +130,7 @@ fn simulate_once(
     let p = &case.params;
     let run = Run::new(&sys, case);
     let mut stats = SolverStats::default();
-    let mut rec = MaybeRecord(recorder);
+    let mut rec: MaybeRecord<'_> = recorder;
     let (obs, settling, y_end, t_end) = match case.window.mode {
         WindowMode::Fixed => run.fixed(y0, &mut rec, &mut stats)?,
         WindowMode::Settled => {
@@ -174,7 +174,7 @@ pub fn simulate_continued(case: &Case, previous: &Summary) -> Result<Summary, Si
     let p = &case.params;
     let run = Run::new(&sys, case);
     let mut stats = SolverStats::default();
-    let mut rec = MaybeRecord(None);
+    let mut rec: MaybeRecord<'_> = None;
     let known = vec![KnownAttractor::new(previous.section.clone())];
     let rotation = rotation_stability(p, case.criteria.stick_speed_rad_s);
     match run.settled(y0, &mut rec, &mut stats, known, rotation.as_ref())? {
@@ -259,7 +259,7 @@ pub fn simulate_start(
     let p = &case.params;
     let run = Run::new(&sys, case);
     let mut stats = SolverStats::default();
-    let mut rec = MaybeRecord(None);
+    let mut rec: MaybeRecord<'_> = None;
     Ok(
         match run.settled(y0, &mut rec, &mut stats, known, rotation)? {
             Settled::Known {
@@ -379,7 +379,7 @@ impl<'a> Run<'a> {
         let st = self.case.window.settle;
         let mut section = SectionObserver::new(self.sys, &st, 0.0).with_known(known);
         let mut arrival = rotation.and_then(|r| ArrivalObserver::new(self.sys, r, 0.0));
-        let (t1, y1) = self.integrate(
+        let (mut t1, mut y1) = self.integrate(
             0.0,
             y0,
             st.max_duration_s,
@@ -388,7 +388,6 @@ impl<'a> Run<'a> {
         )?;
         let returns = section.points.len() as u64;
         let forcing_s = 2.0 * PI / (self.sys.n_b * self.sys.omega_rad_s);
-        let (mut t1, mut y1) = (t1, y1);
         // A stationary section whose motion closes in on stable steady
         // rotation at its linear rate is a slow approach, not a torus: on
         // until arrival; at the cap without it, the stationary verdict
@@ -408,26 +407,18 @@ impl<'a> Run<'a> {
                 section.verdict = stationary;
             }
         }
-        // Where the summary starts: where the run stopped, or on the orbit
-        // itself after arrival at linearly stable steady rotation.
-        let arrived = arrival
-            .as_ref()
-            .zip(rotation)
-            .and_then(|(a, r)| a.arrived_at_s.map(|at| (a.sample_time_from(t1), at, r)));
-        let (kind, settle_time_s, period_s) = match section.verdict {
-            None if arrived.is_some() => {
-                let (t_on, at_s, r) = arrived.expect("arrived");
-                (t1, y1) = (t_on, State::from_column_slice(&r.state));
-                if self.sys.s0_m == 0.0 {
-                    (AttractorKind::Equilibrium, Some(at_s), None)
-                } else {
-                    (
-                        AttractorKind::Periodic { returns: 1 },
-                        Some(at_s),
-                        Some(r.period_s),
-                    )
-                }
+        // Arrival at linearly stable steady rotation is decided as a quiet
+        // motion is (the forced response of the surface period, or the
+        // equilibrium where s0 = 0), its summary starting on the orbit
+        // itself at the next whole surface period.
+        let mut verdict = section.verdict;
+        if let (None, Some(a), Some(r)) = (verdict, arrival.as_ref(), rotation) {
+            if let Some(at_s) = a.arrived_at_s {
+                (t1, y1) = (a.sample_time_from(t1), State::from_column_slice(&r.state));
+                verdict = Some(Verdict::Quiet { at_s });
             }
+        }
+        let (kind, settle_time_s, period_s) = match verdict {
             Some(Verdict::Periodic {
                 returns,
                 period_s,
@@ -483,14 +474,13 @@ impl<'a> Run<'a> {
         };
         // A periodic orbit's own k points; none for a quiet motion (nothing
         // on the section) or an unsettled one (a transient is no target).
-        let points = match (kind, section.verdict) {
+        let points = match (kind, verdict) {
             (AttractorKind::Periodic { returns }, Some(Verdict::Periodic { .. })) => {
                 section.attractor_points(Some(returns))
             }
             // A forced response below resolution, or arrived at steady
             // rotation: its last crossings.
             (_, Some(Verdict::Quiet { .. })) => section.attractor_points(Some(3)),
-            (_, None) if arrived.is_some() => section.attractor_points(Some(3)),
             _ => Vec::new(),
         };
         Ok(Settled::Done(Box::new((obs, settling, y, t)), points))
@@ -583,7 +573,7 @@ impl<'a> Run<'a> {
         for i in 0..n {
             let t_next = t0 + (i + 1) as f64 * EVERY_S;
             let (_, y1) = self.integrate(t, y, t_next, &mut (&mut obs, &mut *rec), stats)?;
-            let (_, p1) = self.integrate(t, yp, t_next, &mut MaybeRecord(None), stats)?;
+            let (_, p1) = self.integrate(t, yp, t_next, &mut None::<&mut Recorder>, stats)?;
             let d = (p1 - y1).component_div(&scale).norm();
             let d = d.max(f64::MIN_POSITIVE);
             sum += (d / DELTA).ln();
@@ -594,22 +584,8 @@ impl<'a> Run<'a> {
     }
 }
 
-/// A recorder when one was asked for.
-struct MaybeRecord<'a>(Option<&'a mut Recorder>);
-
-impl StepObserver for MaybeRecord<'_> {
-    fn step(&mut self, sys: &DrillString, step: &crate::integrate::Step) {
-        if let Some(r) = self.0.as_deref_mut() {
-            r.step(sys, step);
-        }
-    }
-
-    fn needed_from_s(&self) -> f64 {
-        self.0
-            .as_deref()
-            .map_or(f64::INFINITY, |r| r.needed_from_s())
-    }
-}
+/// A recorder when one was asked for (an absent observer sees nothing).
+type MaybeRecord<'a> = Option<&'a mut Recorder>;
 
 /// The summary of a run: the observer's integrals and events over the
 /// window, what settled (an unsettled motion's regime says so) and the

@@ -166,13 +166,13 @@ impl ArrivalObserver {
         {
             return false;
         }
-        let n = self.maxima.len() as f64;
-        let mean_j = (n - 1.0) / 2.0;
-        let mean_ln = self.maxima.iter().map(|m| m.ln()).sum::<f64>() / n;
+        // The slope of ln m_j against j (the mean of ln m drops out: the
+        // centred j sum to zero).
+        let mean_j = (self.maxima.len() as f64 - 1.0) / 2.0;
         let (mut sxy, mut sxx) = (0.0, 0.0);
         for (j, m) in self.maxima.iter().enumerate() {
             let dj = j as f64 - mean_j;
-            sxy += dj * (m.ln() - mean_ln);
+            sxy += dj * m.ln();
             sxx += dj * dj;
         }
         sxy / sxx <= self.allowed_ratio.ln()
