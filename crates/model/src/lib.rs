@@ -37,7 +37,7 @@ pub use census::{Census, CensusOptions, census, census_seeded};
 pub use integrate::{Method, SolveError, SolverOptions, SolverStats};
 pub use observe::{Criteria, Recorder, Regime, Sample};
 pub use params::{ParamError, Params};
-pub use settle::{AttractorKind, Settle, Settling, WindowMode};
+pub use settle::{AttractorKind, ContinuedSummary, Settle, Settling, WindowMode};
 pub use simulate::{
     BitState, Case, InitialState, SimError, Summary, Window, simulate, simulate_continued,
 };

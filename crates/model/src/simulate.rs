@@ -12,8 +12,8 @@ use crate::integrate::{SolverStats, StepObserver, integrate};
 use crate::observe::{Recorder, Regime, SummaryObserver};
 use crate::params::Params;
 use crate::settle::{
-    ArrivalObserver, AttractorKind, KnownAttractor, SectionObserver, Settle, Settling, Verdict,
-    WindowMode,
+    ArrivalObserver, AttractorKind, ContinuedSummary, CoverageObserver, KnownAttractor,
+    SectionObserver, Settle, Settling, Verdict, WindowMode,
 };
 use crate::stability::{RotationStability, rotation_stability};
 pub use crate::start::{BitState, InitialState, initial_state};
@@ -156,10 +156,11 @@ fn simulate_once(
 /// this depth's section points come within the radius of the previous
 /// depth's attractor ([`crate::settle::KnownAttractor`]) for three returns
 /// in a row, the motion is taken as continued on that attractor: its kind
-/// is the previous one's, its summary is the [`Settle::chaos_test_s`] that
-/// follows (without the Lyapunov test's second trajectory:
-/// `lyapunov_per_s` is left out), and its own section points are kept for
-/// the next depth. Otherwise, or after any other previous attractor, as
+/// is the previous one's, its summary the whole returns that follow until
+/// they have covered the previous depth's section points
+/// ([`Settle::continued_summary`]; without the Lyapunov test's second
+/// trajectory: `lyapunov_per_s` is left out), and its own section points
+/// are kept for the next depth. Otherwise, or after any other previous attractor, as
 /// [`simulate`].
 pub fn simulate_continued(case: &Case, previous: &Summary) -> Result<Summary, SimError> {
     let prev_kind = previous.settling.kind;
@@ -175,9 +176,15 @@ pub fn simulate_continued(case: &Case, previous: &Summary) -> Result<Summary, Si
     let run = Run::new(&sys, case);
     let mut stats = SolverStats::default();
     let mut rec: MaybeRecord<'_> = None;
-    let known = vec![KnownAttractor::new(previous.section.clone())];
+    let known = KnownAttractor::new(previous.section.clone());
     let rotation = rotation_stability(p, case.criteria.stick_speed_rad_s);
-    match run.settled(y0, &mut rec, &mut stats, known, rotation.as_ref())? {
+    match run.settled(
+        y0,
+        &mut rec,
+        &mut stats,
+        vec![known.clone()],
+        rotation.as_ref(),
+    )? {
         Settled::Done(r, points) => {
             let (obs, settling, y, t) = *r;
             let mut s = finish(&sys, p, &obs, stats, y, t, settling, rotation);
@@ -195,9 +202,10 @@ pub fn simulate_continued(case: &Case, previous: &Summary) -> Result<Summary, Si
         } => {
             let st = case.window.settle;
             let mut obs = run.observer(t);
-            // A section observer that never stops: it only collects this
-            // depth's points on the attractor.
-            let mut section = SectionObserver::new(
+            // A section observer that never stops (it only collects this
+            // depth's points on the attractor), watched until its points
+            // cover the previous depth's.
+            let section = SectionObserver::new(
                 &sys,
                 &Settle {
                     tolerance: 0.0,
@@ -205,13 +213,20 @@ pub fn simulate_continued(case: &Case, previous: &Summary) -> Result<Summary, Si
                 },
                 t,
             );
+            // Full: coverage never reached before the test's length.
+            let min_until_s = match st.continued_summary {
+                ContinuedSummary::Covered => t + st.min_summary_s,
+                ContinuedSummary::Full => f64::INFINITY,
+            };
+            let mut cover = CoverageObserver::new(section, known, min_until_s);
             let (t_end, y_end) = run.integrate(
                 t,
                 y,
                 t + st.chaos_test_s,
-                &mut (&mut obs, &mut section),
+                &mut (&mut obs, &mut cover),
                 &mut stats,
             )?;
+            let section = cover.section;
             let settling = Settling {
                 kind: prev_kind,
                 settle_time_s: Some(at_s),

@@ -2,8 +2,17 @@
 //! at the cap, and summarised over a whole circuit; decaying oscillations
 //! that draw closed curves on the section are not taken for tori.
 
+use drillsweep_model::reference::stick_slip_reference;
+use drillsweep_model::settle::{EARLY_STOP_DISTANCE, SectionObserver};
 use drillsweep_model::units::{klbf_to_n, rpm_to_rad_s};
-use drillsweep_model::{AttractorKind, Case, InitialState, Params, Regime, Settle, simulate};
+use drillsweep_model::{
+    AttractorKind, Case, ContinuedSummary, InitialState, Params, Regime, Settle, Summary, simulate,
+    simulate_continued,
+};
+
+fn reference() -> Params {
+    stick_slip_reference(&Params::default())
+}
 
 /// The 170-case grid's operating point at 1800 m, k_c 1.09e7 N/m, from rest.
 fn grid_case(rpm: f64, wob_klbf: f64) -> Case {
@@ -82,5 +91,72 @@ fn a_converging_period_k_orbit_is_not_taken_for_a_torus() {
             "{rpm} rpm, {wob} klbf: {:?}",
             s.settling
         );
+    }
+}
+
+/// `simulate_continued` from `first` (on `p`, from rest) continued from its
+/// end state one metre deeper, with the continued summary `how`.
+fn continued_by(p: &Params, first: &Summary, how: ContinuedSummary) -> Summary {
+    let mut p = p.clone();
+    p.operating.depth_m += 1.0;
+    let mut case = Case::new(p, InitialState::Given(first.final_state));
+    case.window.settle.continued_summary = how;
+    simulate_continued(&case, first).unwrap()
+}
+
+#[test]
+fn a_continued_torus_is_summarised_once_it_has_covered_the_previous_one() {
+    // Two tori from rest: the stick-slip reference's thin one, whose
+    // points spread over it within a few returns, and the grid's slowly
+    // traced one at 160 rpm, 16 klbf (a circuit of about 400 s). One metre
+    // deeper, continued from their end states: summarised until the new
+    // section points have come within the early-stop distance of every
+    // point of the first, against the full 200 s.
+    for (name, p) in [
+        ("stick-slip reference", reference()),
+        ("160 rpm, 16 klbf", grid_case(160.0, 16.0).params),
+    ] {
+        let first = simulate(&Case::new(p.clone(), InitialState::Rest), None).unwrap();
+        assert_eq!(first.settling.kind, AttractorKind::QuasiPeriodic, "{name}");
+        let covered = continued_by(&p, &first, ContinuedSummary::Covered);
+        let full = continued_by(&p, &first, ContinuedSummary::Full);
+        for s in [&covered, &full] {
+            assert_eq!(s.settling.kind, AttractorKind::QuasiPeriodic, "{name}");
+            assert_eq!(s.settling.lyapunov_per_s, None, "{name}: not continued");
+            assert_eq!(s.regime, Regime::StickSlip, "{name}");
+        }
+        let window = |s: &Summary| s.settling.window_to_s - s.settling.window_from_s;
+        let st = Settle::default();
+        assert!((window(&full) - st.chaos_test_s).abs() < 1e-9, "{name}");
+        // Covered within the full window (21 s and 108 s measured), and
+        // no shorter than the shortest summary.
+        assert!(
+            window(&covered) < 0.6 * st.chaos_test_s,
+            "{name}: {}",
+            window(&covered)
+        );
+        assert!(window(&covered) >= st.min_summary_s, "{name}");
+        // Every point of the first torus has a point of the continued
+        // summary within the early-stop distance.
+        for q in &first.section {
+            let d = covered
+                .section
+                .iter()
+                .map(|p| SectionObserver::distance(p, q))
+                .fold(f64::INFINITY, f64::min);
+            assert!(d < EARLY_STOP_DISTANCE, "{name}: {d}");
+        }
+        // The summary against the full one: the stick fraction within 0.005
+        // (0.0024 and 0.0037 measured; an arc of the slow torus differs by
+        // up to 0.015), the largest x maximum within 0.1 %.
+        assert!(
+            (covered.stick_fraction - full.stick_fraction).abs() < 0.005,
+            "{name}: {} against {}",
+            covered.stick_fraction,
+            full.stick_fraction
+        );
+        let x_max = |s: &Summary| s.x_max_m.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let rel = (x_max(&covered) / x_max(&full) - 1.0).abs();
+        assert!(rel < 1e-3, "{name}: x_max {rel}");
     }
 }

@@ -100,11 +100,13 @@ use crate::system::DrillString;
 
 mod arrival;
 mod circuits;
+mod coverage;
 
 pub use arrival::{
     APPROACH_DISTANCE, ARRIVAL_BLOCKS, ARRIVAL_DISTANCE, ARRIVAL_MAX_BLOCK, ARRIVAL_MIN_BLOCK,
     ArrivalObserver,
 };
+pub use coverage::CoverageObserver;
 
 /// How each case is summarised.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -146,6 +148,30 @@ pub struct Settle {
     /// is chaotic, 1/s. Default 0.02 1/s: about the torsional damping rate
     /// at 1 % of critical, and five times the resolution 1/200 s of the test.
     pub chaos_rate_per_s: f64,
+    /// The summary of a depth continued onto the previous depth's torus or
+    /// chaotic attractor (`crate::simulate::simulate_continued`). Default
+    /// [`ContinuedSummary::Covered`].
+    pub continued_summary: ContinuedSummary,
+}
+
+/// How long a depth continued onto the previous depth's torus or chaotic
+/// attractor is summarised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ContinuedSummary {
+    /// Whole returns until this depth's section points have come within
+    /// [`EARLY_STOP_DISTANCE`] of every one of the previous depth's (the
+    /// motion has traced the whole attractor that was known), at least
+    /// [`Settle::min_summary_s`], at most [`Settle::chaos_test_s`]
+    /// ([`CoverageObserver`]). **Default**: on Volve F-5 the median such
+    /// summary is 24 s against 200 s, with the stick fraction within 0.02
+    /// and the x maxima within 3.4 % of the 200 s summary's
+    /// (docs/steady-states.md).
+    #[default]
+    Covered,
+    /// [`Settle::chaos_test_s`], as the Lyapunov run of a torus recognised
+    /// from rest.
+    Full,
 }
 
 impl Default for Settle {
@@ -157,6 +183,7 @@ impl Default for Settle {
             min_summary_s: 20.0,
             chaos_test_s: 200.0,
             chaos_rate_per_s: 0.02,
+            continued_summary: ContinuedSummary::Covered,
         }
     }
 }
