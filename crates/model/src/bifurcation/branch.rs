@@ -179,6 +179,12 @@ pub struct ContinuationSettings {
     /// End a branch at its first fold where stability changes (what the
     /// envelope needs of the stick-slip branch).
     pub stop_at_fold: bool,
+    /// Whether the shooting flows take the L-stable SDIRK4 step where the
+    /// explicit Dormand-Prince step would be held by its stability limit
+    /// (the stick phase; [`super::flow::FlowTol::implicit_stiff_steps`]).
+    /// Default yes: an envelope pair costs 2.5 to 3 times less, its edges
+    /// move by less than 1e-7 rpm (docs/continuation.md).
+    pub implicit_stiff_steps: bool,
 }
 
 impl Default for ContinuationSettings {
@@ -196,6 +202,7 @@ impl Default for ContinuationSettings {
             stick_speed_rad_s: 4e-4,
             segments: 4,
             stop_at_fold: false,
+            implicit_stiff_steps: true,
         }
     }
 }
@@ -295,6 +302,7 @@ impl ContinuationSettings {
                 atol: State::new(1e-14, 1e-13, 1e-12, 1e-11),
                 max_steps: 20_000_000,
                 stick_speed_rad_s: self.stick_speed_rad_s,
+                implicit_stiff_steps: self.implicit_stiff_steps,
             },
         }
     }

@@ -30,7 +30,7 @@ use crate::system::{DrillString, State};
 /// The augmented state: column 0 the state, columns 1..5 the fundamental
 /// matrix, column 5 the derivative of the state in the parameter (zero
 /// when none is asked for).
-type Aug = SMatrix<f64, 4, 6>;
+pub(super) type Aug = SMatrix<f64, 4, 6>;
 
 /// The system at a nearby parameter value, for the derivative of the flow
 /// in the parameter: `d psi/dt = J psi + (f(sys_p) - f(sys)) / dp`.
@@ -53,7 +53,19 @@ pub struct FlowTol {
     pub max_steps: u64,
     /// Bit speed at or below which the bit is stuck, rad/s.
     pub stick_speed_rad_s: f64,
+    /// Whether steps the explicit method's stability would hold below
+    /// [`IMPLICIT_FROM`] times its limit are taken by the L-stable SDIRK4
+    /// (`super::stiff_step`) instead: the stick phase.
+    pub implicit_stiff_steps: bool,
 }
+
+/// How far (a factor) the proposed step must exceed the explicit method's
+/// stability limit before the implicit step is taken. At the limit the
+/// explicit controller proposes 1 to 2 times it (its error estimate is
+/// not small there), so a factor of 3 left most stick phases explicit; 1.2,
+/// 1.5 and 2 cost the same within noise on one envelope pair
+/// (docs/continuation.md).
+pub const IMPLICIT_FROM: f64 = 1.5;
 
 /// What an orbit segment did.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -89,6 +101,8 @@ pub struct Flow {
     /// Derivative of the end state in the parameter (with a
     /// [`ParamShift`]).
     pub dp: Option<State>,
+    /// Accepted steps, and those of them taken by the implicit method.
+    pub steps: (u64, u64),
 }
 
 /// Why a flow failed.
@@ -266,6 +280,7 @@ pub fn flow(
     let mut tries = 0u64;
     let mut err_prev = 1e-4_f64;
     let mut rejected_last = false;
+    let mut steps = (0u64, 0u64);
     while t < t_end {
         tries += 1;
         if tries > tol.max_steps {
@@ -273,7 +288,14 @@ pub fn flow(
         }
         let y: State = z.column(0).into_owned();
         let stiff = sys.stiff_rate(t, &y);
-        h = h.min(3.0 / stiff.max(1e-12)).min(h_cap);
+        h = h.min(h_cap);
+        // Where the explicit step would be held well below the proposed
+        // one by its stability limit, the L-stable implicit step instead.
+        let limit = 3.0 / stiff.max(1e-12);
+        let implicit = tol.implicit_stiff_steps && h > IMPLICIT_FROM * limit;
+        if !implicit {
+            h = h.min(limit);
+        }
         let last = t + h >= t_end;
         if last {
             h = t_end - t;
@@ -281,45 +303,22 @@ pub fn flow(
         if h <= 8.0 * f64::EPSILON * t.abs().max(1.0) {
             return Err(FlowError::StepTooSmall(t));
         }
-        let k2 = aug_rhs(sys, shift, t + C2 * h, &(z + h * A21 * k1));
-        let k3 = aug_rhs(sys, shift, t + C3 * h, &(z + h * (A31 * k1 + A32 * k2)));
-        let k4 = aug_rhs(
-            sys,
-            shift,
-            t + C4 * h,
-            &(z + h * (A41 * k1 + A42 * k2 + A43 * k3)),
-        );
-        let k5 = aug_rhs(
-            sys,
-            shift,
-            t + C5 * h,
-            &(z + h * (A51 * k1 + A52 * k2 + A53 * k3 + A54 * k4)),
-        );
-        let k6 = aug_rhs(
-            sys,
-            shift,
-            t + h,
-            &(z + h * (A61 * k1 + A62 * k2 + A63 * k3 + A64 * k4 + A65 * k5)),
-        );
-        let z1 = z + h * (A71 * k1 + A73 * k3 + A74 * k4 + A75 * k5 + A76 * k6);
-        let t1 = if last { t_end } else { t + h };
-        let k7 = aug_rhs(sys, shift, t1, &z1);
-        let e = h * (E1 * k1 + E3 * k3 + E4 * k4 + E5 * k5 + E6 * k6 + E7 * k7);
-        // Error norm: the state in its units, the monodromy scaled.
-        let mut s = 0.0;
-        for r in 0..4 {
-            let scale = tol.atol[r] + tol.rtol * z[(r, 0)].abs().max(z1[(r, 0)].abs());
-            let q = e[(r, 0)] / scale;
-            s += q * q;
-            for c in 0..4 {
-                // (S^-1 Phi S)_{rc} = Phi_rc sc_c / sc_r.
-                let f = sc[c] * inv_sc[r];
-                let phi = z1[(r, c + 1)] * f;
-                let q = e[(r, c + 1)] * f / (tol.rtol * (1.0 + phi.abs()));
-                s += q * q;
+        let (z1, k7, e, exponent) = if implicit {
+            match super::stiff_step::sdirk4(sys, shift, t, &z, h, tol) {
+                Some((z1, k_end, e)) => (z1, k_end, e, 0.25),
+                None => {
+                    h *= 0.25;
+                    rejected_last = true;
+                    continue;
+                }
             }
-        }
-        let err = (s / 20.0).sqrt();
+        } else {
+            let t1 = if last { t_end } else { t + h };
+            let (z1, k7, e) = dopri5_step(sys, shift, t, &z, &k1, h, t1);
+            (z1, k7, e, 0.2)
+        };
+        let t1 = if last { t_end } else { t + h };
+        let err = error_norm(&e, &z, &z1, tol, &sc, &inv_sc);
         if !err.is_finite() || z1.iter().any(|v| !v.is_finite()) {
             if z.iter().any(|v| !v.is_finite()) {
                 return Err(FlowError::NonFinite(t));
@@ -341,17 +340,23 @@ pub fn flow(
                 tol.stick_speed_rad_s,
             );
             gap0 = gap1;
+            steps.0 += 1;
+            steps.1 += u64::from(implicit);
             t = t1;
             z = z1;
             k1 = k7;
-            // PI control (Hairer's DOPRI5 exponents).
-            let fac = 0.9 * err.max(1e-10).powf(-0.17) * err_prev.powf(0.04);
+            let fac = if implicit {
+                0.9 * err.max(1e-10).powf(-exponent)
+            } else {
+                // PI control (Hairer's DOPRI5 exponents).
+                0.9 * err.max(1e-10).powf(-0.17) * err_prev.powf(0.04)
+            };
             let fac = fac.clamp(0.2, if rejected_last { 1.0 } else { 5.0 });
             h *= fac;
             err_prev = err.max(1e-4);
             rejected_last = false;
         } else {
-            h *= (0.9 * err.powf(-0.2)).clamp(0.2, 1.0);
+            h *= (0.9 * err.powf(-exponent)).clamp(0.2, 1.0);
             rejected_last = true;
         }
     }
@@ -362,7 +367,66 @@ pub fn flow(
         f_end: Vector4::from(k1.column(0)),
         dp: shift.map(|_| z.column(5).into_owned()),
         stats,
+        steps,
     })
+}
+
+/// One Dormand-Prince 5(4) step of the augmented state: the new state, its
+/// vector field (FSAL) and the embedded error.
+fn dopri5_step(
+    sys: &DrillString,
+    shift: Option<ParamShift<'_>>,
+    t: f64,
+    z: &Aug,
+    k1: &Aug,
+    h: f64,
+    t1: f64,
+) -> (Aug, Aug, Aug) {
+    let (z, k1) = (*z, *k1);
+    let k2 = aug_rhs(sys, shift, t + C2 * h, &(z + h * A21 * k1));
+    let k3 = aug_rhs(sys, shift, t + C3 * h, &(z + h * (A31 * k1 + A32 * k2)));
+    let k4 = aug_rhs(
+        sys,
+        shift,
+        t + C4 * h,
+        &(z + h * (A41 * k1 + A42 * k2 + A43 * k3)),
+    );
+    let k5 = aug_rhs(
+        sys,
+        shift,
+        t + C5 * h,
+        &(z + h * (A51 * k1 + A52 * k2 + A53 * k3 + A54 * k4)),
+    );
+    let k6 = aug_rhs(
+        sys,
+        shift,
+        t + h,
+        &(z + h * (A61 * k1 + A62 * k2 + A63 * k3 + A64 * k4 + A65 * k5)),
+    );
+    let z1 = z + h * (A71 * k1 + A73 * k3 + A74 * k4 + A75 * k5 + A76 * k6);
+    let k7 = aug_rhs(sys, shift, t1, &z1);
+    let e = h * (E1 * k1 + E3 * k3 + E4 * k4 + E5 * k5 + E6 * k6 + E7 * k7);
+    (z1, k7, e)
+}
+
+/// The error norm of an augmented step from `z` to `z1` with error `e`:
+/// the state in its units (`atol + rtol |y|`), the monodromy in the case's
+/// scales `sc` (`rtol (1 + |S^-1 Phi S|)`), the root mean square of the 20.
+fn error_norm(e: &Aug, z: &Aug, z1: &Aug, tol: &FlowTol, sc: &State, inv_sc: &State) -> f64 {
+    let mut s = 0.0;
+    for r in 0..4 {
+        let scale = tol.atol[r] + tol.rtol * z[(r, 0)].abs().max(z1[(r, 0)].abs());
+        let q = e[(r, 0)] / scale;
+        s += q * q;
+        for c in 0..4 {
+            // (S^-1 Phi S)_{rc} = Phi_rc sc_c / sc_r.
+            let f = sc[c] * inv_sc[r];
+            let phi = z1[(r, c + 1)] * f;
+            let q = e[(r, c + 1)] * f / (tol.rtol * (1.0 + phi.abs()));
+            s += q * q;
+        }
+    }
+    (s / 20.0).sqrt()
 }
 
 #[cfg(test)]
@@ -376,6 +440,7 @@ mod tests {
             atol: State::new(1e-13, 1e-12, 1e-11, 1e-10),
             max_steps: 10_000_000,
             stick_speed_rad_s: 4e-4,
+            implicit_stiff_steps: true,
         }
     }
 
@@ -402,6 +467,55 @@ mod tests {
                 assert!(
                     (fd - an).abs() < 1e-4 * (1.0 + an.abs()),
                     "M[{r},{k}] scaled: variational {an}, finite differences {fd}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn implicit_stick_steps_give_the_explicit_flow_in_fewer_steps() {
+        // The same stick-slip transient with and without the implicit step
+        // on its sticks: end state and monodromy the same to 1e-7 in the
+        // case's scales (rtol 1e-10; the global error of either), and the
+        // implicit steps cut the steps by more than 5 times (9,399 against
+        // 98,101 measured, 4,026 of them implicit over 4.7 s stuck).
+        // The tests' stick-slip reference (1500 m, 40 rpm, 15 klbf) from
+        // rest: stuck, then slipping, 15 s.
+        let p = crate::reference::stick_slip_reference(&Params::default());
+        let sys = DrillString::new(&p, 0.0);
+        let y0 = State::new(sys.static_x_m(), 0.0, 0.0, 0.0);
+        let imp = flow(&sys, None, 0.0, y0, 15.0, &tol()).unwrap();
+        let exp = flow(
+            &sys,
+            None,
+            0.0,
+            y0,
+            15.0,
+            &FlowTol {
+                implicit_stiff_steps: false,
+                ..tol()
+            },
+        )
+        .unwrap();
+        assert!(imp.stats.stick_time_s > 1.0, "{:?}", imp.stats);
+        assert!(imp.stats.w_max_rad_s > sys.omega_rad_s, "{:?}", imp.stats);
+        assert_eq!(exp.steps.1, 0);
+        assert!(imp.steps.1 > 0);
+        assert!(
+            5 * imp.steps.0 < exp.steps.0,
+            "{:?} against {:?}",
+            imp.steps,
+            exp.steps
+        );
+        let sc = sys.scales().state(sys.omega_rad_s);
+        for r in 0..4 {
+            let d = (imp.y[r] - exp.y[r]) / sc[r];
+            assert!(d.abs() < 1e-7, "y[{r}]: {d}");
+            for c in 0..4 {
+                let (a, b) = (imp.m[(r, c)] * sc[c] / sc[r], exp.m[(r, c)] * sc[c] / sc[r]);
+                assert!(
+                    (a - b).abs() < 1e-7 * (1.0 + b.abs()),
+                    "M[{r},{c}]: {a} against {b}"
                 );
             }
         }

@@ -4,7 +4,8 @@
 //!
 //! - [`palc`]: the generic core (pseudo-arclength predictor-corrector, step
 //!   control, location of test-function zeros) for any `F(u, p) = 0`.
-//! - [`flow`]: the flow with its monodromy from the variational equations.
+//! - [`flow`]: the flow with its monodromy from the variational equations
+//!   (`stiff_step`: its implicit step on a stick).
 //! - [`problems`]: the families as problems for the core: steady rotation
 //!   (an equilibrium with `s0 = 0`, the orbit of the surface period with
 //!   `s0 > 0`) and the limit cycles of the autonomous system (`s0 = 0`),
@@ -26,6 +27,7 @@ pub mod families;
 pub mod flow;
 pub mod palc;
 pub mod problems;
+mod stiff_step;
 
 pub use self::branch::{
     Branch, BranchPoint, ContinuationError, ContinuationSettings, Family, SpecialKind, SpecialPoint,
