@@ -12,11 +12,13 @@
 //! iteration of the shooting sees the Jacobian of the residual it solves,
 //! and the trivial multiplier of an autonomous cycle is 1 to the accuracy of
 //! the flow. The stick phase is stiff (`|df_w/dw|` near 1e4 1/s): there
-//! the step is held below the method's stability limit on the negative real
-//! axis (3.3, with a margin: 3.0 / `stiff_rate`). That is where a shooting
-//! spends its time, and it is what a Rosenbrock method would have to
-//! differentiate (second derivatives of the friction law) to give the same
-//! exactness; measured in `docs/continuation.md`.
+//! the explicit step would be held below the method's stability limit on
+//! the negative real axis (3.3, with a margin: 3.0 / `stiff_rate`), which
+//! is where a shooting spent most of its steps; where the proposed step
+//! exceeds [`IMPLICIT_FROM`] times that limit, the L-stable SDIRK4 step of
+//! `stiff_step` is taken instead, whose derivative is exact too without
+//! the second derivatives of the friction law a Rosenbrock method would
+//! need (measured in `docs/continuation.md`).
 //!
 //! Extrema of the orbit (x, the gap, the bit speed) are located on each
 //! step by the cubic Hermite interpolant through both ends and slopes

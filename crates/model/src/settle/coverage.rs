@@ -57,11 +57,6 @@ impl CoverageObserver {
         }
     }
 
-    /// Whether the returns so far covered every known point.
-    pub fn covered(&self) -> bool {
-        self.left == 0
-    }
-
     fn check_new_points(&mut self) {
         while self.seen < self.section.points.len() {
             let (t, p) = self.section.points[self.seen];
