@@ -16,7 +16,7 @@
 //! need. On a stick the motion lies on its slow manifold (the twist
 //! winds up at the table speed, the axial state follows), which varies
 //! slowly: a fourth-order method takes long steps there at the
-//! continuation's tolerance of 1e-10.
+//! shooting's tolerances (1e-8 for the envelope, 1e-10 by default).
 
 use nalgebra::{Matrix4, SMatrix};
 
