@@ -25,14 +25,11 @@
 //! (fourth order); the times stuck (`w <= stick speed`) and off the rock
 //! (`gap <= 0`) by linear interpolation of the crossing within a step.
 
-use nalgebra::{Matrix4, SMatrix, Vector4};
+use nalgebra::{Matrix4, Vector4};
 
 use crate::system::{DrillString, State};
 
-/// The augmented state: column 0 the state, columns 1..5 the fundamental
-/// matrix, column 5 the derivative of the state in the parameter (zero
-/// when none is asked for).
-pub(super) type Aug = SMatrix<f64, 4, 6>;
+use super::stiff_step::Aug;
 
 /// The system at a nearby parameter value, for the derivative of the flow
 /// in the parameter: `d psi/dt = J psi + (f(sys_p) - f(sys)) / dp`.
@@ -306,7 +303,15 @@ pub fn flow(
             return Err(FlowError::StepTooSmall(t));
         }
         let (z1, k7, e, exponent) = if implicit {
-            match super::stiff_step::sdirk4(sys, shift, t, &z, h, tol) {
+            match super::stiff_step::sdirk4(
+                sys,
+                shift.map(|s| (s.sys, s.dp)),
+                t,
+                &z,
+                h,
+                tol.rtol,
+                &tol.atol,
+            ) {
                 Some((z1, k_end, e)) => (z1, k_end, e, 0.25),
                 None => {
                     h *= 0.25;

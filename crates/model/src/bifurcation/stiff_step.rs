@@ -20,8 +20,16 @@
 
 use nalgebra::{Matrix4, SMatrix};
 
-use super::flow::{Aug, FlowTol, ParamShift};
 use crate::system::{DrillString, State};
+
+/// The augmented state of a shooting flow (`super::flow`): column 0 the
+/// state, columns 1..5 the fundamental matrix, column 5 the derivative of
+/// the state in the parameter (zero when none is asked for).
+pub(super) type Aug = SMatrix<f64, 4, 6>;
+
+/// The system at `p + dp` and the shift `dp`, for the derivative in the
+/// parameter (`super::flow::ParamShift`).
+type Shift<'a> = Option<(&'a DrillString, f64)>;
 
 /// Hairer and Wanner's SDIRK4 (`gamma = 1/4`, five stages; Solving ODEs II,
 /// IV.6, table 6.5): fourth order, L-stable, stiffly accurate (its weights
@@ -51,14 +59,14 @@ const MAX_NEWTON: usize = 12;
 /// (the parameter's, where a shift is given) at `(t, y)`.
 fn field(
     sys: &DrillString,
-    shift: Option<ParamShift<'_>>,
+    shift: Shift<'_>,
     t: f64,
     y: &State,
 ) -> (State, Matrix4<f64>, SMatrix<f64, 4, 5>) {
     let (f, j, _) = sys.rhs_jac(t, y);
     let mut g = SMatrix::<f64, 4, 5>::zeros();
-    if let Some(s) = shift {
-        g.set_column(4, &((s.sys.rhs(t, y) - f) / s.dp));
+    if let Some((sys_p, dp)) = shift {
+        g.set_column(4, &((sys_p.rhs(t, y) - f) / dp));
     }
     (f, j, g)
 }
@@ -73,7 +81,7 @@ fn stage(
     r: &State,
     mut y: State,
     hd: f64,
-    tol: &FlowTol,
+    (rtol, atol): (f64, &State),
 ) -> Option<State> {
     for _ in 0..MAX_NEWTON {
         let (f, j, _) = sys.rhs_jac(t, &y);
@@ -84,7 +92,7 @@ fn stage(
         if !y.iter().all(|v| v.is_finite()) {
             return None;
         }
-        let small = (0..4).all(|i| dy[i].abs() <= 1e-3 * (tol.atol[i] + tol.rtol * y[i].abs()));
+        let small = (0..4).all(|i| dy[i].abs() <= 1e-3 * (atol[i] + rtol * y[i].abs()));
         if small {
             return Some(y);
         }
@@ -102,11 +110,12 @@ fn stage(
 /// converged value.
 pub(super) fn sdirk4(
     sys: &DrillString,
-    shift: Option<ParamShift<'_>>,
+    shift: Shift<'_>,
     t: f64,
     z: &Aug,
     h: f64,
-    tol: &FlowTol,
+    rtol: f64,
+    atol: &State,
 ) -> Option<(Aug, Aug, Aug)> {
     let y0: State = z.column(0).into_owned();
     let v0 = z.fixed_view::<4, 5>(0, 1).into_owned();
@@ -124,7 +133,7 @@ pub(super) fn sdirk4(
             rv += (h * A[i][j]) * k[j].fixed_view::<4, 5>(0, 1);
         }
         // From the previous stage's value.
-        yi = stage(sys, ti, &r, yi, hd, tol)?;
+        yi = stage(sys, ti, &r, yi, hd, (rtol, atol))?;
         let (fi, ji, gi) = field(sys, shift, ti, &yi);
         let mi = Matrix4::identity() - hd * ji;
         vi = mi.lu().solve(&(rv + hd * gi))?;
