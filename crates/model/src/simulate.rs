@@ -178,13 +178,7 @@ pub fn simulate_continued(case: &Case, previous: &Summary) -> Result<Summary, Si
     let mut rec: MaybeRecord<'_> = None;
     let known = KnownAttractor::new(previous.section.clone());
     let rotation = rotation_stability(p, case.criteria.stick_speed_rad_s);
-    match run.settled(
-        y0,
-        &mut rec,
-        &mut stats,
-        vec![known.clone()],
-        rotation.as_ref(),
-    )? {
+    match run.settled(y0, &mut rec, &mut stats, vec![known], rotation.as_ref())? {
         Settled::Done(r, points) => {
             let (obs, settling, y, t) = *r;
             let mut s = finish(&sys, p, &obs, stats, y, t, settling, rotation);
@@ -218,7 +212,7 @@ pub fn simulate_continued(case: &Case, previous: &Summary) -> Result<Summary, Si
                 ContinuedSummary::Covered => t + st.min_summary_s,
                 ContinuedSummary::Full => f64::INFINITY,
             };
-            let mut cover = CoverageObserver::new(section, known, min_until_s);
+            let mut cover = CoverageObserver::new(section, previous.section.clone(), min_until_s);
             let (t_end, y_end) = run.integrate(
                 t,
                 y,
@@ -402,7 +396,7 @@ impl<'a> Run<'a> {
             stats,
         )?;
         let returns = section.points.len() as u64;
-        let forcing_s = 2.0 * PI / (self.sys.n_b * self.sys.omega_rad_s);
+        let forcing_s = self.sys.surface_period_s();
         // A stationary section whose motion closes in on stable steady
         // rotation at its linear rate is a slow approach, not a torus: on
         // until arrival; at the cap without it, the stationary verdict

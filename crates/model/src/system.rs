@@ -189,6 +189,13 @@ impl DrillString {
         }
     }
 
+    /// The surface period `2 pi / (n_b omega_mr)`, s: one lobe of the
+    /// surface profile passing under a cutter, the period of the forced
+    /// response (and of steady rotation's orbit).
+    pub fn surface_period_s(&self) -> f64 {
+        2.0 * std::f64::consts::PI / (self.n_b * self.omega_rad_s).abs().max(1e-12)
+    }
+
     /// Rotary-table angle at time t, rad.
     #[inline]
     pub fn phi_mr(&self, t: f64) -> f64 {

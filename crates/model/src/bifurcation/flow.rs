@@ -302,7 +302,11 @@ pub fn flow(
         if h <= 8.0 * f64::EPSILON * t.abs().max(1.0) {
             return Err(FlowError::StepTooSmall(t));
         }
-        let (z1, k7, e, exponent) = if implicit {
+        let t1 = if last { t_end } else { t + h };
+        // The error estimate's order: 4 (SDIRK4's embedded third-order
+        // solution), 5 (Dormand-Prince's fourth-order one).
+        let exponent = if implicit { 0.25 } else { 0.2 };
+        let (z1, k7, e) = if implicit {
             match super::stiff_step::sdirk4(
                 sys,
                 shift.map(|s| (s.sys, s.dp)),
@@ -312,7 +316,7 @@ pub fn flow(
                 tol.rtol,
                 &tol.atol,
             ) {
-                Some((z1, k_end, e)) => (z1, k_end, e, 0.25),
+                Some(stepped) => stepped,
                 None => {
                     h *= 0.25;
                     rejected_last = true;
@@ -320,11 +324,8 @@ pub fn flow(
                 }
             }
         } else {
-            let t1 = if last { t_end } else { t + h };
-            let (z1, k7, e) = dopri5_step(sys, shift, t, &z, &k1, h, t1);
-            (z1, k7, e, 0.2)
+            dopri5_step(sys, shift, t, z, k1, h, t1)
         };
-        let t1 = if last { t_end } else { t + h };
         let err = error_norm(&e, &z, &z1, tol, &sc, &inv_sc);
         if !err.is_finite() || z1.iter().any(|v| !v.is_finite()) {
             if z.iter().any(|v| !v.is_finite()) {
@@ -384,12 +385,11 @@ fn dopri5_step(
     sys: &DrillString,
     shift: Option<ParamShift<'_>>,
     t: f64,
-    z: &Aug,
-    k1: &Aug,
+    z: Aug,
+    k1: Aug,
     h: f64,
     t1: f64,
 ) -> (Aug, Aug, Aug) {
-    let (z, k1) = (*z, *k1);
     let k2 = aug_rhs(sys, shift, t + C2 * h, &(z + h * A21 * k1));
     let k3 = aug_rhs(sys, shift, t + C3 * h, &(z + h * (A31 * k1 + A32 * k2)));
     let k4 = aug_rhs(

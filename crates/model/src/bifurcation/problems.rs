@@ -268,7 +268,7 @@ impl Problem for Equilibrium {
         let y = to_state(u);
         let (_, j, _) = sys.rhs_jac(0.0, &y);
         let eig: Vec<Complex<f64>> = j.complex_eigenvalues().iter().copied().collect();
-        let t = surface_period(&sys);
+        let t = sys.surface_period_s();
         let g = sys.gap(0.0, &y);
         Ok(OrbitInfo {
             multipliers: eig.iter().map(|l| (l * t).exp()).collect(),
@@ -326,7 +326,7 @@ impl Forced {
     }
 
     fn period(&self, sys: &DrillString) -> f64 {
-        f64::from(self.periods) * surface_period(sys)
+        f64::from(self.periods) * sys.surface_period_s()
     }
 
     /// The flow over one orbit from `u` at `p`, with its monodromy (no
@@ -338,10 +338,6 @@ impl Forced {
             flow(&sys, None, 0.0, to_state(u), t, &self.setup.tol).map_err(|e| e.to_string())?;
         Ok((fl, t))
     }
-}
-
-fn surface_period(sys: &DrillString) -> f64 {
-    2.0 * PI / (sys.n_b * sys.omega_rad_s).abs().max(1e-12)
 }
 
 impl Problem for Forced {

@@ -18,7 +18,7 @@
 //! few cycles; one traced slowly, or a chaotic cloud, takes longer, up to
 //! [`super::Settle::chaos_test_s`] as before.
 
-use super::{EARLY_STOP_DISTANCE, KnownAttractor, SectionObserver};
+use super::{EARLY_STOP_DISTANCE, SectionObserver};
 use crate::integrate::{Step, StepObserver};
 use crate::system::DrillString;
 
@@ -29,11 +29,9 @@ use crate::system::DrillString;
 pub struct CoverageObserver {
     /// A collecting section observer (tolerance zero: it never stops).
     pub section: SectionObserver,
-    known: KnownAttractor,
-    /// Whether each known point has a new point within the radius yet.
-    covered: Vec<bool>,
-    /// Known points still uncovered.
-    left: usize,
+    /// The known attractor's points no return has come within
+    /// [`EARLY_STOP_DISTANCE`] of yet.
+    uncovered: Vec<[f64; 3]>,
     /// Section points already checked.
     seen: usize,
     min_until_s: f64,
@@ -42,15 +40,13 @@ pub struct CoverageObserver {
 }
 
 impl CoverageObserver {
-    /// Covers `known` with the returns of `section` (a collecting observer),
-    /// stopping no earlier than `min_until_s`.
-    pub fn new(section: SectionObserver, known: KnownAttractor, min_until_s: f64) -> Self {
-        let n = known.points.len();
+    /// Covers the known attractor's scaled section points `known` with the
+    /// returns of `section` (a collecting observer), stopping no earlier
+    /// than `min_until_s`.
+    pub fn new(section: SectionObserver, known: Vec<[f64; 3]>, min_until_s: f64) -> Self {
         Self {
             section,
-            known,
-            covered: vec![false; n],
-            left: n,
+            uncovered: known,
             seen: 0,
             min_until_s,
             done: false,
@@ -58,16 +54,11 @@ impl CoverageObserver {
     }
 
     fn check_new_points(&mut self) {
-        while self.seen < self.section.points.len() {
-            let (t, p) = self.section.points[self.seen];
+        while let Some(&(t, p)) = self.section.points.get(self.seen) {
             self.seen += 1;
-            for (q, c) in self.known.points.iter().zip(self.covered.iter_mut()) {
-                if !*c && SectionObserver::distance(&p, q) < EARLY_STOP_DISTANCE {
-                    *c = true;
-                    self.left -= 1;
-                }
-            }
-            if self.left == 0 && t >= self.min_until_s {
+            self.uncovered
+                .retain(|q| SectionObserver::distance(&p, q) >= EARLY_STOP_DISTANCE);
+            if self.uncovered.is_empty() && t >= self.min_until_s {
                 self.done = true;
             }
         }
