@@ -136,10 +136,7 @@ fn simulate_once(
         WindowMode::Settled => {
             match run.settled(y0, &mut rec, &mut stats, Vec::new(), rotation.as_ref())? {
                 Settled::Done(r, points) => {
-                    let (obs, settling, y, t) = *r;
-                    let mut s = finish(&sys, p, &obs, stats, y, t, settling, rotation);
-                    s.section = points;
-                    return Ok(s);
+                    return Ok(finish_settled(&sys, p, *r, points, stats, rotation));
                 }
                 Settled::Known { .. } => unreachable!("no known attractors were given"),
             }
@@ -180,9 +177,7 @@ pub fn simulate_continued(case: &Case, previous: &Summary) -> Result<Summary, Si
     let rotation = rotation_stability(p, case.criteria.stick_speed_rad_s);
     match run.settled(y0, &mut rec, &mut stats, vec![known], rotation.as_ref())? {
         Settled::Done(r, points) => {
-            let (obs, settling, y, t) = *r;
-            let mut s = finish(&sys, p, &obs, stats, y, t, settling, rotation);
-            s.section = points;
+            let s = finish_settled(&sys, p, *r, points, stats, rotation);
             // A depth continued onto steady rotation that is unstable here
             // (the chain crossed the stability boundary) is kicked off it.
             decided(case, s, None)
@@ -275,10 +270,7 @@ pub fn simulate_start(
                 attractor, at_s, ..
             } => StartOutcome::Known { attractor, at_s },
             Settled::Done(r, points) => {
-                let (obs, settling, y, t) = *r;
-                let mut s = finish(&sys, p, &obs, stats, y, t, settling, None);
-                s.section = points;
-                StartOutcome::Summarised(Box::new(s))
+                StartOutcome::Summarised(Box::new(finish_settled(&sys, p, *r, points, stats, None)))
             }
         },
     )
@@ -600,6 +592,22 @@ type MaybeRecord<'a> = Option<&'a mut Recorder>;
 /// window, what settled (an unsettled motion's regime says so) and the
 /// steady rotation's stability.
 #[allow(clippy::too_many_arguments)]
+/// [`finish`] for a settled pass that ended on its own: the summary with
+/// the section points on the attractor (kept for a continued depth or a
+/// census).
+fn finish_settled(
+    sys: &DrillString,
+    p: &Params,
+    (obs, settling, y_end, t_end): RunResult,
+    section: Vec<[f64; 3]>,
+    stats: SolverStats,
+    rotation: Option<RotationStability>,
+) -> Summary {
+    let mut s = finish(sys, p, &obs, stats, y_end, t_end, settling, rotation);
+    s.section = section;
+    s
+}
+
 fn finish(
     sys: &DrillString,
     p: &Params,
