@@ -588,10 +588,6 @@ impl<'a> Run<'a> {
 /// A recorder when one was asked for (an absent observer sees nothing).
 type MaybeRecord<'a> = Option<&'a mut Recorder>;
 
-/// The summary of a run: the observer's integrals and events over the
-/// window, what settled (an unsettled motion's regime says so) and the
-/// steady rotation's stability.
-#[allow(clippy::too_many_arguments)]
 /// [`finish`] for a settled pass that ended on its own: the summary with
 /// the section points on the attractor (kept for a continued depth or a
 /// census).
@@ -608,6 +604,10 @@ fn finish_settled(
     s
 }
 
+/// The summary of a run: the observer's integrals and events over the
+/// window, what settled (an unsettled motion's regime says so) and the
+/// steady rotation's stability.
+#[allow(clippy::too_many_arguments)]
 fn finish(
     sys: &DrillString,
     p: &Params,
