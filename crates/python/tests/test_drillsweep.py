@@ -251,7 +251,17 @@ def engine_threads() -> list:
     return [n for n in names if n.startswith("drillsweep")]
 
 
-def test_ctrl_c_interrupts_a_grid_and_leaves_no_thread():
+@pytest.fixture
+def python_handles_sigint():
+    """Python's own Ctrl-C handler for the test: a process started in the
+    background by a shell without job control inherits SIGINT ignored, and
+    Python then leaves it ignored (no KeyboardInterrupt at all)."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
+
+
+def test_ctrl_c_interrupts_a_grid_and_leaves_no_thread(python_handles_sigint):
     seen = []
     # A grid that takes far longer than the test (a 16-start census of 400
     # cells); SIGINT is sent once the first case is done, a point the run
