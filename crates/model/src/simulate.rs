@@ -13,7 +13,7 @@ use crate::observe::{Recorder, Regime, SummaryObserver};
 use crate::params::Params;
 use crate::settle::{
     ArrivalObserver, AttractorKind, ContinuedSummary, CoverageObserver, KnownAttractor,
-    SectionObserver, Settle, Settling, Verdict, WindowMode,
+    SectionObserver, Settling, Verdict, WindowMode,
 };
 use crate::stability::{RotationStability, rotation_stability};
 pub use crate::start::{BitState, InitialState, initial_state};
@@ -155,7 +155,7 @@ fn simulate_once(
 /// in a row, the motion is taken as continued on that attractor: its kind
 /// is the previous one's, its summary the whole returns that follow until
 /// they have covered the previous depth's section points
-/// ([`Settle::continued_summary`]; without the Lyapunov test's second
+/// ([`crate::settle::Settle::continued_summary`]; without the Lyapunov test's second
 /// trajectory: `lyapunov_per_s` is left out), and its own section points
 /// are kept for the next depth. Otherwise, or after any other previous attractor, as
 /// [`simulate`].
@@ -191,23 +191,15 @@ pub fn simulate_continued(case: &Case, previous: &Summary) -> Result<Summary, Si
         } => {
             let st = case.window.settle;
             let mut obs = run.observer(t);
-            // A section observer that never stops (it only collects this
-            // depth's points on the attractor), watched until its points
-            // cover the previous depth's.
-            let section = SectionObserver::new(
-                &sys,
-                &Settle {
-                    tolerance: 0.0,
-                    ..st
-                },
-                t,
-            );
-            // Full: coverage never reached before the test's length.
+            // This depth's points on the attractor, collected until they
+            // cover the previous depth's (Full: never before the test's
+            // length).
             let min_until_s = match st.continued_summary {
                 ContinuedSummary::Covered => t + st.min_summary_s,
                 ContinuedSummary::Full => f64::INFINITY,
             };
-            let mut cover = CoverageObserver::new(section, previous.section.clone(), min_until_s);
+            let mut cover =
+                CoverageObserver::new(&sys, &st, t, previous.section.clone(), min_until_s);
             let (t_end, y_end) = run.integrate(
                 t,
                 y,
@@ -215,7 +207,6 @@ pub fn simulate_continued(case: &Case, previous: &Summary) -> Result<Summary, Si
                 &mut (&mut obs, &mut cover),
                 &mut stats,
             )?;
-            let section = cover.section;
             let settling = Settling {
                 kind: prev_kind,
                 settle_time_s: Some(at_s),
@@ -227,9 +218,14 @@ pub fn simulate_continued(case: &Case, previous: &Summary) -> Result<Summary, Si
                 kicked_at_s: None,
                 undecided_decay_s: None,
             };
-            let mut s = finish(&sys, p, &obs, stats, y_end, t_end, settling, rotation);
-            s.section = section.attractor_points(None);
-            Ok(s)
+            Ok(finish_settled(
+                &sys,
+                p,
+                (obs, settling, y_end, t_end),
+                cover.into_points(),
+                stats,
+                rotation,
+            ))
         }
     }
 }
@@ -546,7 +542,7 @@ impl<'a> Run<'a> {
         Ok((obs, settling, y, t))
     }
 
-    /// A finite-size Lyapunov exponent over [`Settle::chaos_test_s`] from
+    /// A finite-size Lyapunov exponent over [`crate::settle::Settle::chaos_test_s`] from
     /// `(t0, y0)`, with the summary of the reference run: a neighbour
     /// `1e-3` away in the norm scaled by the static penetration, the
     /// in-contact axial frequency, the static wind-up and the table speed
@@ -588,9 +584,8 @@ impl<'a> Run<'a> {
 /// A recorder when one was asked for (an absent observer sees nothing).
 type MaybeRecord<'a> = Option<&'a mut Recorder>;
 
-/// [`finish`] for a settled pass that ended on its own: the summary with
-/// the section points on the attractor (kept for a continued depth or a
-/// census).
+/// [`finish`] for a settled pass: the summary with the section points on
+/// the attractor (kept for a continued depth or a census).
 fn finish_settled(
     sys: &DrillString,
     p: &Params,

@@ -18,7 +18,7 @@
 //! few cycles; one traced slowly, or a chaotic cloud, takes longer, up to
 //! [`super::Settle::chaos_test_s`] as before.
 
-use super::{EARLY_STOP_DISTANCE, SectionObserver};
+use super::{EARLY_STOP_DISTANCE, SectionObserver, Settle};
 use crate::integrate::{Step, StepObserver};
 use crate::system::DrillString;
 
@@ -27,8 +27,9 @@ use crate::system::DrillString;
 /// where `min_until_s` is infinite).
 #[derive(Debug, Clone)]
 pub struct CoverageObserver {
-    /// A collecting section observer (tolerance zero: it never stops).
-    pub section: SectionObserver,
+    /// A collecting section observer (tolerance zero: it reaches no
+    /// verdict and never stops).
+    section: SectionObserver,
     /// The known attractor's points no return has come within
     /// [`EARLY_STOP_DISTANCE`] of yet.
     uncovered: Vec<[f64; 3]>,
@@ -41,16 +42,32 @@ pub struct CoverageObserver {
 
 impl CoverageObserver {
     /// Covers the known attractor's scaled section points `known` with the
-    /// returns of `section` (a collecting observer), stopping no earlier
-    /// than `min_until_s`.
-    pub fn new(section: SectionObserver, known: Vec<[f64; 3]>, min_until_s: f64) -> Self {
+    /// returns of `sys` from `t0_s` (on `settle`'s section), stopping no
+    /// earlier than `min_until_s`.
+    pub fn new(
+        sys: &DrillString,
+        settle: &Settle,
+        t0_s: f64,
+        known: Vec<[f64; 3]>,
+        min_until_s: f64,
+    ) -> Self {
+        let collecting = Settle {
+            tolerance: 0.0,
+            ..*settle
+        };
         Self {
-            section,
+            section: SectionObserver::new(sys, &collecting, t0_s),
             uncovered: known,
             seen: 0,
             min_until_s,
             done: false,
         }
+    }
+
+    /// The section points collected, all on the attractor (for the next
+    /// depth's known attractor).
+    pub fn into_points(self) -> Vec<[f64; 3]> {
+        self.section.attractor_points(None)
     }
 
     fn check_new_points(&mut self) {
