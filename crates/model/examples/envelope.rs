@@ -5,7 +5,7 @@
 
 use drillsweep_model::Params;
 use drillsweep_model::bifurcation::ContinuationSettings;
-use drillsweep_model::bifurcation::envelope::envelope;
+use drillsweep_model::envelope::envelope;
 use drillsweep_model::reference::with_operating_point;
 
 fn main() {

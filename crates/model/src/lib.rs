@@ -21,6 +21,7 @@ pub mod bitrock;
 pub mod case;
 pub mod census;
 pub mod decide;
+pub mod envelope;
 pub mod integrate;
 pub mod observe;
 pub mod params;

@@ -169,6 +169,16 @@ def test_continuation_equals_cli_continue(tmp_path):
     assert spec.points.filter(pl.col("kind") == "hopf").height == 1
 
 
+def test_flag_names_name_parameters():
+    """One vocabulary: the CLI's flag names, without dashes, name a
+    continued parameter, a second parameter and a --set key alike."""
+    r = drillsweep.continuation(param="kc_n_per_m", from_=1.0e7, to=1.2e7, depth_m=1800, rpm=120,
+                                wob_klbf=10, set={"s0_m": 0}, max_points=4, threads=1)
+    assert set(r.branches["param"].to_list()) == {"k_c_n_per_m"}
+    s = drillsweep.simulate(window="fixed", duration_s=1, transient_s=0, set={"kc_n_per_m": 2e7})
+    assert s["params"]["formation"]["k_c_n_per_m"] == 2e7
+
+
 def test_envelope_equals_cli_envelope(tmp_path):
     r = drillsweep.envelope(depth_m=1800, wob_klbf=[6, 10], kc_n_per_m=1.09e7, rpm=(20, 200),
                             check_starts=2)
@@ -214,6 +224,16 @@ REFUSALS = [
     (lambda: drillsweep.envelope(depth_m=1800), "--wob-klbf"),
     (lambda: drillsweep.envelope(depth_m=1800, wob_klbf=10, rpm=(200,)), "rpm"),
     (lambda: drillsweep.envelope(depth_m=1800, wob_klbf=10, check_starts=-1), "--check-starts"),
+    # Nothing given is dropped: what a call cannot use is refused naming it.
+    (lambda: drillsweep.envelope(depth_m=1800, wob_klbf=10, at_depth_m=1500), "--at-depth-m"),
+    (lambda: drillsweep.envelope(well=ROOT / "sweeps" / "reservoir-section.toml", kc_n_per_m=1e7),
+     "--kc-n-per-m"),
+    (lambda: drillsweep.continuation(param="depth_m", from_=1470, to=1480, rpm=120,
+                                     well=ROOT / "sweeps" / "reservoir-section.toml"), "--rpm"),
+    # Negative counts reach the flag's own check.
+    (lambda: drillsweep.grid(rpm=60, refine=-1, progress=False), "--refine"),
+    (lambda: drillsweep.grid(rpm=60, max_cases=-1, progress=False), "--max-cases"),
+    (lambda: drillsweep.simulate(max_duration_s=1e-9), "--max-duration-s 1e-9"),
 ]
 
 

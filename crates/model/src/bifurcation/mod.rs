@@ -16,13 +16,13 @@
 //! - [`families`]: where branches start: the switch from a Hopf point onto
 //!   the cycle family, a cycle from a settled attractor, both families over
 //!   a range ([`continue_families`]).
-//! - [`envelope`]: the rotary-speed axis at one depth and WOB cut into
-//!   classed intervals at the families' bifurcation points.
 //!
-//! It is pure: no IO, no threads.
+//! It is pure: no IO, no threads. It stands below `simulate` (the
+//! stability of steady rotation, [`crate::stability`], is its Newton on
+//! [`problems::Forced`]); what needs both, the safe operating envelope,
+//! is [`crate::envelope`], above them.
 
 pub mod branch;
-pub mod envelope;
 pub mod families;
 pub mod flow;
 pub mod palc;

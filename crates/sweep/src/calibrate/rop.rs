@@ -31,7 +31,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use crate::input::params_io::build_params;
-use crate::input::spec::{SweepSpec, check_name};
+use crate::input::spec::{SweepSpec, check_name, two_values};
 use crate::output::manifest::{version_info, write_json, write_text};
 use crate::output::table::{column_of, write_parquet};
 use crate::run::plan::Plan;
@@ -57,10 +57,10 @@ pub struct RopFit {
     #[serde(default)]
     pub test: Vec<PathBuf>,
     /// Bounds of c1.
-    #[serde(default = "default_c1")]
+    #[serde(default = "default_c1", deserialize_with = "two_values")]
     pub c1: [f64; 2],
     /// Bounds of c2, m/s.
-    #[serde(default = "default_c2")]
+    #[serde(default = "default_c2", deserialize_with = "two_values")]
     pub c2_m_per_s: [f64; 2],
 }
 

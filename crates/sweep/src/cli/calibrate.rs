@@ -6,6 +6,8 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::Args;
 
+use super::flags::parse_whole;
+
 /// The flags of `calibrate`.
 #[derive(Args, Debug)]
 pub(crate) struct CalibrateArgs {
@@ -16,7 +18,7 @@ pub(crate) struct CalibrateArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_whole::<usize>)]
     threads: Option<usize>,
 }
 

@@ -10,7 +10,7 @@ use clap::Args;
 use serde_json::json;
 
 use super::console::{emit, report_plots};
-use super::flags::{CaseFlags, FolderFlags};
+use super::flags::{CaseFlags, FolderFlags, parse_whole};
 use crate::continuation::spec::{ContinueSection, ContinueSpec, StartFamily};
 use crate::continuation::{Job, Outcome};
 use crate::input::axis::{AxisKind, AxisSpec};
@@ -55,7 +55,7 @@ pub(crate) struct ContinueArgs {
     #[arg(long, value_enum, default_value_t = StartFamily::SteadyRotation)]
     start: StartFamily,
     /// Most points per branch.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_whole::<usize>)]
     max_points: Option<usize>,
     /// Relative tolerance of the shooting flows (default 1e-10).
     #[arg(long, allow_negative_numbers = true)]
@@ -83,7 +83,20 @@ pub(crate) struct ContinueArgs {
 /// The spec the flags describe (what the manifest records: `drillsweep
 /// run` of it repeats the run).
 fn spec_of(a: &ContinueArgs) -> Result<ContinueSpec> {
-    let params = a.case.params(a.params.as_deref(), &a.sets)?;
+    // Along a well the well gives the operating point at every depth, and
+    // the parameter file applies over the well's own parameters, as the
+    // `--set`s do.
+    let (params_file, params) = if a.well.is_some() {
+        if let Some(flag) = a.case.given_flag() {
+            bail!(
+                "{flag} with --well: the well gives its own operating point (depth, rotary speed, WOB and k_c at each depth); change the well's spec, or use --set on a model parameter"
+            );
+        }
+        (a.params.clone(), toml::Table::new())
+    } else {
+        let params = a.case.params(a.params.as_deref(), &a.sets)?;
+        (None, toml::Table::try_from(&params).context("parameters")?)
+    };
     let param = resolve_alias(&a.param)
         .and_then(|n| AxisKind::parse(&n))
         .map_err(|e| anyhow::anyhow!("--param {}: {e:#}", a.param))?
@@ -105,8 +118,8 @@ fn spec_of(a: &ContinueArgs) -> Result<ContinueSpec> {
     };
     Ok(ContinueSpec {
         name: a.name.clone(),
-        params_file: None,
-        params: toml::Table::try_from(&params).context("parameters")?,
+        params_file,
+        params,
         cont: ContinueSection {
             param,
             from: a.from,
@@ -125,10 +138,12 @@ fn spec_of(a: &ContinueArgs) -> Result<ContinueSpec> {
 /// An axis name as given: a grid axis name or alias, else a parameter
 /// path or its unique last part (`mu_e`).
 fn resolve_alias(name: &str) -> Result<String> {
-    if AxisKind::parse(name).is_ok() {
-        return Ok(name.to_owned());
+    match AxisKind::parse(name) {
+        Ok(_) => Ok(name.to_owned()),
+        // The unique last part of a path (`mu_e`), else the axis's refusal,
+        // which lists every name.
+        Err(e) => resolve_key(name).map_err(|_| e),
     }
-    resolve_key(name)
 }
 
 /// Runs `continue`.
@@ -209,6 +224,8 @@ fn execute(
                 o.display()
             );
         }
+        // Read as the picture will read it, before the run.
+        plot::check_overlay(o, job.axis.column())?;
     }
     let o = crate::continuation::run(job, out, threads, force, resolved)?;
     eprintln!(

@@ -12,7 +12,7 @@ use super::console::report_plots;
 use super::flags::{FolderFlags, parse_starts};
 use crate::envelope::Job;
 use crate::input::axis::AxisSpec;
-use crate::input::params_io::build_params;
+use crate::input::params_io::Overrides;
 use crate::output::plot;
 
 /// The flags of `envelope`.
@@ -86,7 +86,25 @@ fn values(flag: &str, text: &str) -> Result<Vec<f64>> {
 
 /// The job the flags give, and what its manifest records of them.
 pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
-    let mut params = build_params(a.params.as_deref(), &toml::Table::new(), &a.sets)?;
+    if a.well.is_none() {
+        if let Some(z) = a.at_depth_m {
+            anyhow::bail!(
+                "--at-depth-m {z}: picks one depth of a well; give --well SPEC.toml (or --depth-m {z} for a depth without a well)"
+            );
+        }
+    } else if a.kc_n_per_m.is_some() && a.at_depth_m.is_none() {
+        anyhow::bail!(
+            "--kc-n-per-m with --well: the well gives k_c at each depth (its lithology or its spec); add --at-depth-m D for one depth with this k_c"
+        );
+    }
+    // The parameter file and the --sets: over the defaults, or over the
+    // well's own parameters along a well.
+    let over = Overrides {
+        file: a.params.clone(),
+        table: toml::Table::new(),
+        sets: a.sets.clone(),
+    };
+    let mut params = over.over(&Overrides::default())?;
     if let Some(k) = a.kc_n_per_m {
         params.formation.k_c_n_per_m = k;
     }
@@ -107,7 +125,7 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
     let well = match (&a.well, a.at_depth_m) {
         (Some(w), Some(z)) => {
             // One depth of the well: its parameters there, the WOBs given.
-            let path = crate::continuation::well::WellPath::load(w, &a.sets)?;
+            let path = crate::continuation::well::WellPath::load(w, &over)?;
             let (lo, hi) = path.range();
             if !(z.is_finite() && (lo..=hi).contains(&z)) {
                 anyhow::bail!(
@@ -130,7 +148,7 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
                     "--wob-klbf with --well: the well gives its own WOB; add --at-depth-m D for the (rpm, WOB) map at one depth"
                 );
             }
-            Some(crate::envelope::Stretch::of_well(w, &a.sets, a.every_m)?)
+            Some(crate::envelope::Stretch::of_well(w, &over, a.every_m)?)
         }
         (None, _) => None,
     };
@@ -148,7 +166,8 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
     let resolved = json!({
         "depth_m": a.depth_m, "wob_klbf": a.wob_klbf, "rpm": a.rpm, "well": a.well,
         "at_depth_m": a.at_depth_m,
-        "params": params, "set": a.sets, "check_starts": a.check_starts,
+        "params": params, "params_file": a.params, "set": a.sets,
+        "kc_n_per_m": a.kc_n_per_m, "check_starts": a.check_starts,
     });
     Ok((job, resolved))
 }
@@ -160,7 +179,7 @@ pub(crate) fn envelope_cmd(a: EnvelopeArgs) -> Result<ExitCode> {
         .well
         .as_ref()
         .map_or(job.depths_m.len() * job.wobs_klbf.len(), Vec::len);
-    let shard = super::sweep::shard_of(&a.shard)?;
+    let shard = super::flags::shard_of(&a.shard)?;
     let out = a
         .folder
         .out

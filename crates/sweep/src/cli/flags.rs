@@ -9,6 +9,7 @@ use drillsweep_model::units::{kkgf_to_n, klbf_to_n, rpm_to_rad_s};
 use drillsweep_model::{Case, CensusOptions, Method, Params, WindowMode};
 
 use crate::input::params_io::{build_params, parse_name};
+use crate::input::short;
 use crate::input::spec::{MAX_CENSUS_STARTS, StartSpec, WindowSpec};
 use crate::output::plot::Units;
 use crate::run::shard::Shard;
@@ -87,6 +88,17 @@ pub(crate) fn parse_starts(s: &str) -> Result<u32, String> {
     }
 }
 
+/// A whole-number flag (a count, a number of threads): parsed here, with
+/// negative values taken as values (`--refine -1`), so that clap's refusal
+/// names the flag and says what was expected.
+pub(crate) fn parse_whole<T: TryFrom<u64>>(s: &str) -> Result<T, String> {
+    let t = s.trim();
+    match t.parse::<u64>() {
+        Ok(n) => T::try_from(n).map_err(|_| format!("{t} is too large")),
+        Err(_) => Err("expected a whole number, 0 or more".to_owned()),
+    }
+}
+
 /// A seed: a whole number from 0 to 2^64 - 1.
 pub(crate) fn parse_seed(s: &str) -> Result<u64, String> {
     s.trim()
@@ -122,6 +134,22 @@ pub(crate) struct CaseFlags {
 }
 
 impl CaseFlags {
+    /// The first of these flags that was given (`--rpm`), if any: for the
+    /// commands where something else gives the operating point.
+    pub(crate) fn given_flag(&self) -> Option<&'static str> {
+        [
+            ("--depth-m", self.depth_m),
+            ("--rpm", self.rpm),
+            ("--omega-rad-s", self.omega_rad_s),
+            ("--wob-klbf", self.wob_klbf),
+            ("--wob-n", self.wob_n),
+            ("--wob-kkgf", self.wob_kkgf),
+            ("--kc-n-per-m", self.kc_n_per_m),
+        ]
+        .into_iter()
+        .find_map(|(flag, v)| v.map(|_| flag))
+    }
+
     /// The parameters of the case: a parameter file and `--set`s, then
     /// these flags, validated.
     pub(crate) fn params(&self, file: Option<&std::path::Path>, sets: &[String]) -> Result<Params> {
@@ -159,7 +187,7 @@ pub(crate) struct FolderFlags {
     #[arg(long)]
     pub(crate) out: Option<PathBuf>,
     /// Worker threads (default, or 0: all cores).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_whole::<usize>)]
     pub(crate) threads: Option<usize>,
     /// Replace results already in the output folder.
     #[arg(long)]
@@ -173,7 +201,7 @@ pub(crate) struct ExecFlags {
     #[arg(long)]
     pub(crate) out: Option<PathBuf>,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_whole::<usize>)]
     pub(crate) threads: Option<usize>,
     /// Run shard K of N (0-based), for example `--shard 0/4`. Also read
     /// from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX (K) with
@@ -213,11 +241,37 @@ impl SimFlags {
                 "--max-duration-s and --settle-tolerance set the settled window; the fixed one is set by --duration-s and --transient-s"
             );
         }
+        // The flags' own values are checked here, so that a refusal names
+        // the flag and the number as typed (the spec's checks name its
+        // keys).
         if let Some(m) = self.max_duration_s {
+            let min = w.settle.min_summary_s;
+            if !(m.is_finite() && m >= min && m <= drillsweep_model::case::MAX_SIMULATED_S) {
+                bail!(
+                    "--max-duration-s {}: expected a cap from the settled summary window (min_summary_s, {} s) to {} s",
+                    short(m),
+                    short(min),
+                    short(drillsweep_model::case::MAX_SIMULATED_S)
+                );
+            }
             w.settle.max_duration_s = m;
         }
         if let Some(t) = self.settle_tolerance {
+            if !(t.is_finite() && t > 0.0) {
+                bail!("--settle-tolerance {}: expected a number > 0", short(t));
+            }
             w.settle.tolerance = t;
+        }
+        for (flag, v) in [
+            ("--duration-s", self.duration_s),
+            ("--transient-s", self.transient_s),
+        ] {
+            if let Some(v) = v.filter(|v| !(v.is_finite() && *v >= 0.0)) {
+                bail!(
+                    "{flag} {}: expected a number of seconds, 0 or more",
+                    short(v)
+                );
+            }
         }
         w.check()?;
         if let Some(n) = self.census {
@@ -235,6 +289,16 @@ pub(crate) fn apply_solver(case: &mut Case, sim: &SimFlags) {
     }
     if let Some(r) = sim.rtol {
         case.solver.rtol = r;
+    }
+}
+
+/// The shard of `--shard K/N`, or of a job array's environment
+/// (`SLURM_ARRAY_TASK_ID` or `JOB_COMPLETION_INDEX`, with
+/// `DRILLSWEEP_SHARD_COUNT`), or the whole run.
+pub(crate) fn shard_of(flag: &Option<String>) -> Result<Shard> {
+    match flag {
+        Some(s) => Shard::parse(s),
+        None => Ok(Shard::from_env()?.unwrap_or(Shard::ALL)),
     }
 }
 

@@ -32,7 +32,7 @@ pub(crate) struct SimulateArgs {
     #[arg(long, value_name = "FILE.parquet")]
     trajectory: Option<PathBuf>,
     /// Interval of the recorded time history, s.
-    #[arg(long, default_value_t = 0.005)]
+    #[arg(long, default_value_t = 0.005, allow_negative_numbers = true)]
     record_dt_s: f64,
     /// Folder for the single-case plots.
     #[arg(long, default_value = "results/simulate")]

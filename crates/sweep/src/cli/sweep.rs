@@ -9,7 +9,7 @@ use drillsweep_model::CensusOptions;
 use serde_json::json;
 
 use super::console::report_plots;
-use super::flags::{ExecFlags, SimFlags, default_out};
+use super::flags::{ExecFlags, SimFlags, default_out, parse_whole};
 use crate::continuation::spec::ContinueSpec;
 use crate::input::axis::DEFAULT_MAX_CASES;
 use crate::input::params_io::{build_params, resolve_key};
@@ -17,7 +17,6 @@ use crate::input::spec::{QuickGrid, SweepSpec};
 use crate::output::plot;
 use crate::run::exec::RunOptions;
 use crate::run::plan::Plan;
-use crate::run::shard::Shard;
 
 /// The flags of `run`.
 #[derive(Args, Debug)]
@@ -78,24 +77,17 @@ pub(crate) struct GridArgs {
     #[arg(long = "axis", value_name = "PARAM=VALUES")]
     axes: Vec<String>,
     /// Largest number of cases accepted.
-    #[arg(long, default_value_t = DEFAULT_MAX_CASES)]
+    #[arg(long, default_value_t = DEFAULT_MAX_CASES, allow_negative_numbers = true, value_parser = parse_whole::<u64>)]
     max_cases: u64,
     /// Refine the map N times: every cell of the first two axes with
     /// several values whose corners disagree (regime, set of attractors,
     /// rotation_stable) is split in four, N times over.
-    #[arg(long, value_name = "N", default_value_t = 0)]
+    #[arg(long, value_name = "N", default_value_t = 0, allow_negative_numbers = true, value_parser = parse_whole::<u32>)]
     refine: u32,
     #[command(flatten)]
     pub(crate) sim: SimFlags,
     #[command(flatten)]
     pub(crate) exec: ExecFlags,
-}
-
-pub(crate) fn shard_of(flag: &Option<String>) -> Result<Shard> {
-    match flag {
-        Some(s) => Shard::parse(s),
-        None => Ok(Shard::from_env()?.unwrap_or(Shard::ALL)),
-    }
 }
 
 /// A sweep ready to run: its parameters, plan and the resolved spec the
@@ -124,7 +116,7 @@ fn execute(spec: &SweepSpec, sets: &[String], exec: &ExecFlags) -> Result<ExitCo
         plan,
         resolved,
     } = prepare(spec, sets)?;
-    let shard = shard_of(&exec.shard)?;
+    let shard = super::flags::shard_of(&exec.shard)?;
     let out = exec
         .out
         .clone()

@@ -17,7 +17,7 @@ pub mod well;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::Result;
+use anyhow::{Result, bail};
 use drillsweep_model::bifurcation::{
     Branch, ContinuationSettings, ParamAxis, continue_families, cycle_from_run, steady_rotation,
 };
@@ -28,8 +28,9 @@ use serde_json::json;
 
 use self::spec::StartFamily;
 use crate::input::axis::AxisKind;
-use crate::output::manifest::{iso_time, version_info, write_json};
+use crate::output::manifest::{iso_time, remove_if_present, version_info, write_json};
 use crate::output::table::write_parquet;
+use crate::run::exec::{TestPause, test_pause};
 
 /// Along a well, the relative jump of WOB, rotary speed or rock stiffness
 /// from one depth to the next that starts a new stretch.
@@ -119,6 +120,44 @@ fn slice_branches(
             Ok(vec![rot, cycle])
         }
     }
+}
+
+/// An error when no slice's branches could start (a `cycle` start where
+/// the run from rest finds no cycle, say): the start, the point and each
+/// reason, instead of a folder without a branch.
+fn nothing_started(job: &Job, slices: &[Slice]) -> Result<()> {
+    if slices.is_empty() || slices.iter().any(|s| s.branches.is_ok()) {
+        return Ok(());
+    }
+    let o = &job.params.operating;
+    let point = format!(
+        "{} = {} (depth {} m, {} rpm, WOB {} klbf, k_c {} N/m)",
+        job.axis.column(),
+        crate::input::short(job.settings.from),
+        crate::input::short(o.depth_m),
+        crate::input::short(drillsweep_model::units::rad_s_to_rpm(o.omega_mr_rad_s)),
+        crate::input::short(drillsweep_model::units::n_to_klbf(o.f_b_n)),
+        crate::input::short(job.params.formation.k_c_n_per_m),
+    );
+    let second = job.second.as_ref().map(|(k, _)| k.column());
+    let why: Vec<String> = slices
+        .iter()
+        .filter_map(|s| {
+            let e = s.branches.as_ref().err()?;
+            Some(match (second, s.second_value) {
+                (Some(k), Some(v)) => format!("{k} = {}: {e}", crate::input::short(v)),
+                _ => e.clone(),
+            })
+        })
+        .collect();
+    let start = match job.start {
+        StartFamily::SteadyRotation => "steady-rotation",
+        StartFamily::Cycle => "cycle",
+    };
+    bail!(
+        "--start {start} (continue.start) at {point}: no branch could start: {}",
+        why.join("; ")
+    )
 }
 
 /// Runs the job on `threads` workers (None: all cores).
@@ -215,6 +254,8 @@ pub fn compute_all(
     let t = Instant::now();
     let slices = compute(job, threads)?;
     let wall_s = t.elapsed().as_secs_f64();
+    nothing_started(job, &slices)?;
+    test_pause(out, TestPause::Computed);
     let tabs = tables::Tables::new(job, &slices);
     let branches = tabs.branches()?;
     let points = tabs.points()?;
@@ -263,11 +304,18 @@ pub fn compute_all(
 
 impl Computed {
     /// Writes the tables and the manifest into `out`.
+    /// The old manifest is removed first and the new one written last:
+    /// a kill in between leaves a folder without one, which nothing takes
+    /// for a finished result (a rerun writes it whole).
     pub fn write(&mut self, out: &Path) -> Result<()> {
+        remove_if_present(&out.join("manifest.json"))?;
         write_parquet(&out.join("branches.parquet"), &mut self.branches)?;
+        test_pause(out, TestPause::Written("branches.parquet"));
         write_parquet(&out.join("points.parquet"), &mut self.points)?;
-        if let Some(c) = &mut self.curves {
-            write_parquet(&out.join("curves.parquet"), c)?;
+        match &mut self.curves {
+            Some(c) => write_parquet(&out.join("curves.parquet"), c)?,
+            // An earlier run's curves are not this run's.
+            None => remove_if_present(&out.join("curves.parquet"))?,
         }
         write_json(&out.join("manifest.json"), &self.manifest)
     }

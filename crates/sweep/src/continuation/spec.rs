@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 
 use super::Job;
 use crate::input::axis::{AxisKind, AxisSpec};
-use crate::input::params_io::build_params;
+use crate::input::params_io::{Overrides, build_params};
 use crate::input::spec::check_name;
 
 /// Most values of the second parameter.
@@ -82,7 +82,8 @@ pub struct ContinueSection {
     pub second: Option<AxisSpec>,
     /// Continue in depth along this depth sweep's well (its operating point
     /// at each depth, interpolated between them): `param` must be
-    /// `depth_m`. Relative to the spec.
+    /// `depth_m`. Relative to the spec. The spec's `params_file` and
+    /// `[params]` apply over the well's own parameters.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub well: Option<PathBuf>,
     /// Most points per branch (default 400).
@@ -160,7 +161,14 @@ impl ContinueSpec {
                 if self.cont.second.is_some() {
                     bail!("continue.well: no second parameter along a well");
                 }
-                Some(super::well::WellPath::load(w, sets).context("continue.well")?)
+                // The spec's own parameters apply over the well's, as its
+                // `--set`s do.
+                let over = Overrides {
+                    file: self.params_file.clone(),
+                    table: self.params.clone(),
+                    sets: sets.to_vec(),
+                };
+                Some(super::well::WellPath::load(w, &over).context("continue.well")?)
             }
             None => None,
         };

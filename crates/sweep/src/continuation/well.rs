@@ -10,7 +10,7 @@ use anyhow::{Context, Result, bail};
 use drillsweep_model::Params;
 use drillsweep_model::bifurcation::ParamAxis;
 
-use crate::input::params_io::build_params;
+use crate::input::params_io::Overrides;
 use crate::input::spec::SweepSpec;
 use crate::run::plan::Plan;
 
@@ -24,14 +24,20 @@ pub struct WellPath {
 
 impl WellPath {
     /// The depths of the depth sweep `path` that can be simulated (a
-    /// logged depth without samples is left out), with `sets` applied to
-    /// its parameters.
-    pub fn load(path: &Path, sets: &[String]) -> Result<Self> {
+    /// logged depth without samples is left out), with `over` (a
+    /// parameter file, a table, `--set`s) applied over its own parameters.
+    pub fn load(path: &Path, over: &Overrides) -> Result<Self> {
         let spec = SweepSpec::load(path)?;
         if spec.depth.is_none() {
             bail!("{}: --well needs a depth sweep spec", path.display());
         }
-        let params = build_params(spec.params_file.as_deref(), &spec.params, sets)
+        let own = Overrides {
+            file: spec.params_file.clone(),
+            table: spec.params.clone(),
+            sets: vec![],
+        };
+        let params = over
+            .over(&own)
             .with_context(|| format!("{}: parameters", path.display()))?;
         Self::from_spec(&spec, params).with_context(|| format!("{}", path.display()))
     }

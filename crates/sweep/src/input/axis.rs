@@ -44,15 +44,19 @@ pub enum AxisKind {
 }
 
 /// The named axes: accepted names (the first is the canonical one and the
-/// `cases.parquet` column) and the kind.
+/// `cases.parquet` column; the others include each command-line flag's
+/// name without its dashes, `--kc-n-per-m` as `kc_n_per_m`) and the kind.
+/// These, and the parameter paths, are the one vocabulary of parameters:
+/// grid axes, `continue --param` and `--second`, the Python keywords
+/// (docs/parameters.md).
 const NAMED: [(&[&str], AxisKind); 9] = [
     (&["omega_mr_rpm", "rpm"], AxisKind::OmegaRpm),
-    (&["omega_mr_rad_s"], AxisKind::OmegaRadS),
+    (&["omega_mr_rad_s", "omega_rad_s"], AxisKind::OmegaRadS),
     (&["f_b_n", "wob_n"], AxisKind::FbN),
     (&["f_b_kn", "wob_kn"], AxisKind::FbKn),
     (&["f_b_klbf", "wob_klbf"], AxisKind::FbKlbf),
     (&["f_b_kkgf", "wob_kkgf"], AxisKind::FbKkgf),
-    (&["k_c_n_per_m"], AxisKind::KcNPerM),
+    (&["k_c_n_per_m", "kc_n_per_m"], AxisKind::KcNPerM),
     (&["depth_m"], AxisKind::DepthM),
     (&["depth_ft"], AxisKind::DepthFt),
 ];
@@ -65,15 +69,15 @@ impl AxisKind {
         }
         let paths = parameter_paths();
         if !paths.iter().any(|q| q == name) {
-            let named: Vec<&str> = NAMED.iter().map(|(n, _)| n[0]).collect();
+            let named: Vec<String> = NAMED.iter().map(|(n, _)| n.join(" or ")).collect();
             bail!(
-                "grid axis `{name}`: expected {}, or a parameter path ({})",
+                "unknown parameter `{name}`: expected {}, or a parameter path ({})",
                 named.join(", "),
                 paths.join(", ")
             );
         }
         if !matches!(default_at(name), Some(toml::Value::Float(_))) {
-            bail!("grid axis `{name}`: not a numeric parameter");
+            bail!("parameter `{name}`: not a numeric parameter");
         }
         Ok(Self::Param(name.to_owned()))
     }
@@ -267,6 +271,33 @@ pub fn range(a: f64, b: f64, n: usize, spacing: Spacing) -> Result<Vec<f64>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// One vocabulary: every name of a named axis is a `--set` key too,
+    /// and setting 1234.5 through either changes the same field by the
+    /// same amount (a name missing from `unit_alias`, or converted
+    /// differently, fails here).
+    #[test]
+    fn every_axis_name_is_a_set_key_with_the_same_meaning() {
+        use crate::input::params_io::build_params;
+        let base = drillsweep_model::Params::default();
+        for (names, kind) in NAMED.iter() {
+            for name in names.iter() {
+                let by_axis = kind.param_axis().params_at(&base, 1234.5).unwrap();
+                let by_set =
+                    build_params(None, &toml::Table::new(), &[format!("{name}=1234.5")]).unwrap();
+                let (a, b) = (
+                    toml::Table::try_from(&by_axis).unwrap(),
+                    toml::Table::try_from(&by_set).unwrap(),
+                );
+                assert_eq!(a, b, "`{name}` as an axis and as --set");
+                assert_ne!(
+                    a,
+                    toml::Table::try_from(&base).unwrap(),
+                    "`{name}` changed nothing"
+                );
+            }
+        }
+    }
 
     #[test]
     fn ranges_come_from_indices() {

@@ -109,6 +109,9 @@ pub fn unit_alias(key: &str) -> Option<UnitAlias> {
         "f_b_kn" | "wob_kn" => ("operating.f_b_n", kn_to_n),
         "f_b_kkgf" | "wob_kkgf" => ("operating.f_b_n", kkgf_to_n),
         "f_b_n" | "wob_n" => ("operating.f_b_n", id),
+        "omega_mr_rad_s" | "omega_rad_s" => ("operating.omega_mr_rad_s", id),
+        "k_c_n_per_m" | "kc_n_per_m" => ("formation.k_c_n_per_m", id),
+        "depth_m" => ("operating.depth_m", id),
         "depth_ft" => ("operating.depth_m", ft_to_m),
         _ => return None,
     })
@@ -144,42 +147,131 @@ fn parse_value(path: &str, s: &str) -> Value {
     }
 }
 
+/// Parameters given over a base: a parameter file, a table (a spec's
+/// `[params]`) and `--set` overrides, applied in that order. Every command
+/// that takes `--params FILE` and `--set` applies them the same way: over
+/// the defaults for one case, over a well spec's own parameters along a
+/// well (`--well`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Overrides {
+    /// A parameter file (`--params FILE`, a spec's `params_file`).
+    pub file: Option<std::path::PathBuf>,
+    /// A table (a spec's `[params]`).
+    pub table: Table,
+    /// `--set KEY=VALUE` overrides.
+    pub sets: Vec<String>,
+}
+
+impl Overrides {
+    /// Only `--set` overrides.
+    pub fn sets(sets: &[String]) -> Self {
+        Self {
+            sets: sets.to_vec(),
+            ..Self::default()
+        }
+    }
+
+    /// Applies these over `t` (a full parameter table), checking after each
+    /// layer so that an error names the layer.
+    pub fn apply(&self, t: &mut Table) -> Result<()> {
+        if let Some(f) = &self.file {
+            let text = std::fs::read_to_string(f)
+                .with_context(|| format!("cannot read parameter file {}", f.display()))?;
+            let over: Table = toml::from_str(&text)
+                .map_err(|e| anyhow::anyhow!("{}: {}", f.display(), e.to_string().trim_end()))?;
+            merge(t, over);
+            from_table(t.clone()).with_context(|| format!("parameter file {}", f.display()))?;
+        }
+        if !self.table.is_empty() {
+            merge(t, self.table.clone());
+            from_table(t.clone()).context("[params]")?;
+        }
+        for s in &self.sets {
+            let (k, val) = s.split_once('=').with_context(|| {
+                format!("--set {s:?}: expected KEY=VALUE, for example mu_e=0.8")
+            })?;
+            if let Some((path, to_si)) = unit_alias(k.trim()) {
+                let v: f64 = val.trim().parse().map_err(|_| {
+                    anyhow::anyhow!("--set {s:?}: expected a number for `{}`", k.trim())
+                })?;
+                set_path(t, path, Value::Float(to_si(v)));
+                from_table(t.clone()).with_context(|| format!("--set {s:?}"))?;
+                continue;
+            }
+            let path = resolve_key(k.trim()).with_context(|| format!("--set {s:?}"))?;
+            let v = parse_value(&path, val.trim());
+            set_path(t, &path, v);
+            from_table(t.clone()).with_context(|| format!("--set {s:?}"))?;
+        }
+        Ok(())
+    }
+
+    /// The parameters of a base (its file and table, as [`build_params`]
+    /// takes them) with these over it, validated; a value that fails
+    /// validation is named with the layer that gave it (the file, the
+    /// table, the `--set`).
+    pub fn over(&self, base: &Overrides) -> Result<Params> {
+        let mut t = default_table();
+        base.apply(&mut t)?;
+        self.apply(&mut t)?;
+        let p = from_table(t)?;
+        if let Err(e) = p.validate() {
+            let from = self.source_of(e.field).or_else(|| base.source_of(e.field));
+            return Err(match from {
+                Some(from) => anyhow::Error::from(e).context(from),
+                None => e.into(),
+            });
+        }
+        Ok(p)
+    }
+
+    /// Which of these layers gives the parameter at `path` last, in words.
+    fn source_of(&self, path: &str) -> Option<String> {
+        let set_path_of = |s: &str| {
+            let k = s.split_once('=')?.0.trim();
+            unit_alias(k)
+                .map(|(p, _)| p.to_owned())
+                .or_else(|| resolve_key(k).ok())
+        };
+        if let Some(s) = self
+            .sets
+            .iter()
+            .rev()
+            .find(|s| set_path_of(s).as_deref() == Some(path))
+        {
+            return Some(format!("--set {s:?}"));
+        }
+        if has_path(&self.table, path) {
+            return Some("[params]".to_owned());
+        }
+        let f = self.file.as_ref()?;
+        let t: Table = toml::from_str(&std::fs::read_to_string(f).ok()?).ok()?;
+        has_path(&t, path).then(|| format!("parameter file {}", f.display()))
+    }
+}
+
+/// Whether a table sets the dotted `path`.
+fn has_path(t: &Table, path: &str) -> bool {
+    let mut cur = t;
+    let parts: Vec<&str> = path.split('.').collect();
+    for p in &parts[..parts.len() - 1] {
+        match cur.get(*p) {
+            Some(Value::Table(next)) => cur = next,
+            _ => return false,
+        }
+    }
+    cur.contains_key(parts[parts.len() - 1])
+}
+
 /// Builds a parameter set: defaults, then the file, then the table, then
 /// the overrides. The result is validated.
 pub fn build_params(file: Option<&Path>, table: &Table, sets: &[String]) -> Result<Params> {
-    let mut t = default_table();
-    if let Some(f) = file {
-        let text = std::fs::read_to_string(f)
-            .with_context(|| format!("cannot read parameter file {}", f.display()))?;
-        let over: Table = toml::from_str(&text)
-            .map_err(|e| anyhow::anyhow!("{}: {}", f.display(), e.to_string().trim_end()))?;
-        merge(&mut t, over);
-        from_table(t.clone()).with_context(|| format!("parameter file {}", f.display()))?;
+    Overrides {
+        file: file.map(Path::to_path_buf),
+        table: table.clone(),
+        sets: sets.to_vec(),
     }
-    if !table.is_empty() {
-        merge(&mut t, table.clone());
-        from_table(t.clone()).context("[params]")?;
-    }
-    for s in sets {
-        let (k, val) = s
-            .split_once('=')
-            .with_context(|| format!("--set {s:?}: expected KEY=VALUE, for example mu_e=0.8"))?;
-        if let Some((path, to_si)) = unit_alias(k.trim()) {
-            let v: f64 = val.trim().parse().map_err(|_| {
-                anyhow::anyhow!("--set {s:?}: expected a number for `{}`", k.trim())
-            })?;
-            set_path(&mut t, path, Value::Float(to_si(v)));
-            from_table(t.clone()).with_context(|| format!("--set {s:?}"))?;
-            continue;
-        }
-        let path = resolve_key(k.trim()).with_context(|| format!("--set {s:?}"))?;
-        let v = parse_value(&path, val.trim());
-        set_path(&mut t, &path, v);
-        from_table(t.clone()).with_context(|| format!("--set {s:?}"))?;
-    }
-    let p = from_table(t)?;
-    p.validate()?;
-    Ok(p)
+    .over(&Overrides::default())
 }
 
 /// The name of an enum value as specs and tables write it (its serde

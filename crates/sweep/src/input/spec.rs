@@ -58,11 +58,25 @@ pub struct SweepSpec {
 #[serde(deny_unknown_fields)]
 pub struct EnvelopeSpec {
     /// The rotary-speed range searched, rpm.
-    #[serde(default = "default_envelope_rpm")]
+    #[serde(default = "default_envelope_rpm", deserialize_with = "two_values")]
     pub rpm: [f64; 2],
     /// Random starts of each interval's census check (0: none).
     #[serde(default = "default_envelope_checks")]
     pub check_starts: u32,
+}
+
+/// A two-value range `[from, to]` of a spec, refused with any other
+/// number of values (a fixed-size array alone would take the first two of
+/// three).
+pub fn two_values<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    match v[..] {
+        [a, b] => Ok([a, b]),
+        _ => Err(serde::de::Error::custom(format!(
+            "expected two values [from, to], got {}",
+            v.len()
+        ))),
+    }
 }
 
 fn default_envelope_rpm() -> [f64; 2] {

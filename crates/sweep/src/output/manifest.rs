@@ -38,7 +38,34 @@ pub fn fresh_folder(out: &Path, force: bool) -> Result<()> {
             out.display()
         );
     }
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    remove_temporaries(out)
+}
+
+/// Removes what a killed atomic write leaves in a result folder: files
+/// named `NAME.tmpPID` ([`crate::output::table::tmp_path`]).
+pub fn remove_temporaries(out: &Path) -> Result<()> {
+    let entries =
+        std::fs::read_dir(out).with_context(|| format!("cannot read {}", out.display()))?;
+    for e in entries.flatten() {
+        if crate::output::table::is_tmp_name(&e.file_name().to_string_lossy()) && e.path().is_file()
+        {
+            remove_if_present(&e.path())?;
+        }
+    }
+    Ok(())
+}
+
+/// Removes a file of a result folder that is about to be written again (a
+/// manifest, so that a kill in the new write leaves nothing that looks
+/// complete); a file that is not there is fine.
+pub fn remove_if_present(path: &Path) -> Result<()> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            Err(e).with_context(|| format!("cannot remove {}", path.display()))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Writes a text file atomically (temporary name, then rename).

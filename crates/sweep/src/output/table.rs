@@ -426,6 +426,13 @@ pub fn tmp_path(path: &Path) -> PathBuf {
     PathBuf::from(s)
 }
 
+/// Whether a file name is one [`tmp_path`] makes (`NAME.tmpPID`): what a
+/// write killed before its rename leaves.
+pub fn is_tmp_name(name: &str) -> bool {
+    name.rsplit_once(".tmp")
+        .is_some_and(|(_, pid)| !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()))
+}
+
 fn writer<W: Write>(w: W) -> ParquetWriter<W> {
     ParquetWriter::new(w)
         .with_compression(ParquetCompression::Zstd(None))
@@ -462,17 +469,24 @@ fn write_parquet_as(path: &Path, df: &mut DataFrame, kind: FileKind) -> Result<(
     atomically(&tmp, path, || {
         let f = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
         // Buffered: the encoder writes in many small pieces.
-        let mut bw = BufWriter::new(
-            f.try_clone()
+        let mut bw = BufWriter::new(Remember {
+            inner: f
+                .try_clone()
                 .with_context(|| format!("cannot write {}", tmp.display()))?,
-        );
+            first: None,
+        });
         let w = match kind {
             FileKind::Output => writer(&mut bw),
             FileKind::Chunk => writer(&mut bw).with_compression(ParquetCompression::Uncompressed),
         };
-        w.finish(df)
-            .map_err(encoder_error)
-            .with_context(|| format!("cannot write {}", tmp.display()))?;
+        if let Err(e) = w.finish(df) {
+            // The system's own reason (a full disk) where a write failed.
+            let err = match bw.get_mut().first.take() {
+                Some(io) => anyhow::Error::from(io),
+                None => encoder_error(e),
+            };
+            return Err(err.context(format!("cannot write {}", tmp.display())));
+        }
         bw.flush()
             .with_context(|| format!("cannot write {}", tmp.display()))?;
         if kind == FileKind::Output {
@@ -481,6 +495,27 @@ fn write_parquet_as(path: &Path, df: &mut DataFrame, kind: FileKind) -> Result<(
         }
         Ok(())
     })
+}
+
+/// A writer that keeps the first error of its writes: the Parquet encoder
+/// reports a failed write as a thrift transport error, without the
+/// system's reason ("No space left on device").
+struct Remember<W> {
+    inner: W,
+    first: Option<std::io::Error>,
+}
+
+impl<W: Write> Write for Remember<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.inner.write(buf).inspect_err(|e| {
+            self.first
+                .get_or_insert_with(|| std::io::Error::new(e.kind(), e.to_string()));
+        })
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
 }
 
 /// Runs `write` (which writes `tmp`) and renames `tmp` to `path`; on any

@@ -358,10 +358,7 @@ fn remove_leftovers(out: &Path) -> Result<()> {
     };
     for e in entries.flatten() {
         let name = e.file_name().to_string_lossy().into_owned();
-        let is_tmp = name
-            .rsplit_once(".tmp")
-            .is_some_and(|(_, pid)| !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()));
-        if is_tmp || name.starts_with(".chunks.done") {
+        if crate::output::table::is_tmp_name(&name) || name.starts_with(".chunks.done") {
             let p = e.path();
             let r = if p.is_dir() {
                 std::fs::remove_dir_all(&p)
@@ -382,23 +379,31 @@ pub enum TestPause {
     /// After the final tables and the complete manifest, before the chunks
     /// are removed.
     BeforeCleanup,
+    /// In a one-piece run's final write (a continuation, an envelope), when
+    /// this file of it has been written.
+    Written(&'static str),
+    /// When a continuation has computed its branches, before it writes.
+    Computed,
 }
 
-/// For the kill tests only: with `DRILLSWEEP_TEST_PAUSE=batches:N` (or
-/// `cleanup`) the run writes `DIR/.chunks/paused` at that moment and waits
-/// there to be killed, so that a test kills it at a point the program
-/// creates, not at a time it guesses.
-pub fn test_pause(chunks: &Path, at: TestPause) {
+/// For the kill tests only: with `DRILLSWEEP_TEST_PAUSE=batches:N`,
+/// `cleanup`, `computed` or `written:FILE` the run writes `dir/paused` at that moment
+/// (`dir` the sweep's `.chunks`, an envelope's `.pairs`, a continuation's
+/// folder) and waits there to be killed, so that a test kills it at a
+/// point the program creates, not at a time it guesses.
+pub fn test_pause(dir: &Path, at: TestPause) {
     let Ok(want) = std::env::var("DRILLSWEEP_TEST_PAUSE") else {
         return;
     };
     let hit = match (&at, want.split_once(':')) {
         (TestPause::AfterBatches(n), Some(("batches", k))) => k.parse() == Ok(*n),
         (TestPause::BeforeCleanup, None) => want == "cleanup",
+        (TestPause::Computed, None) => want == "computed",
+        (TestPause::Written(file), Some(("written", f))) => f == *file,
         _ => false,
     };
     if hit {
-        std::fs::write(chunks.join("paused"), b"").ok();
+        std::fs::write(dir.join("paused"), b"").ok();
         loop {
             std::thread::sleep(std::time::Duration::from_secs(1));
         }

@@ -169,6 +169,17 @@ fn load(dir: &Path, overlay: Option<&Path>, units: Units) -> Result<Data> {
     })
 }
 
+/// Reads an overlay folder as the picture of a continuation in `param`
+/// (its column name) would, so that one it cannot be drawn on is refused
+/// before the continuation runs.
+pub fn check_overlay(dir: &Path, param: &str) -> Result<()> {
+    if param == "depth_m" {
+        load_depth_overlay(dir).map(|_| ())
+    } else {
+        load_overlay(dir, param).map(|_| ())
+    }
+}
+
 /// The steady-state x maxima (mm) of a depth sweep folder, each a point.
 fn load_depth_overlay(dir: &Path) -> Result<Vec<Att>> {
     let c = read_parquet(&dir.join("cases.parquet"))

@@ -5,6 +5,8 @@
 
 mod bifurcation;
 mod branches;
+
+pub use self::branches::check_overlay;
 mod envelope;
 mod regime_map;
 mod single;
@@ -204,6 +206,23 @@ pub fn plot_dir_with(dir: &Path, units: Units, curves: Option<&Path>) -> Result<
     )
     .with_context(|| format!("{}: not valid JSON", mpath.display()))?;
     let spec = &manifest["spec"]["spec"];
+    let is_grid = manifest["kind"] != "continuation"
+        && manifest["kind"] != "envelope"
+        && !spec["depth"].is_object()
+        && spec["grid"].is_object();
+    if let (Some(c), false) = (curves, is_grid) {
+        let what = match manifest["kind"].as_str() {
+            Some("continuation") => "a continuation",
+            Some("envelope") => "an envelope",
+            _ if spec["depth"].is_object() => "a depth sweep",
+            _ => "not a grid",
+        };
+        return Err(anyhow!(
+            "--curves {}: curves are drawn over a grid's regime maps, and {} is {what}: give a grid's result folder",
+            c.display(),
+            dir.display()
+        ));
+    }
     if manifest["kind"] == "continuation" {
         branches::draw(dir, None, units)
     } else if manifest["kind"] == "envelope" {

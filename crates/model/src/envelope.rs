@@ -24,7 +24,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{
+use crate::bifurcation::{
     Branch, ContinuationError, ContinuationSettings, Family, ParamAxis, SpecialKind,
     cycle_from_run, cycles_from_hopf, steady_rotation,
 };
@@ -137,8 +137,8 @@ pub struct Envelope {
 fn along<T>(
     b: &Branch,
     rpm: f64,
-    keep: impl Fn(&super::BranchPoint) -> bool,
-    f: impl Fn(&super::BranchPoint, &super::BranchPoint, f64) -> T,
+    keep: impl Fn(&crate::bifurcation::BranchPoint) -> bool,
+    f: impl Fn(&crate::bifurcation::BranchPoint, &crate::bifurcation::BranchPoint, f64) -> T,
 ) -> Option<T> {
     b.points.windows(2).find_map(|w| {
         let (a, c) = (&w[0], &w[1]);

@@ -1,0 +1,110 @@
+//! What an envelope run is: its [`Job`] (a grid of depths and WOBs, or a
+//! well's stretches), checked before anything runs, with messages that
+//! name the flag or the `[envelope]` key.
+
+use anyhow::{Context, Result, bail};
+use drillsweep_model::Params;
+use drillsweep_model::units::{klbf_to_n, rpm_to_rad_s};
+
+use super::well::{MAX_PAIRS, Stretch};
+
+/// A resolved envelope job.
+#[derive(Debug, Clone)]
+pub struct Job {
+    /// Name (output folder under `results/`).
+    pub name: String,
+    /// Base parameters (rock, string, laws).
+    pub params: Params,
+    /// Depths, m.
+    pub depths_m: Vec<f64>,
+    /// Weights on bit, klbf.
+    pub wobs_klbf: Vec<f64>,
+    /// The rotary-speed range searched, rpm.
+    pub rpm_from: f64,
+    /// Its top, rpm.
+    pub rpm_to: f64,
+    /// Random starts of each check point's census (0: no checks).
+    pub check_starts: u32,
+    /// Along a well instead of `depths_m` x `wobs_klbf`: one pair per
+    /// stretch of its operating point (see [`Stretch`]).
+    pub well: Option<Vec<Stretch>>,
+}
+
+impl Job {
+    /// Checks the job; messages name the flag.
+    pub fn check(&self) -> Result<()> {
+        crate::input::spec::check_name(&self.name)?;
+        if !(self.rpm_from.is_finite()
+            && self.rpm_to.is_finite()
+            && self.rpm_from > 0.0
+            && self.rpm_to > self.rpm_from)
+        {
+            bail!(
+                "--rpm {}:{}: expected A:B with 0 < A < B",
+                self.rpm_from,
+                self.rpm_to
+            );
+        }
+        if self.check_starts > crate::input::spec::MAX_CENSUS_STARTS {
+            bail!(
+                "--check-starts {}: expected 0 to {}",
+                self.check_starts,
+                crate::input::spec::MAX_CENSUS_STARTS
+            );
+        }
+        if let Some(w) = &self.well {
+            if w.is_empty() {
+                bail!("--well: no stretch of the well to take an envelope of");
+            }
+            return Ok(());
+        }
+        if self.depths_m.is_empty() {
+            bail!("--depth-m: no depths");
+        }
+        if self.wobs_klbf.is_empty() {
+            bail!("--wob-klbf: no weights on bit");
+        }
+        let n = self.depths_m.len() * self.wobs_klbf.len();
+        if n > MAX_PAIRS {
+            bail!("{n} (depth, WOB) pairs, more than the {MAX_PAIRS} accepted");
+        }
+        for &d in &self.depths_m {
+            for &w in &self.wobs_klbf {
+                self.pair_params(d, w)
+                    .with_context(|| format!("depth {d} m, WOB {w} klbf"))?;
+            }
+        }
+        Ok(())
+    }
+
+    pub(super) fn pair_params(&self, depth_m: f64, wob_klbf: f64) -> Result<Params> {
+        let mut p = self.params.clone();
+        p.operating.depth_m = depth_m;
+        p.operating.f_b_n = klbf_to_n(wob_klbf);
+        p.operating.omega_mr_rad_s = rpm_to_rad_s(self.rpm_from);
+        p.validate()?;
+        Ok(p)
+    }
+}
+
+/// The job of a depth sweep's `[envelope]`: the envelope along its well.
+pub fn job_beside(
+    spec: &crate::input::spec::SweepSpec,
+    e: &crate::input::spec::EnvelopeSpec,
+    params: &Params,
+) -> Result<Job> {
+    let well = crate::continuation::well::WellPath::from_spec(spec, params.clone())
+        .context("[envelope]")?;
+    let job = Job {
+        name: spec.name.clone(),
+        params: params.clone(),
+        depths_m: vec![],
+        wobs_klbf: vec![],
+        rpm_from: e.rpm[0],
+        rpm_to: e.rpm[1],
+        check_starts: e.check_starts,
+        well: Some(Stretch::of_path(&well)?),
+    };
+    job.check().context("[envelope]")?;
+    Ok(job)
+}

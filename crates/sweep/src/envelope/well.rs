@@ -1,0 +1,89 @@
+//! An envelope along a well: the well cut into [`Stretch`]es of one
+//! operating point each (or sampled every so many metres), each with the
+//! parameters at its middle.
+
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use drillsweep_model::Params;
+
+use crate::continuation::well::WellPath;
+use crate::input::params_io::Overrides;
+
+/// Most (depth, WOB) pairs of one run (along a well: its stretches or
+/// samples).
+pub const MAX_PAIRS: usize = 10_000;
+
+/// A stretch of a well with one operating point: its envelope is computed
+/// at its middle depth and its WOB, and the rig's logged speed is placed in
+/// it.
+#[derive(Debug, Clone)]
+pub struct Stretch {
+    /// Top and bottom of the stretch, m.
+    pub from_m: f64,
+    /// See `from_m`.
+    pub to_m: f64,
+    /// The parameters at the middle depth (the well's operating point).
+    pub params: Params,
+}
+
+impl Stretch {
+    /// The stretches of a depth sweep's well over its whole range (or
+    /// samples every `every_m`).
+    pub fn of_well(path: &Path, over: &Overrides, every_m: Option<f64>) -> Result<Vec<Self>> {
+        let w = WellPath::load(path, over)?;
+        match every_m {
+            Some(step) => Self::every(&w, step),
+            None => Self::of_path(&w),
+        }
+        .with_context(|| format!("{}", path.display()))
+    }
+
+    /// Samples of a well every `step_m` (each standing for `step_m` of
+    /// it, its operating point the well's at the sample's depth): for logs,
+    /// whose operating point jumps from one metre to the next.
+    pub fn every(w: &WellPath, step_m: f64) -> Result<Vec<Self>> {
+        if !(step_m.is_finite() && step_m > 0.0) {
+            bail!("--every-m {step_m}: expected a distance > 0");
+        }
+        let (a, b) = w.range();
+        let n = ((b - a) / step_m).floor() as usize + 1;
+        if n > MAX_PAIRS {
+            bail!("--every-m {step_m}: {n} samples, more than the {MAX_PAIRS} accepted");
+        }
+        (0..n)
+            .map(|k| {
+                let d = a + k as f64 * step_m;
+                let params = w.at(d).map_err(|e| anyhow::anyhow!("{e}"))?;
+                Ok(Self {
+                    from_m: (d - 0.5 * step_m).max(a),
+                    to_m: (d + 0.5 * step_m).min(b),
+                    params,
+                })
+            })
+            .collect()
+    }
+
+    /// The stretches of a well's path.
+    pub fn of_path(w: &WellPath) -> Result<Vec<Self>> {
+        let (a, b) = w.range();
+        w.stretches(a, b, crate::continuation::WELL_JUMP)
+            .into_iter()
+            .map(|(from, to)| {
+                let params = w
+                    .at(0.5 * (from + to))
+                    .map_err(|e| anyhow::anyhow!("{e}"))?;
+                Ok(Self {
+                    from_m: from,
+                    to_m: to,
+                    params,
+                })
+            })
+            .collect()
+    }
+
+    /// The rig's rotary speed here, rpm.
+    pub fn rig_rpm(&self) -> f64 {
+        drillsweep_model::units::rad_s_to_rpm(self.params.operating.omega_mr_rad_s)
+    }
+}

@@ -1,0 +1,284 @@
+//! `drillsweep continue`: branches, special points, two-parameter curves,
+//! continuation in depth along a well.
+
+use crate::common::*;
+
+#[test]
+fn continue_finds_the_hopf_point_and_the_fold_and_a_spec_run_gives_the_same_tables() {
+    let d = tmp("continue");
+    let o = ok(
+        &[
+            "continue",
+            "--depth-m",
+            "1800",
+            "--wob-klbf",
+            "10",
+            "--kc-n-per-m",
+            "1.09e7",
+            "--set",
+            "s0_m=0",
+            "--param",
+            "rpm",
+            "--from",
+            "20",
+            "--to",
+            "200",
+            "--out",
+            "c",
+            "--json",
+        ],
+        &d,
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let sp = v["special_points"].as_array().unwrap();
+    let find = |kind: &str| {
+        sp.iter()
+            .find(|s| s["kind"] == kind)
+            .unwrap_or_else(|| panic!("no {kind} in {sp:?}"))["param_value"]
+            .as_f64()
+            .unwrap()
+    };
+    // The project's analytic boundary (crates/model/tests/stability.rs).
+    assert!((find("hopf") - 33.127).abs() < 1e-3, "{}", find("hopf"));
+    assert!((130.0..140.0).contains(&find("fold")), "{}", find("fold"));
+    for f in [
+        "branches.parquet",
+        "points.parquet",
+        "manifest.json",
+        "continuation.png",
+        "continuation.svg",
+    ] {
+        assert!(d.join("c").join(f).exists(), "{f}");
+    }
+    let b = read(&d.join("c/branches.parquet"));
+    let fam = strs(&b, "family");
+    assert!(fam.contains(&"steady_rotation") && fam.contains(&"cycle"));
+    for c in [
+        "branch_id",
+        "point_index",
+        "param_value",
+        "period_s",
+        "x_max_m",
+        "bit_speed_min_rad_s",
+        "bit_speed_max_rad_s",
+        "stick_fraction",
+        "bounce_fraction",
+        "stable",
+        "max_multiplier",
+        "unstable_multipliers",
+        "trivial_multiplier_error",
+        "flagged",
+        "branch_end",
+    ] {
+        assert!(b.column(c).is_ok(), "branches.parquet lacks {c}");
+    }
+    let p = read(&d.join("c/points.parquet"));
+    assert!(strs(&p, "kind").contains(&"hopf"));
+    // The same job as a spec through `run`: the same tables.
+    write_spec(&d, "c.toml", CONTINUE_SPEC);
+    sweep(&d, "c.toml", "s", &[]);
+    for t in ["branches.parquet", "points.parquet"] {
+        assert!(
+            read(&d.join("c").join(t)).equals_missing(&read(&d.join("s").join(t))),
+            "{t}"
+        );
+    }
+    // An occupied folder is refused, --force replaces it.
+    refused(
+        &d,
+        &["run", "c.toml", "--out", "s", "--no-plot", "--quiet"],
+        &["already holds results"],
+    );
+    ok(&["plot", "s"], &d);
+    assert!(d.join("s/continuation.png").exists());
+    // From the stick-slip attractor a run from rest settles on at 100 rpm
+    // (--start cycle), the same fold of cycles.
+    let o = ok(
+        &[
+            "continue",
+            "--depth-m",
+            "1800",
+            "--wob-klbf",
+            "10",
+            "--kc-n-per-m",
+            "1.09e7",
+            "--set",
+            "s0_m=0",
+            "--param",
+            "rpm",
+            "--from",
+            "100",
+            "--to",
+            "200",
+            "--start",
+            "cycle",
+            "--out",
+            "cyc",
+            "--json",
+            "--no-plot",
+        ],
+        &d,
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let fold = v["special_points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["kind"] == "fold" && s["family"] == "cycle")
+        .expect("a fold from the cycle's own start")["param_value"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        (fold - find("fold")).abs() < 1e-3,
+        "{fold} against {}",
+        find("fold")
+    );
+}
+
+#[test]
+fn two_parameter_curves_are_the_same_on_one_and_two_threads() {
+    let d = tmp("curves");
+    let base = [
+        "continue",
+        "--depth-m",
+        "1800",
+        "--kc-n-per-m",
+        "1.09e7",
+        "--set",
+        "s0_m=0",
+        "--param",
+        "rpm",
+        "--from",
+        "20",
+        "--to",
+        "120",
+        "--second",
+        "wob_klbf=4,6",
+        "--no-plot",
+    ];
+    for (t, out) in [("1", "one"), ("2", "two")] {
+        let mut a = base.to_vec();
+        a.extend_from_slice(&["--threads", t, "--out", out]);
+        ok(&a, &d);
+    }
+    let one = read(&d.join("one/curves.parquet"));
+    assert!(one.equals_missing(&read(&d.join("two/curves.parquet"))));
+    // A Hopf point and a fold of cycles at each WOB, the fold at higher
+    // speed with more weight.
+    let curve = strs(&one, "curve");
+    let x = f64s(&one, "param_value");
+    let folds: Vec<f64> = (0..curve.len())
+        .filter(|&i| curve[i] == "cycle:fold")
+        .map(|i| x[i])
+        .collect();
+    assert_eq!(folds.len(), 2, "{curve:?}");
+    assert!(folds[0] < folds[1], "{folds:?}");
+    assert_eq!(
+        curve
+            .iter()
+            .filter(|c| **c == "steady_rotation:hopf")
+            .count(),
+        2
+    );
+}
+
+#[test]
+fn continuation_along_the_sample_well_follows_each_stretch_of_its_operating_point() {
+    let d = tmp("continue-well");
+    let well = sample_well();
+    let well = well.to_str().unwrap();
+    ok(
+        &[
+            "continue",
+            "--well",
+            well,
+            "--param",
+            "depth_m",
+            "--from",
+            "1470",
+            "--to",
+            "1810",
+            "--out",
+            "w",
+            "--no-plot",
+        ],
+        &d,
+    );
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("w/manifest.json")).unwrap()).unwrap();
+    let branches = m["branches"].as_array().unwrap();
+    // One branch per interval of the sample well (its operating point
+    // jumps at each boundary), each followed to its end.
+    assert_eq!(branches.len(), 6, "{branches:?}");
+    assert!(
+        branches.iter().all(|b| b["ended_normally"] == true),
+        "{branches:?}"
+    );
+    let b = read(&d.join("w/branches.parquet"));
+    let z = f64s(&b, "param_value");
+    assert!(z.iter().all(|&z| (1469.0..=1811.0).contains(&z)));
+    assert_eq!(f64s(&b, "depth_m"), z);
+    // The bit leaves the rock on steady rotation near the bottom of the
+    // second basalt interval (the rig reports bit-bounce at 1600 m).
+    let p = read(&d.join("w/points.parquet"));
+    let graze: Vec<f64> = strs(&p, "kind")
+        .iter()
+        .zip(f64s(&p, "param_value"))
+        .filter(|(k, _)| **k == "grazing")
+        .map(|(_, z)| z)
+        .collect();
+    assert!(
+        graze.iter().any(|z| (1590.0..1611.0).contains(z)),
+        "{graze:?}"
+    );
+    refused(
+        &d,
+        &[
+            "continue",
+            "--well",
+            well,
+            "--param",
+            "rpm",
+            "--from",
+            "20",
+            "--to",
+            "60",
+            "--no-plot",
+        ],
+        &["continue.well", "depth_m"],
+    );
+    refused(
+        &d,
+        &[
+            "continue",
+            "--well",
+            well,
+            "--param",
+            "depth_m",
+            "--from",
+            "1470",
+            "--to",
+            "1500",
+            "--second",
+            "wob_klbf=2,4",
+            "--no-plot",
+        ],
+        &["no second parameter along a well"],
+    );
+    refused(
+        &d,
+        &[
+            "continue",
+            "--well",
+            well,
+            "--param",
+            "depth_m",
+            "--from",
+            "1000",
+            "--to",
+            "1500",
+            "--no-plot",
+        ],
+        &["continue.from = 1000", "outside the well"],
+    );
+}

@@ -1,0 +1,11 @@
+//! End-to-end tests: the real `drillsweep` binary in temporary folders, one
+//! module per kind of run.
+
+mod bifurcation;
+mod calibrate;
+mod common;
+mod envelope;
+mod hardening;
+mod inputs;
+mod logs;
+mod sweeps;
