@@ -198,7 +198,7 @@ fn settled_census_and_continuation_inputs_are_refused_naming_them() {
         (
             &sim,
             &["--max-duration-s", "1e-9"],
-            &["min_summary_s", "max_duration_s"],
+            &["min_summary_s", "--max-duration-s 1e-9"],
         ),
         (
             &sim,
