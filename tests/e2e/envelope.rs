@@ -148,6 +148,54 @@ fn envelope_along_the_sample_well_places_the_rigs_speed_in_it() {
     );
     let e = read(&d.join("w/envelope.parquet"));
     assert!(strs(&e, "class").contains(&"bit_bounce"));
+    // Smooth drilling where the rig is: no change of speed advised.
+    let rig = f64s(&o, "rig_rpm");
+    assert_eq!(f64s(&o, "smooth_rpm_down"), rig);
+    assert_eq!(f64s(&o, "smooth_rpm_up"), rig);
+    // Each row carries its operating point: the 1591 m stretch rerun as one
+    // envelope at its depth, WOB, k_c and lithology gives its intervals.
+    let (z, w, kc, lith) = (
+        f64s(&o, "depth_m")[k],
+        f64s(&o, "f_b_klbf")[k],
+        f64s(&o, "k_c_n_per_m")[k],
+        strs(&o, "lithology")[k].to_owned(),
+    );
+    let (zs, ws, ks) = (z.to_string(), w.to_string(), kc.to_string());
+    let lset = format!("formation.lithology={lith}");
+    ok(
+        &[
+            "envelope",
+            "--depth-m",
+            &zs,
+            "--wob-klbf",
+            &ws,
+            "--kc-n-per-m",
+            &ks,
+            "--set",
+            &lset,
+            "--check-starts",
+            "0",
+            "--out",
+            "one",
+            "--no-plot",
+        ],
+        &d,
+    );
+    let one = read(&d.join("one/envelope.parquet"));
+    let at: Vec<usize> = (0..e.height())
+        .filter(|&i| f64s(&e, "depth_m")[i] == z)
+        .collect();
+    assert_eq!(at.len(), one.height());
+    for c in ["rpm_from", "rpm_to", "k_c_n_per_m"] {
+        let all = f64s(&e, c);
+        let mine: Vec<f64> = at.iter().map(|&i| all[i]).collect();
+        assert_eq!(f64s(&one, c), mine, "{c}");
+    }
+    for c in ["class", "bound_from", "bound_to", "lithology"] {
+        let all = strs(&e, c);
+        let mine: Vec<&str> = at.iter().map(|&i| all[i]).collect();
+        assert_eq!(strs(&one, c), mine, "{c}");
+    }
     refused(
         &d,
         &[

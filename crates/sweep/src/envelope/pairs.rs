@@ -30,6 +30,10 @@ pub struct Row {
     pub depth_m: f64,
     /// WOB, klbf.
     pub wob_klbf: f64,
+    /// The rock contact stiffness the envelope was taken at, N/m.
+    pub k_c_n_per_m: f64,
+    /// The formation's lithology there.
+    pub lithology: String,
     /// The interval (None: the pair failed, see `error`).
     pub interval: Option<Interval>,
     /// The check point, rpm.
@@ -52,10 +56,14 @@ fn agrees(class: EnvelopeClass, regimes: &[Regime]) -> bool {
 }
 
 fn pair(job: &Job, depth_m: f64, wob_klbf: f64, given: Option<&Params>) -> Vec<Row> {
+    // The rock of the row: the stretch's (along a well) or the job's.
+    let rock = given.unwrap_or(&job.params).formation.clone();
     let fail = |e: String| {
         vec![Row {
             depth_m,
             wob_klbf,
+            k_c_n_per_m: rock.k_c_n_per_m,
+            lithology: rock.lithology.clone(),
             interval: None,
             check_rpm: None,
             check_regimes: None,
@@ -115,6 +123,8 @@ fn pair(job: &Job, depth_m: f64, wob_klbf: f64, given: Option<&Params>) -> Vec<R
             Row {
                 depth_m,
                 wob_klbf,
+                k_c_n_per_m: rock.k_c_n_per_m,
+                lithology: rock.lithology.clone(),
                 interval: Some(*iv),
                 check_rpm: (job.check_starts > 0).then_some(mid),
                 check_regimes: regimes,

@@ -23,6 +23,8 @@ pub fn frame(rows: &[Row]) -> Result<DataFrame> {
         vec![
             column_of("depth_m", rows, |r| r.depth_m),
             column_of("f_b_klbf", rows, |r| r.wob_klbf),
+            column_of("k_c_n_per_m", rows, |r| r.k_c_n_per_m),
+            column_of("lithology", rows, |r| r.lithology.as_str()),
             column_of("rpm_from", rows, |r| r.interval.map(|i| i.rpm_from)),
             column_of("rpm_to", rows, |r| r.interval.map(|i| i.rpm_to)),
             column_of("class", rows, |r| r.interval.map(|i| i.class.as_str())),
@@ -40,21 +42,96 @@ pub fn frame(rows: &[Row]) -> Result<DataFrame> {
     )?)
 }
 
-/// `operating.parquet` along a well: each stretch, the rig's logged speed
-/// and WOB, the class there, and the safe margin: inside a `smooth_only`
-/// interval the distance to its nearest bifurcation-bounded edge
-/// (positive), outside the distance to the nearest `smooth_only` interval
-/// (negative).
+/// Where the rig stands in one stretch's envelope, and what it can do
+/// about it at its logged WOB.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Standing {
+    /// The class of the interval holding the rig's speed (None: outside
+    /// the searched range, or the pair failed).
+    pub class: Option<EnvelopeClass>,
+    /// Inside a `smooth_only` interval, its nearest edge that a
+    /// bifurcation bounds; outside, the nearest point of a `smooth_only`
+    /// interval, rpm.
+    pub safe_edge_rpm: Option<f64>,
+    /// The distance to `safe_edge_rpm`, positive inside, negative outside.
+    pub safe_margin_rpm: Option<f64>,
+    /// The nearest speed at or below the rig's where only smooth drilling
+    /// remains (the rig's own inside a `smooth_only` interval), rpm, and
+    /// what bounds it there.
+    pub smooth_down: Option<(f64, Bound)>,
+    /// The same at or above the rig's speed.
+    pub smooth_up: Option<(f64, Bound)>,
+}
+
+impl Standing {
+    /// The rig at `rpm` among one pair's intervals.
+    pub fn of(rpm: f64, intervals: &[&Interval]) -> Self {
+        let holds = |i: &&&Interval| rpm >= i.rpm_from && rpm <= i.rpm_to;
+        let class = intervals.iter().find(holds).map(|i| i.class);
+        let smooth: Vec<&Interval> = intervals
+            .iter()
+            .copied()
+            .filter(|i| i.class == EnvelopeClass::SmoothOnly)
+            .collect();
+        let nearest = |a: &f64, b: &f64| (a - rpm).abs().total_cmp(&(b - rpm).abs());
+        let inside = smooth.iter().find(|i| rpm >= i.rpm_from && rpm <= i.rpm_to);
+        let (safe, margin) = match inside {
+            Some(i) => {
+                let e = [
+                    (i.bound_from != Bound::Range).then_some(i.rpm_from),
+                    (i.bound_to != Bound::Range).then_some(i.rpm_to),
+                ]
+                .into_iter()
+                .flatten()
+                .min_by(nearest);
+                (e, e.map(|e| (e - rpm).abs()))
+            }
+            None => {
+                let e = smooth
+                    .iter()
+                    .map(|i| rpm.clamp(i.rpm_from, i.rpm_to))
+                    .min_by(nearest);
+                (e, e.map(|e| -(e - rpm).abs()))
+            }
+        };
+        let (down, up) = match inside {
+            // No change of speed needed: the rig's own speed, bounded by
+            // the interval's own ends.
+            Some(i) => (Some((rpm, i.bound_from)), Some((rpm, i.bound_to))),
+            None => (
+                smooth
+                    .iter()
+                    .filter(|i| i.rpm_to < rpm)
+                    .max_by(|a, b| a.rpm_to.total_cmp(&b.rpm_to))
+                    .map(|i| (i.rpm_to, i.bound_to)),
+                smooth
+                    .iter()
+                    .filter(|i| i.rpm_from > rpm)
+                    .min_by(|a, b| a.rpm_from.total_cmp(&b.rpm_from))
+                    .map(|i| (i.rpm_from, i.bound_from)),
+            ),
+        };
+        Self {
+            class,
+            safe_edge_rpm: safe,
+            safe_margin_rpm: margin,
+            smooth_down: down,
+            smooth_up: up,
+        }
+    }
+}
+
+/// `operating.parquet` along a well: each stretch with the operating point
+/// its envelope was taken at (so that a row reruns as one `envelope` or
+/// `simulate` case), the rig's logged speed and WOB, the class there, the
+/// safe margin ([`Standing`]) and the advice: the nearest speeds down and
+/// up at the logged WOB where only smooth drilling remains, and the edge
+/// that bounds each.
 pub fn operating_frame(stretches: &[Stretch], rows: &[Row]) -> Result<DataFrame> {
-    struct Op {
-        from: f64,
-        to: f64,
-        depth: f64,
-        wob: f64,
+    struct Op<'a> {
+        s: &'a Stretch,
         rpm: f64,
-        class: Option<&'static str>,
-        safe: Option<f64>,
-        distance: Option<f64>,
+        at: Standing,
     }
     let ops: Vec<Op> = stretches
         .iter()
@@ -66,61 +143,33 @@ pub fn operating_frame(stretches: &[Stretch], rows: &[Row]) -> Result<DataFrame>
                 .filter(|r| r.depth_m == depth)
                 .filter_map(|r| r.interval.as_ref())
                 .collect();
-            let class = mine
-                .iter()
-                .find(|i| rpm >= i.rpm_from && rpm <= i.rpm_to)
-                .map(|i| i.class.as_str());
-            // Inside a smooth-only interval: the nearest of its edges that a
-            // bifurcation bounds (not the range's ends), and the margin to
-            // it; outside: the nearest point of a smooth-only interval, the
-            // distance to it negative.
-            let inside = mine.iter().find(|i| {
-                i.class == EnvelopeClass::SmoothOnly && rpm >= i.rpm_from && rpm <= i.rpm_to
-            });
-            let (safe, distance) = match inside {
-                Some(i) => {
-                    let edges = [
-                        (i.bound_from != Bound::Range).then_some(i.rpm_from),
-                        (i.bound_to != Bound::Range).then_some(i.rpm_to),
-                    ];
-                    let e = edges
-                        .into_iter()
-                        .flatten()
-                        .min_by(|a, b| (a - rpm).abs().total_cmp(&(b - rpm).abs()));
-                    (e, e.map(|e| (e - rpm).abs()))
-                }
-                None => {
-                    let e = mine
-                        .iter()
-                        .filter(|i| i.class == EnvelopeClass::SmoothOnly)
-                        .map(|i| rpm.clamp(i.rpm_from, i.rpm_to))
-                        .min_by(|a, b| (a - rpm).abs().total_cmp(&(b - rpm).abs()));
-                    (e, e.map(|e| -(e - rpm).abs()))
-                }
-            };
             Op {
-                from: s.from_m,
-                to: s.to_m,
-                depth,
-                wob: drillsweep_model::units::n_to_klbf(s.params.operating.f_b_n),
+                s,
                 rpm,
-                class,
-                safe,
-                distance,
+                at: Standing::of(rpm, &mine),
             }
         })
         .collect();
+    let bound = |b: Option<(f64, Bound)>| b.map(|(_, e)| e.as_str());
     Ok(DataFrame::new(
         ops.len(),
         vec![
-            column_of("from_m", &ops, |o| o.from),
-            column_of("to_m", &ops, |o| o.to),
-            column_of("depth_m", &ops, |o| o.depth),
-            column_of("f_b_klbf", &ops, |o| o.wob),
+            column_of("from_m", &ops, |o| o.s.from_m),
+            column_of("to_m", &ops, |o| o.s.to_m),
+            column_of("depth_m", &ops, |o| o.s.params.operating.depth_m),
+            column_of("f_b_klbf", &ops, |o| {
+                drillsweep_model::units::n_to_klbf(o.s.params.operating.f_b_n)
+            }),
             column_of("rig_rpm", &ops, |o| o.rpm),
-            column_of("class", &ops, |o| o.class),
-            column_of("safe_edge_rpm", &ops, |o| o.safe),
-            column_of("safe_margin_rpm", &ops, |o| o.distance),
+            column_of("k_c_n_per_m", &ops, |o| o.s.params.formation.k_c_n_per_m),
+            column_of("lithology", &ops, |o| o.s.params.formation.lithology.as_str()),
+            column_of("class", &ops, |o| o.at.class.map(|c| c.as_str())),
+            column_of("safe_edge_rpm", &ops, |o| o.at.safe_edge_rpm),
+            column_of("safe_margin_rpm", &ops, |o| o.at.safe_margin_rpm),
+            column_of("smooth_rpm_down", &ops, |o| o.at.smooth_down.map(|d| d.0)),
+            column_of("smooth_edge_down", &ops, |o| bound(o.at.smooth_down)),
+            column_of("smooth_rpm_up", &ops, |o| o.at.smooth_up.map(|u| u.0)),
+            column_of("smooth_edge_up", &ops, |o| bound(o.at.smooth_up)),
         ],
     )?)
 }
@@ -202,5 +251,69 @@ impl Computed {
             None => remove_if_present(&out.join("operating.parquet"))?,
         }
         write_json(&out.join(account), &self.account)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use drillsweep_model::bifurcation::SpecialKind;
+
+    fn iv(from: f64, to: f64, class: EnvelopeClass, a: Bound, b: Bound) -> Interval {
+        Interval {
+            rpm_from: from,
+            rpm_to: to,
+            class,
+            bound_from: a,
+            bound_to: b,
+        }
+    }
+
+    /// The sample well's shape at one depth: smooth only up to the Hopf
+    /// point at 40 rpm, stick-slip only to 60, bistable to the fold of
+    /// cycles at 150, smooth only above it.
+    fn envelope() -> Vec<Interval> {
+        use EnvelopeClass::*;
+        let hopf = Bound::Rotation(SpecialKind::Hopf);
+        vec![
+            iv(20.0, 40.0, SmoothOnly, Bound::Range, hopf),
+            iv(40.0, 60.0, StickSlipOnly, hopf, hopf),
+            iv(60.0, 150.0, Bistable, hopf, Bound::CycleFold),
+            iv(150.0, 200.0, SmoothOnly, Bound::CycleFold, Bound::Range),
+        ]
+    }
+
+    #[test]
+    fn a_rig_in_a_bistable_window_is_told_the_nearest_smooth_speeds_and_their_edges() {
+        let e = envelope();
+        let refs: Vec<&Interval> = e.iter().collect();
+        let s = Standing::of(120.0, &refs);
+        assert_eq!(s.class, Some(EnvelopeClass::Bistable));
+        assert_eq!(s.smooth_up, Some((150.0, Bound::CycleFold)));
+        assert_eq!(
+            s.smooth_down,
+            Some((40.0, Bound::Rotation(SpecialKind::Hopf)))
+        );
+        assert_eq!(s.safe_edge_rpm, Some(150.0));
+        assert_eq!(s.safe_margin_rpm, Some(-30.0));
+    }
+
+    #[test]
+    fn a_rig_in_a_smooth_window_needs_no_change_and_keeps_its_margin() {
+        let e = envelope();
+        let refs: Vec<&Interval> = e.iter().collect();
+        let s = Standing::of(170.0, &refs);
+        assert_eq!(s.class, Some(EnvelopeClass::SmoothOnly));
+        assert_eq!(s.smooth_up, Some((170.0, Bound::Range)));
+        assert_eq!(s.smooth_down, Some((170.0, Bound::CycleFold)));
+        // The range's end is no edge: the margin is to the fold.
+        assert_eq!(s.safe_edge_rpm, Some(150.0));
+        assert_eq!(s.safe_margin_rpm, Some(20.0));
+        // Outside the range: no class, the nearest smooth speed below.
+        let s = Standing::of(250.0, &refs);
+        assert_eq!(s.class, None);
+        assert_eq!(s.smooth_up, None);
+        assert_eq!(s.smooth_down, Some((200.0, Bound::Range)));
+        assert_eq!(s.safe_margin_rpm, Some(-50.0));
     }
 }
