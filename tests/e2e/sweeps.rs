@@ -28,6 +28,8 @@ fn depth_sweep_writes_three_files_with_documented_columns() {
         ("status", DataType::String),
         ("error", DataType::String),
         ("regime", DataType::String),
+        ("persistent_regime", DataType::String),
+        ("persistent_s", DataType::Float64),
         ("stick", DataType::Boolean),
         ("bounce", DataType::Boolean),
         ("stick_fraction", DataType::Float64),

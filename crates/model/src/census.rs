@@ -59,6 +59,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::observe::Regime;
+use crate::persist::Persistence;
 use crate::settle::{AttractorKind, KnownAttractor, WindowMode};
 use crate::simulate::{Case, SimError, StartOutcome, Summary, simulate_start};
 use crate::stability::{RotationStability, rotation_stability};
@@ -142,6 +143,28 @@ pub struct CensusStart {
     pub early: bool,
     /// Simulated time, s.
     pub simulated_s: f64,
+    /// For a start that reached no attractor: the regime it was in at the
+    /// end and how long it had lasted ([`crate::persist`]); a persistent
+    /// regime, not an attractor.
+    #[serde(default)]
+    pub persistent: Option<Persistence>,
+}
+
+/// A regime starts persisted in without reaching an attractor, over the
+/// census's starts.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PersistentOutcome {
+    /// The regime.
+    pub regime: Regime,
+    /// Random starts that persisted in it (the share of
+    /// [`Census::random_starts`] beside the attractors' basin fractions).
+    pub random_hits: u32,
+    /// Whether the start from rest did.
+    pub from_rest: bool,
+    /// Whether the rotating start did.
+    pub from_rotating: bool,
+    /// The shortest and longest time a start was seen in it, s.
+    pub seen_s: (f64, f64),
 }
 
 /// One attractor of a case.
@@ -230,6 +253,50 @@ impl Census {
             .find(|s| s.kind == kind)
             .and_then(|s| s.attractor)
             .map(|i| self.attractors[i].summary.regime)
+    }
+
+    /// The regimes starts persisted in without reaching an attractor, in
+    /// the order first met (unsettled starts whose marks broke off before
+    /// the end count for none).
+    pub fn persistent(&self) -> Vec<PersistentOutcome> {
+        let mut out: Vec<PersistentOutcome> = Vec::new();
+        for st in &self.starts {
+            let Some(p) = st.persistent.filter(|_| st.attractor.is_none()) else {
+                continue;
+            };
+            let i = match out.iter().position(|o| o.regime == p.regime) {
+                Some(i) => i,
+                None => {
+                    out.push(PersistentOutcome {
+                        regime: p.regime,
+                        random_hits: 0,
+                        from_rest: false,
+                        from_rotating: false,
+                        seen_s: (p.seen_s, p.seen_s),
+                    });
+                    out.len() - 1
+                }
+            };
+            let o = &mut out[i];
+            o.seen_s = (o.seen_s.0.min(p.seen_s), o.seen_s.1.max(p.seen_s));
+            match st.kind {
+                StartKind::Random => o.random_hits += 1,
+                StartKind::Rest => o.from_rest = true,
+                StartKind::Rotating => o.from_rotating = true,
+                _ => {}
+            }
+        }
+        out
+    }
+
+    /// The regime a named start persisted in, where it reached no
+    /// attractor.
+    pub fn persistent_from(&self, kind: StartKind) -> Option<Persistence> {
+        self.starts
+            .iter()
+            .find(|s| s.kind == kind)
+            .filter(|s| s.attractor.is_none())
+            .and_then(|s| s.persistent)
     }
 
     /// The worst regime of any attractor: both over stick-slip over
@@ -377,6 +444,10 @@ pub fn census_seeded(
             }
             _ => simulate_start(&c, give, rotation.as_ref())?,
         };
+        let persistent = match &outcome {
+            StartOutcome::Summarised(s) => s.settling.persistent,
+            StartOutcome::Known { .. } => None,
+        };
         let (index, early, simulated_s) = match outcome {
             StartOutcome::Known {
                 attractor, at_s, ..
@@ -435,6 +506,7 @@ pub fn census_seeded(
             attractor: index,
             early,
             simulated_s,
+            persistent: persistent.filter(|_| index.is_none()),
         });
     }
     Ok(Census {

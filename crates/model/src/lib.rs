@@ -25,6 +25,7 @@ pub mod envelope;
 pub mod integrate;
 pub mod observe;
 pub mod params;
+pub mod persist;
 pub mod reference;
 pub mod settle;
 pub mod simulate;
@@ -38,6 +39,7 @@ pub use census::{Census, CensusOptions, census, census_seeded};
 pub use integrate::{Method, SolveError, SolverOptions, SolverStats};
 pub use observe::{Criteria, Recorder, Regime, Sample};
 pub use params::{ParamError, Params};
+pub use persist::Persistence;
 pub use settle::{AttractorKind, ContinuedSummary, Settle, Settling, WindowMode};
 pub use simulate::{
     BitState, Case, InitialState, SimError, Summary, Window, simulate, simulate_continued,

@@ -11,6 +11,7 @@ pub use crate::decide::{
 use crate::integrate::{SolverStats, StepObserver, integrate};
 use crate::observe::{Recorder, Regime, SummaryObserver};
 use crate::params::Params;
+use crate::persist::Marks;
 use crate::settle::{
     ArrivalObserver, AttractorKind, ContinuedSummary, CoverageObserver, KnownAttractor,
     SectionObserver, Settling, Verdict, WindowMode,
@@ -217,6 +218,7 @@ pub fn simulate_continued(case: &Case, previous: &Summary) -> Result<Summary, Si
                 window_to_s: t_end,
                 kicked_at_s: None,
                 undecided_decay_s: None,
+                persistent: None,
             };
             Ok(finish_settled(
                 &sys,
@@ -359,6 +361,7 @@ impl<'a> Run<'a> {
             window_to_s: t,
             kicked_at_s: None,
             undecided_decay_s: None,
+            persistent: None,
         };
         Ok((obs, settling, y, t))
     }
@@ -376,11 +379,15 @@ impl<'a> Run<'a> {
         let st = self.case.window.settle;
         let mut section = SectionObserver::new(self.sys, &st, 0.0).with_known(known);
         let mut arrival = rotation.and_then(|r| ArrivalObserver::new(self.sys, r, 0.0));
+        // The marks of the regimes over the whole run, for how long the
+        // summary's regime has lasted (persist.rs).
+        let mut marks = Marks::new(0.0, &self.case.criteria, st.min_summary_s);
+        let mut watch = (&mut marks, &mut *rec);
         let (mut t1, mut y1) = self.integrate(
             0.0,
             y0,
             st.max_duration_s,
-            &mut (&mut section, (&mut arrival, &mut *rec)),
+            &mut (&mut section, (&mut arrival, &mut watch)),
             stats,
         )?;
         let returns = section.points.len() as u64;
@@ -397,7 +404,7 @@ impl<'a> Run<'a> {
                 t1,
                 y1,
                 st.max_duration_s,
-                &mut (&mut arrival, &mut *rec),
+                &mut (&mut arrival, &mut watch),
                 stats,
             )?;
             if arrival.as_ref().is_none_or(|a| a.arrived_at_s.is_none()) {
@@ -443,12 +450,19 @@ impl<'a> Run<'a> {
                 });
             }
             Some(Verdict::Stationary { at_s, circuit_s }) => {
-                let r = self.irregular(t1, y1, Some(at_s), circuit_s, returns, rec, stats)?;
-                return Ok(Settled::Done(Box::new(r), section.attractor_points(None)));
+                let r =
+                    self.irregular(t1, y1, Some(at_s), circuit_s, returns, &mut watch, stats)?;
+                return Ok(Settled::Done(
+                    Box::new(with_persistence(r, &marks)),
+                    section.attractor_points(None),
+                ));
             }
             None if !section.still_drifting() => {
-                let r = self.irregular(t1, y1, None, 0.0, returns, rec, stats)?;
-                return Ok(Settled::Done(Box::new(r), section.attractor_points(None)));
+                let r = self.irregular(t1, y1, None, 0.0, returns, &mut watch, stats)?;
+                return Ok(Settled::Done(
+                    Box::new(with_persistence(r, &marks)),
+                    section.attractor_points(None),
+                ));
             }
             None => (AttractorKind::Unsettled, None, None),
         };
@@ -457,7 +471,7 @@ impl<'a> Run<'a> {
         let unit = period_s.unwrap_or(forcing_s);
         let t_end = t1 + (st.min_summary_s / unit).ceil().max(1.0) * unit;
         let mut obs = self.observer(t1);
-        let (t, y) = self.integrate(t1, y1, t_end, &mut (&mut obs, &mut *rec), stats)?;
+        let (t, y) = self.integrate(t1, y1, t_end, &mut (&mut obs, &mut watch), stats)?;
         let settling = Settling {
             kind,
             settle_time_s,
@@ -468,6 +482,7 @@ impl<'a> Run<'a> {
             window_to_s: t,
             kicked_at_s: None,
             undecided_decay_s: None,
+            persistent: None,
         };
         // A periodic orbit's own k points; none for a quiet motion (nothing
         // on the section) or an unsettled one (a transient is no target).
@@ -480,7 +495,10 @@ impl<'a> Run<'a> {
             (_, Some(Verdict::Quiet { .. })) => section.attractor_points(Some(3)),
             _ => Vec::new(),
         };
-        Ok(Settled::Done(Box::new((obs, settling, y, t)), points))
+        Ok(Settled::Done(
+            Box::new(with_persistence((obs, settling, y, t), &marks)),
+            points,
+        ))
     }
 
     /// A motion without a period: the Lyapunov test tells chaotic from
@@ -496,7 +514,7 @@ impl<'a> Run<'a> {
         settle_time_s: Option<f64>,
         circuit_s: f64,
         returns: u64,
-        rec: &mut MaybeRecord<'_>,
+        rec: &mut impl StepObserver,
         stats: &mut SolverStats,
     ) -> Result<RunResult, SimError> {
         let st = self.case.window.settle;
@@ -538,6 +556,7 @@ impl<'a> Run<'a> {
             window_to_s: t,
             kicked_at_s: None,
             undecided_decay_s: None,
+            persistent: None,
         };
         Ok((obs, settling, y, t))
     }
@@ -552,7 +571,7 @@ impl<'a> Run<'a> {
         &self,
         t0: f64,
         y0: State,
-        rec: &mut MaybeRecord<'_>,
+        rec: &mut impl StepObserver,
         stats: &mut SolverStats,
     ) -> Result<(SummaryObserver, f64, f64, State), SimError> {
         const DELTA: f64 = 1e-3;
@@ -579,6 +598,14 @@ impl<'a> Run<'a> {
         }
         Ok((obs, sum / (t - t0), t, y))
     }
+}
+
+/// A settled pass's result with how long its summary's regime had lasted
+/// at its end ([`Marks::persistence`]).
+fn with_persistence((obs, mut settling, y, t): RunResult, marks: &Marks) -> RunResult {
+    let regime = Regime::from_flags(obs.stick_time_s > 0.0, obs.bounce_time_s > 0.0);
+    settling.persistent = marks.persistence(regime, t);
+    (obs, settling, y, t)
 }
 
 /// A recorder when one was asked for (an absent observer sees nothing).

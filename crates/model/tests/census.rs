@@ -41,6 +41,36 @@ fn stick_slip_and_smooth_rotation_coexist_at_110_rpm() {
     assert_eq!(c.worst_regime(), Some(Regime::StickSlip));
 }
 
+/// At 120 rpm the start from rest stick-slips for the whole cap without
+/// settling (it leaves its torus at about 2,300 s): no attractor, but a
+/// persistent stick-slip for at least the 2,000 s cap, reported beside the
+/// one attractor (smooth drilling), which does not count it.
+#[test]
+fn a_regime_that_lasts_the_whole_cap_is_reported_as_persistent() {
+    let rest = drillsweep_model::simulate(&case(120.0), None).unwrap();
+    assert_eq!(rest.regime, Regime::Unsettled);
+    let p = rest.settling.persistent.expect("a persistent regime");
+    assert_eq!(p.regime, Regime::StickSlip);
+    assert!(
+        p.seen_s >= 2000.0 && p.seen_s <= rest.settling.window_to_s,
+        "{p:?}"
+    );
+    let c = census(&case(120.0), &OPTS).unwrap();
+    let regimes: Vec<Regime> = c.attractors.iter().map(|a| a.summary.regime).collect();
+    assert_eq!(regimes, [Regime::Normal], "{c:#?}");
+    assert_eq!(c.regime_from(StartKind::Rest), None);
+    assert_eq!(c.persistent_from(StartKind::Rest), Some(p));
+    let outcomes = c.persistent();
+    assert_eq!(outcomes.len(), 1, "{outcomes:?}");
+    assert!(outcomes[0].from_rest && outcomes[0].regime == Regime::StickSlip);
+    // A settled attractor's own run: in its regime from its first sticks.
+    let settled = drillsweep_model::simulate(&case(110.0), None).unwrap();
+    assert_eq!(settled.regime, Regime::StickSlip);
+    let q = settled.settling.persistent.unwrap();
+    assert_eq!(q.regime, Regime::StickSlip);
+    assert!(q.seen_s > 0.5 * settled.settling.window_to_s, "{q:?}");
+}
+
 #[test]
 fn below_the_stability_boundary_no_start_drills_smoothly() {
     // 25 rpm is below the loss of stability of steady rotation (33.1 rpm

@@ -169,6 +169,15 @@ def test_continuation_equals_cli_continue(tmp_path):
     assert spec.points.filter(pl.col("kind") == "hopf").height == 1
 
 
+def test_a_regime_that_lasts_the_whole_cap_is_reported():
+    """The README's example: from rest at 1800 m, 120 rpm, 10 klbf the bit
+    stick-slips for the whole cap without settling on an attractor."""
+    s = drillsweep.simulate(depth_m=1800, rpm=120, wob_klbf=10, kc_n_per_m=1.09e7)
+    assert s["regime"] == "unsettled"
+    assert s["persistent_regime"] == "stick_slip"
+    assert s["persistent_s"] >= 2000
+
+
 def test_flag_names_name_parameters():
     """One vocabulary: the CLI's flag names, without dashes, name a
     continued parameter, a second parameter and a --set key alike."""

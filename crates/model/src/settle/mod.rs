@@ -301,6 +301,11 @@ pub struct Settling {
     /// (deciding would take about three times this).
     #[serde(default)]
     pub undecided_decay_s: Option<f64>,
+    /// The summary window's regime and how long it had lasted without a
+    /// break when the run ended ([`crate::persist`]): for a run that ends
+    /// `unsettled`, the regime the rig lived through (not an attractor).
+    #[serde(default)]
+    pub persistent: Option<crate::persist::Persistence>,
 }
 
 /// The verdict of a [`SectionObserver`] when it stopped the integration.

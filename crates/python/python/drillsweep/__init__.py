@@ -6,8 +6,9 @@ vocabulary, units, defaults and checks as its flags (``rpm``, ``wob_klbf``,
 tables back as polars DataFrames with the columns of ``docs/tables.md``.
 
     >>> import drillsweep
-    >>> drillsweep.simulate(depth_m=1800, rpm=120, wob_klbf=10, kc_n_per_m=1.09e7)["regime"]
-    'stick_slip'
+    >>> s = drillsweep.simulate(depth_m=1800, rpm=120, wob_klbf=10, kc_n_per_m=1.09e7)
+    >>> s["regime"], s["persistent_regime"]
+    ('unsettled', 'stick_slip')
 
 Bad input raises ``ValueError`` with the command line's message (the flag
 named), unreadable files ``OSError``, a case the integrator cannot finish

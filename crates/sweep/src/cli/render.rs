@@ -24,6 +24,8 @@ pub(crate) fn summary_json(
         "summary_window_s": [st.window_from_s, st.window_to_s],
         "kicked_off_unstable_rotation_at_s": st.kicked_at_s,
         "undecided_decay_s": st.undecided_decay_s,
+        "persistent_regime": st.persistent.map(|p| p.regime.as_str()),
+        "persistent_s": st.persistent.map(|p| p.seen_s),
         "rotation": s.rotation,
         "stick": s.stick,
         "bounce": s.bounce,
@@ -64,6 +66,14 @@ pub(crate) fn census_json(c: &drillsweep_model::Census) -> serde_json::Value {
         "regime_from_rotating": name(c.regime_from(drillsweep_model::census::StartKind::Rotating)),
         "worst_regime": name(c.worst_regime()),
         "undecided_starts": c.undecided_starts,
+        "persistent_from_rest": c.persistent_from(drillsweep_model::census::StartKind::Rest),
+        "persistent": c.persistent().iter().map(|p| json!({
+            "regime": p.regime.as_str(),
+            "fraction": (c.random_starts > 0).then(|| f64::from(p.random_hits) / f64::from(c.random_starts)),
+            "reached_from_rest": p.from_rest,
+            "reached_from_rotating": p.from_rotating,
+            "seen_s": [p.seen_s.0, p.seen_s.1],
+        })).collect::<Vec<_>>(),
         "attractors": c.attractors.iter().enumerate().map(|(i, a)| json!({
             "attractor_id": a.id,
             "regime": a.summary.regime.as_str(),
@@ -128,12 +138,32 @@ pub(crate) fn census_text(c: &drillsweep_model::Census) -> String {
             }
         );
     }
+    for p in c.persistent() {
+        let from: Vec<&str> = [(p.from_rest, "rest"), (p.from_rotating, "rotating")]
+            .iter()
+            .filter(|(b, _)| *b)
+            .map(|(_, n)| *n)
+            .collect();
+        writeln!(
+            out,
+            "  persistent {:<15} {} random starts{}, in it for {:.0} to {:.0} s at the end: no attractor shown by the cap (docs/census.md)",
+            p.regime.as_str(),
+            p.random_hits,
+            if from.is_empty() {
+                String::new()
+            } else {
+                format!(" and from {}", from.join(", "))
+            },
+            p.seen_s.0,
+            p.seen_s.1
+        );
+    }
     let none = c.starts.iter().filter(|s| s.attractor.is_none()).count();
     let undecided = c.undecided_starts as usize;
     if undecided > 0 {
         writeln!(
             out,
-            "  {undecided} starts ended in smooth oscillations about steady rotation still decaying at the cap (weakly damped: undecided, no attractor)"
+            "  {undecided} starts reached no attractor by the cap (unsettled, or a smooth oscillation about weakly damped steady rotation still decaying): undecided, counted for none"
         );
     }
     let stayed = none.saturating_sub(undecided);
@@ -194,6 +224,14 @@ pub(crate) fn summary_text(case: &Case, s: &Summary, wall_ms: f64, rotation_ms: 
             out,
             "undecided         steady rotation is stable but an oscillation about it decays in {tau:.0} s: the cap cannot tell this smooth oscillation from that transient (it would need about {:.0} s)",
             3.0 * tau
+        );
+    }
+    if let (Some(p), drillsweep_model::Regime::Unsettled) = (st.persistent, s.regime) {
+        writeln!(
+            out,
+            "persistent        {} for the last {:.0} s of the run: no attractor shown by the cap, but the regime the rig would live through (docs/census.md)",
+            p.regime.as_str(),
+            p.seen_s
         );
     }
     if let Some(l) = st.lyapunov_per_s {

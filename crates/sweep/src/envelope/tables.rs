@@ -162,7 +162,9 @@ pub fn operating_frame(stretches: &[Stretch], rows: &[Row]) -> Result<DataFrame>
             }),
             column_of("rig_rpm", &ops, |o| o.rpm),
             column_of("k_c_n_per_m", &ops, |o| o.s.params.formation.k_c_n_per_m),
-            column_of("lithology", &ops, |o| o.s.params.formation.lithology.as_str()),
+            column_of("lithology", &ops, |o| {
+                o.s.params.formation.lithology.as_str()
+            }),
             column_of("class", &ops, |o| o.at.class.map(|c| c.as_str())),
             column_of("safe_edge_rpm", &ops, |o| o.at.safe_edge_rpm),
             column_of("safe_margin_rpm", &ops, |o| o.at.safe_margin_rpm),

@@ -171,6 +171,14 @@ pub fn cases_frame(
             "lyapunov_per_s",
             per_summary(rows, |s| s.settling.lyapunov_per_s),
         ),
+        col(
+            "persistent_regime",
+            per_summary(rows, |s| s.settling.persistent.map(|p| p.regime.as_str())),
+        ),
+        col(
+            "persistent_s",
+            per_summary(rows, |s| s.settling.persistent.map(|p| p.seen_s)),
+        ),
         col("window_from_s", ok(|s| s.settling.window_from_s)),
         col("window_to_s", ok(|s| s.settling.window_to_s)),
         col(
@@ -268,6 +276,27 @@ fn census_columns(rows: &[CaseRow]) -> Vec<Column> {
             of(&|c| regime(c.regime_from(StartKind::Rotating))),
         ),
         col("worst_regime", of(&|c| regime(c.worst_regime()))),
+        col(
+            "persistent_from_rest",
+            of(&|c| regime(c.persistent_from(StartKind::Rest).map(|p| p.regime))),
+        ),
+        col(
+            "persistent_from_rest_s",
+            per_row(rows, |r| {
+                r.census
+                    .as_ref()
+                    .and_then(|c| c.persistent_from(StartKind::Rest))
+                    .map(|p| p.seen_s)
+            }),
+        ),
+        col(
+            "persistent_starts",
+            per_row(rows, |r| {
+                r.census
+                    .as_ref()
+                    .map(|c| c.starts.iter().filter(|s| s.persistent.is_some()).count() as u32)
+            }),
+        ),
         col(
             "census_starts_stopped_early",
             per_row(rows, |r| {
