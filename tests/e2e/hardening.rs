@@ -9,10 +9,11 @@ use std::process::Command;
 
 use crate::common::*;
 
-/// A continuation of both families at 1800 m, s0 = 0, over a short rpm
-/// range (a few seconds), into `out`, with `extra` flags.
-fn short_continuation(d: &Path, out: &str, extra: &[&str]) {
-    let mut a = vec![
+/// The arguments of a continuation of both families at 1800 m, s0 = 0,
+/// over `to_rpm` down to 60 rpm from the stick-slip cycle (a few seconds),
+/// into `out`.
+fn continuation_args(out: &str, to_rpm: &'static str) -> Vec<String> {
+    [
         "continue",
         "--depth-m",
         "1800",
@@ -27,7 +28,7 @@ fn short_continuation(d: &Path, out: &str, extra: &[&str]) {
         "--from",
         "60",
         "--to",
-        "80",
+        to_rpm,
         "--start",
         "cycle",
         "--threads",
@@ -35,9 +36,17 @@ fn short_continuation(d: &Path, out: &str, extra: &[&str]) {
         "--no-plot",
         "--out",
         out,
-    ];
-    a.extend_from_slice(extra);
-    ok(&a, d);
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}
+
+/// [`continuation_args`] to 80 rpm, run to success with `extra` flags.
+fn short_continuation(d: &Path, out: &str, extra: &[&str]) {
+    let mut a = continuation_args(out, "80");
+    a.extend(extra.iter().map(|s| s.to_string()));
+    ok(&args(&a), d);
 }
 
 fn manifest(dir: &Path) -> serde_json::Value {
@@ -415,30 +424,8 @@ fn continuations_and_envelopes_killed_anywhere_lose_nothing_and_fake_nothing() {
     let tables = ["branches.parquet", "points.parquet"];
     for pause in ["computed", "written:branches.parquet"] {
         let out = format!("cut-{}", pause.replace(':', "-"));
-        let mut a = vec![
-            "continue",
-            "--depth-m",
-            "1800",
-            "--wob-klbf",
-            "10",
-            "--kc-n-per-m",
-            "1.09e7",
-            "--set",
-            "s0_m=0",
-            "--param",
-            "rpm",
-            "--from",
-            "60",
-            "--to",
-            "80",
-            "--start",
-            "cycle",
-            "--threads",
-            "1",
-            "--no-plot",
-            "--out",
-        ];
-        a.push(&out);
+        let owned = continuation_args(&out, "80");
+        let a = args(&owned);
         std::fs::create_dir_all(d.join(&out)).unwrap();
         kill_at(&d, &a, pause, &d.join(&out));
         assert!(!d.join(&out).join("manifest.json").exists(), "{pause}");
@@ -451,29 +438,9 @@ fn continuations_and_envelopes_killed_anywhere_lose_nothing_and_fake_nothing() {
     }
     // A --force run over a finished result, killed before its write, keeps
     // the finished result whole.
-    let a = [
-        "continue",
-        "--depth-m",
-        "1800",
-        "--wob-klbf",
-        "10",
-        "--kc-n-per-m",
-        "1.09e7",
-        "--set",
-        "s0_m=0",
-        "--param",
-        "rpm",
-        "--from",
-        "60",
-        "--to",
-        "70",
-        "--start",
-        "cycle",
-        "--no-plot",
-        "--force",
-        "--out",
-        "cut-computed",
-    ];
+    let mut forced = continuation_args("cut-computed", "70");
+    forced.push("--force".into());
+    let a = args(&forced);
     kill_at(&d, &a, "computed", &d.join("cut-computed"));
     assert!(d.join("cut-computed/manifest.json").exists());
     same_tables(&d.join("cut-computed"), &d.join("whole"), &tables);
@@ -591,30 +558,8 @@ fn a_full_disk_fails_naming_the_file_and_a_rerun_with_space_succeeds() {
     // The continuation: its tables do not fit.
     let cont = d.join("disk/cont");
     let c = cont.to_str().unwrap();
-    let cargs = [
-        "continue",
-        "--depth-m",
-        "1800",
-        "--wob-klbf",
-        "10",
-        "--kc-n-per-m",
-        "1.09e7",
-        "--set",
-        "s0_m=0",
-        "--param",
-        "rpm",
-        "--from",
-        "60",
-        "--to",
-        "80",
-        "--start",
-        "cycle",
-        "--threads",
-        "1",
-        "--no-plot",
-        "--out",
-        c,
-    ];
+    let cowned = continuation_args(c, "80");
+    let cargs = args(&cowned);
     let o = run(&cargs, &d);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");

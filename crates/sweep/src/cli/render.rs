@@ -94,6 +94,15 @@ pub(crate) fn census_json(c: &drillsweep_model::Census) -> serde_json::Value {
     })
 }
 
+/// The names of the named starts that reached something.
+fn starts_named(reached: &[(bool, &'static str)]) -> Vec<&'static str> {
+    reached
+        .iter()
+        .filter(|(b, _)| *b)
+        .map(|(_, n)| *n)
+        .collect()
+}
+
 /// The census for people.
 // writeln! into a String cannot fail: its Results carry nothing.
 #[allow(unused_must_use)]
@@ -110,15 +119,11 @@ pub(crate) fn census_text(c: &drillsweep_model::Census) -> String {
     );
     for (i, a) in c.attractors.iter().enumerate() {
         let s = &a.summary;
-        let from: Vec<&str> = [
+        let from = starts_named(&[
             (a.from_rest, "rest"),
             (a.from_rotating, "rotating"),
             (a.from_pick_up, "pick-up"),
-        ]
-        .iter()
-        .filter(|(b, _)| *b)
-        .map(|(_, n)| *n)
-        .collect();
+        ]);
         writeln!(
             out,
             "  #{} {:<26} {:<15} basin {:>5}  bit speed {:.3} to {:.3} rad/s  stick {:.4}  bounce {:.4}  from {}",
@@ -139,11 +144,7 @@ pub(crate) fn census_text(c: &drillsweep_model::Census) -> String {
         );
     }
     for p in c.persistent() {
-        let from: Vec<&str> = [(p.from_rest, "rest"), (p.from_rotating, "rotating")]
-            .iter()
-            .filter(|(b, _)| *b)
-            .map(|(_, n)| *n)
-            .collect();
+        let from = starts_named(&[(p.from_rest, "rest"), (p.from_rotating, "rotating")]);
         writeln!(
             out,
             "  persistent {:<15} {} random starts{}, in it for {:.0} to {:.0} s at the end: no attractor shown by the cap (docs/census.md)",
