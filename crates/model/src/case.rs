@@ -193,6 +193,9 @@ impl Window {
                 if self.settle.max_duration_s > MAX_SIMULATED_S {
                     return Err("settle.max_duration_s must be at most 1e5 s");
                 }
+                if self.settle.chaos_confirm_to_s > MAX_SIMULATED_S {
+                    return Err("settle.chaos_confirm_to_s must be at most 1e5 s");
+                }
                 Ok(())
             }
         }

@@ -41,15 +41,40 @@ struct Chain {
     start: Option<f64>,
     /// The last step end that carried the mark, s.
     last: Option<f64>,
+    /// The first mark, s.
+    first: Option<f64>,
+    /// The end of the first chain: its last mark before a break, s.
+    first_break: Option<f64>,
 }
 
 impl Chain {
     fn mark(&mut self, t: f64, gap_s: f64) {
         match self.last {
             Some(l) if t - l <= gap_s => {}
-            _ => self.start = Some(t),
+            Some(l) => {
+                self.first_break.get_or_insert(l);
+                self.start = Some(t);
+            }
+            None => self.start = Some(t),
         }
+        self.first.get_or_insert(t);
         self.last = Some(t);
+    }
+
+    /// When a regime that needs this mark (`wanted`) or its absence first
+    /// broke within `[t0, t_end]` (None: it held throughout).
+    fn broke_at(&self, wanted: bool, t0: f64, t_end: f64, gap_s: f64) -> Option<f64> {
+        if !wanted {
+            return self.first;
+        }
+        let Some(first) = self.first else {
+            return (t_end - t0 > gap_s).then_some(t0 + gap_s);
+        };
+        if first - t0 > gap_s {
+            return Some(t0 + gap_s);
+        }
+        let end = self.first_break.or(self.last)?;
+        (self.first_break.is_some() || t_end - end > gap_s).then_some(end + gap_s)
     }
 
     /// How long the mark has recurred without a break up to `t_end` (None:
@@ -114,6 +139,24 @@ impl Marks {
     }
 }
 
+impl Marks {
+    /// When the run first left `regime` after its start `t0_s`, up to
+    /// `t_end` (None: it stayed in it throughout, as [`Marks::persistence`]
+    /// would then say for the whole run).
+    pub fn left_at(&self, regime: Regime, t_end: f64) -> Option<f64> {
+        let a = self
+            .stick
+            .broke_at(regime.has_stick(), self.t0_s, t_end, self.gap_s);
+        let b = self
+            .bounce
+            .broke_at(regime.has_bounce(), self.t0_s, t_end, self.gap_s);
+        match (a, b) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
+    }
+}
+
 impl StepObserver for Marks {
     fn step(&mut self, sys: &DrillString, s: &Step) {
         if s.y1[3] <= self.stick_w {
@@ -155,6 +198,29 @@ mod tests {
         assert_eq!(c.unbroken_s(330.0, 20.0), None);
         assert_eq!(c.absent_s(0.0, 330.0), 30.0);
         assert_eq!(Chain::default().absent_s(0.0, 330.0), 330.0);
+    }
+
+    #[test]
+    fn a_run_leaves_a_regime_where_its_marks_first_break_or_a_foreign_one_comes() {
+        let mut m = Marks::new(100.0, &Criteria::default(), 20.0);
+        // Bounces every 5 s from 102 s to 300 s, then none to 500 s.
+        m.bounce = marks(
+            &(0..40).map(|k| 102.0 + 5.0 * k as f64).collect::<Vec<_>>(),
+            20.0,
+        );
+        assert_eq!(m.left_at(Regime::BitBounce, 300.0), None);
+        // The last bounce at 297 s: left 20 s later.
+        assert_eq!(m.left_at(Regime::BitBounce, 500.0), Some(317.0));
+        // A stick at 400 s ends a bit-bounce without stick-slip too.
+        m.stick = marks(&[400.0], 20.0);
+        assert_eq!(m.left_at(Regime::BitBounce, 500.0), Some(317.0));
+        let mut m = Marks::new(100.0, &Criteria::default(), 20.0);
+        m.stick = marks(&[250.0], 20.0);
+        assert_eq!(m.left_at(Regime::Normal, 500.0), Some(250.0));
+        assert_eq!(
+            Marks::new(0.0, &Criteria::default(), 20.0).left_at(Regime::Normal, 500.0),
+            None
+        );
     }
 
     #[test]

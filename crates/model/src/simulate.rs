@@ -11,7 +11,7 @@ pub use crate::decide::{
 use crate::integrate::{SolverStats, StepObserver, integrate};
 use crate::observe::{Recorder, Regime, SummaryObserver};
 use crate::params::Params;
-use crate::persist::Marks;
+use crate::persist::{Marks, Persistence};
 use crate::settle::{
     ArrivalObserver, AttractorKind, ContinuedSummary, CoverageObserver, KnownAttractor,
     SectionObserver, Settling, Verdict, WindowMode,
@@ -219,6 +219,7 @@ pub fn simulate_continued(case: &Case, previous: &Summary) -> Result<Summary, Si
                 kicked_at_s: None,
                 undecided_decay_s: None,
                 persistent: None,
+                chaos_checked: None,
             };
             Ok(finish_settled(
                 &sys,
@@ -362,6 +363,7 @@ impl<'a> Run<'a> {
             kicked_at_s: None,
             undecided_decay_s: None,
             persistent: None,
+            chaos_checked: None,
         };
         Ok((obs, settling, y, t))
     }
@@ -452,6 +454,7 @@ impl<'a> Run<'a> {
             Some(Verdict::Stationary { at_s, circuit_s }) => {
                 let r =
                     self.irregular(t1, y1, Some(at_s), circuit_s, returns, &mut watch, stats)?;
+                let r = self.confirm_chaos(r, &marks, rec, stats)?;
                 return Ok(Settled::Done(
                     Box::new(with_persistence(r, &marks)),
                     section.attractor_points(None),
@@ -459,6 +462,7 @@ impl<'a> Run<'a> {
             }
             None if !section.still_drifting() => {
                 let r = self.irregular(t1, y1, None, 0.0, returns, &mut watch, stats)?;
+                let r = self.confirm_chaos(r, &marks, rec, stats)?;
                 return Ok(Settled::Done(
                     Box::new(with_persistence(r, &marks)),
                     section.attractor_points(None),
@@ -483,6 +487,7 @@ impl<'a> Run<'a> {
             kicked_at_s: None,
             undecided_decay_s: None,
             persistent: None,
+            chaos_checked: None,
         };
         // A periodic orbit's own k points; none for a quiet motion (nothing
         // on the section) or an unsettled one (a transient is no target).
@@ -557,8 +562,55 @@ impl<'a> Run<'a> {
             kicked_at_s: None,
             undecided_decay_s: None,
             persistent: None,
+            chaos_checked: None,
         };
         Ok((obs, settling, y, t))
+    }
+
+    /// A chaotic verdict checked ([`crate::settle::Settle::chaos_confirm_to_s`]):
+    /// the run goes on to that time; where its regime lasts, the attractor
+    /// stands (the run's end moves there), otherwise the chaos was a
+    /// transient: `unsettled`, its regime persistent for as long as it
+    /// lasted (since it began by the run's `marks`, until it broke off).
+    fn confirm_chaos(
+        &self,
+        (obs, mut settling, y, t): RunResult,
+        marks: &Marks,
+        rec: &mut MaybeRecord<'_>,
+        stats: &mut SolverStats,
+    ) -> Result<RunResult, SimError> {
+        let st = self.case.window.settle;
+        if settling.kind != AttractorKind::Chaotic || t >= st.chaos_confirm_to_s {
+            return Ok((obs, settling, y, t));
+        }
+        let regime = Regime::from_flags(obs.stick_time_s > 0.0, obs.bounce_time_s > 0.0);
+        // Since when the run has been in the chaotic regime: its unbroken
+        // chain of marks, or (already broken off by the summary's end) the
+        // summary window that saw it.
+        let held = marks.persistence(regime, t);
+        let since = held.map_or(settling.window_from_s, |p| t - p.seen_s);
+        let mut check = Marks::new(t, &self.case.criteria, st.min_summary_s);
+        let (t2, y2) = self.integrate(
+            t,
+            y,
+            st.chaos_confirm_to_s,
+            &mut (&mut check, &mut *rec),
+            stats,
+        )?;
+        let left = match held {
+            Some(_) => check.left_at(regime, t2),
+            None => Some(t),
+        };
+        settling.chaos_checked = Some((t2, left.is_none()));
+        if let Some(left) = left {
+            settling.kind = AttractorKind::Unsettled;
+            settling.settle_time_s = None;
+            settling.persistent = Some(Persistence {
+                regime,
+                seen_s: left - since,
+            });
+        }
+        Ok((obs, settling, y2, t2))
     }
 
     /// A finite-size Lyapunov exponent over [`crate::settle::Settle::chaos_test_s`] from
@@ -603,8 +655,10 @@ impl<'a> Run<'a> {
 /// A settled pass's result with how long its summary's regime had lasted
 /// at its end ([`Marks::persistence`]).
 fn with_persistence((obs, mut settling, y, t): RunResult, marks: &Marks) -> RunResult {
-    let regime = Regime::from_flags(obs.stick_time_s > 0.0, obs.bounce_time_s > 0.0);
-    settling.persistent = marks.persistence(regime, t);
+    if settling.persistent.is_none() {
+        let regime = Regime::from_flags(obs.stick_time_s > 0.0, obs.bounce_time_s > 0.0);
+        settling.persistent = marks.persistence(regime, t);
+    }
     (obs, settling, y, t)
 }
 

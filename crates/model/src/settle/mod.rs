@@ -152,6 +152,22 @@ pub struct Settle {
     /// chaotic attractor (`crate::simulate::simulate_continued`). Default
     /// [`ContinuedSummary::Covered`].
     pub continued_summary: ContinuedSummary,
+    /// A chaotic verdict is an attractor only if the run goes on in the
+    /// same regime until this time from its start, s (0: no check).
+    /// Otherwise it was transient chaos: the run is `unsettled`, its
+    /// chaotic regime persistent for as long as it lasted
+    /// ([`Settling::persistent`]). Default 40,000 s: with
+    /// `sweeps/params/paper-attractors.toml` at the paper's points, chaotic
+    /// bit-bounce judged at the 2,200 s of the cap and the Lyapunov test
+    /// leaves for stick-slip or smooth drilling within 20,000 s from its
+    /// start, and with a check to 20,000 s one attractor that passed it
+    /// still left in an independent 20,000 s run from its own start; with
+    /// 40,000 s every attractor left keeps its regime through that run
+    /// (`tests/transient_chaos.rs`). A chaotic start costs up to 18 times
+    /// the cap's run; a census there 5.5 to 19 s against 0.6 to 1.0 s
+    /// (docs/census.md). Runs that settle on a period, a torus or smooth
+    /// rotation pay nothing.
+    pub chaos_confirm_to_s: f64,
 }
 
 /// How long a depth continued onto the previous depth's torus or chaotic
@@ -184,6 +200,7 @@ impl Default for Settle {
             chaos_test_s: 200.0,
             chaos_rate_per_s: 0.02,
             continued_summary: ContinuedSummary::Covered,
+            chaos_confirm_to_s: 40_000.0,
         }
     }
 }
@@ -209,6 +226,9 @@ impl Settle {
         }
         if !(self.chaos_rate_per_s.is_finite() && self.chaos_rate_per_s >= 0.0) {
             return Err("settle.chaos_rate_per_s must be a finite number >= 0");
+        }
+        if !(self.chaos_confirm_to_s.is_finite() && self.chaos_confirm_to_s >= 0.0) {
+            return Err("settle.chaos_confirm_to_s must be a finite number >= 0");
         }
         Ok(())
     }
@@ -306,6 +326,10 @@ pub struct Settling {
     /// `unsettled`, the regime the rig lived through (not an attractor).
     #[serde(default)]
     pub persistent: Option<crate::persist::Persistence>,
+    /// Where a chaotic verdict was checked ([`Settle::chaos_confirm_to_s`]):
+    /// the time the run went on to, s, and whether its regime lasted.
+    #[serde(default)]
+    pub chaos_checked: Option<(f64, bool)>,
 }
 
 /// The verdict of a [`SectionObserver`] when it stopped the integration.

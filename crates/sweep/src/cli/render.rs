@@ -26,6 +26,8 @@ pub(crate) fn summary_json(
         "undecided_decay_s": st.undecided_decay_s,
         "persistent_regime": st.persistent.map(|p| p.regime.as_str()),
         "persistent_s": st.persistent.map(|p| p.seen_s),
+        "chaos_checked_to_s": st.chaos_checked.map(|c| c.0),
+        "chaos_kept": st.chaos_checked.map(|c| c.1),
         "rotation": s.rotation,
         "stick": s.stick,
         "bounce": s.bounce,
