@@ -265,6 +265,13 @@ def test_bad_spec_raises_value_error_naming_file_and_field(tmp_path):
     f.write_text('name = "bad"\n[grid]\nomega_mr_rpm = "fast"\n')
     with pytest.raises(ValueError, match="bad.toml"):
         drillsweep.run(f, progress=False)
+    # A two-value range given three is refused, not cut to two.
+    wells = ROOT / "sweeps" / "wells"
+    text = (ROOT / "sweeps" / "reservoir-section.toml").read_text()
+    text = text.replace("rpm = [20.0, 200.0]", "rpm = [20.0, 100.0, 200.0]").replace('"wells/', f'"{wells}/')
+    f.write_text(text)
+    with pytest.raises(ValueError, match="expected two values"):
+        drillsweep.run(f, progress=False)
 
 
 def engine_threads() -> list:

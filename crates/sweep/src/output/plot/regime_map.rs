@@ -31,6 +31,9 @@ struct Cell {
     y: f64,
     panel: f64,
     regime: Option<String>,
+    /// Where the case is `unsettled`: the regime it persisted in to the
+    /// end of its run (drawn in that regime's colour, lighter).
+    persistent: Option<String>,
     ssi: Option<f64>,
     /// The regimes of the census's attractors, in id order (empty without
     /// a census).
@@ -229,6 +232,10 @@ fn load(dir: &Path, spec: &serde_json::Value, units: Units, curves: Option<&Path
         })
     };
     let stick_basin = opt_f64("stick_slip_basin_fraction")?;
+    let persistent = match df.column("persistent_regime") {
+        Ok(_) => strings(&df, "persistent_regime")?,
+        Err(_) => vec![None; n],
+    };
     let rotation: Vec<Option<bool>> = match df.column("rotation_stable") {
         Ok(c) => c.bool()?.iter().collect(),
         Err(_) => vec![None; n],
@@ -254,6 +261,9 @@ fn load(dir: &Path, spec: &serde_json::Value, units: Units, curves: Option<&Path
             x: get(0, i),
             y: get(1, i),
             panel: get(2, i),
+            persistent: persistent[i]
+                .clone()
+                .filter(|_| regime[i].as_deref() == Some("unsettled")),
             regime: regime[i].clone(),
             ssi: ssi[i],
             attractors: by_case.remove(&ids[i]).unwrap_or_default(),
@@ -317,6 +327,13 @@ fn find(v: &[f64], x: f64) -> usize {
         .enumerate()
         .min_by(|a, b| (a.1 - x).abs().total_cmp(&(b.1 - x).abs()))
         .map_or(0, |p| p.0)
+}
+
+/// A colour halfway to white: a regime seen to the end of a run that
+/// showed no attractor.
+fn lighter(c: RGBColor) -> RGBColor {
+    let l = |v: u8| ((u16::from(v) + 255) / 2) as u8;
+    RGBColor(l(c.0), l(c.1), l(c.2))
 }
 
 fn ssi_color(s: f64, max: f64) -> RGBColor {
@@ -402,7 +419,19 @@ where
                 .map(|&r| (regime_color(Some(r)), regime_label(r)))
                 .collect()
         };
-        for (c, label) in entries.into_iter().chain([(regime_color(None), "failed")]) {
+        // Unsettled cases that persisted in one regime: its colour,
+        // lighter (one swatch, in stick-slip's).
+        let persisted = (!census && d.cells.iter().any(|c| c.persistent.is_some())).then(|| {
+            (
+                lighter(regime_color(Some("stick_slip"))),
+                "persisted, no attractor",
+            )
+        });
+        for (c, label) in entries
+            .into_iter()
+            .chain(persisted)
+            .chain([(regime_color(None), "failed")])
+        {
             head.draw(&Rectangle::new([(lx, 44), (lx + 16, 60)], c.filled()))
                 .map_err(drawing_error)?;
             head.draw(&Text::new(label, (lx + 20, 44), (SANS, 14).into_font()))
@@ -507,7 +536,10 @@ where
                     let color = match shade {
                         Shade::Ssi => c.ssi.map_or(regime_color(None), |s| ssi_color(s, max_ssi)),
                         Shade::StickBasin => c.stick_basin.map_or(regime_color(None), basin_color),
-                        Shade::Regime => regime_color(c.regime.as_deref()),
+                        Shade::Regime => match &c.persistent {
+                            Some(p) => lighter(regime_color(Some(p))),
+                            None => regime_color(c.regime.as_deref()),
+                        },
                     };
                     rects.push(Rectangle::new([(x0, y0), (x1, y1)], color.filled()));
                 }
