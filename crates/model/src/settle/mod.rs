@@ -332,6 +332,27 @@ pub struct Settling {
     pub chaos_checked: Option<(f64, bool)>,
 }
 
+impl Settling {
+    /// A run of `kind` summarised over `[window_from_s, window_to_s]`, with
+    /// nothing else found yet (no settle time, period, returns, exponent,
+    /// kick, decay, persistence or chaos check): the base the passes fill.
+    pub fn over(kind: AttractorKind, window_from_s: f64, window_to_s: f64) -> Self {
+        Self {
+            kind,
+            settle_time_s: None,
+            period_s: None,
+            returns: 0,
+            lyapunov_per_s: None,
+            window_from_s,
+            window_to_s,
+            kicked_at_s: None,
+            undecided_decay_s: None,
+            persistent: None,
+            chaos_checked: None,
+        }
+    }
+}
+
 /// The verdict of a [`SectionObserver`] when it stopped the integration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Verdict {

@@ -54,21 +54,14 @@ impl Run<'_> {
             AttractorKind::QuasiPeriodic
         };
         let settling = Settling {
-            kind,
             settle_time_s: if kind == AttractorKind::Unsettled {
                 None
             } else {
                 settle_time_s.or(Some(t1))
             },
-            period_s: None,
             returns,
             lyapunov_per_s: Some(lyap),
-            window_from_s: t1,
-            window_to_s: t,
-            kicked_at_s: None,
-            undecided_decay_s: None,
-            persistent: None,
-            chaos_checked: None,
+            ..Settling::over(kind, t1, t)
         };
         Ok((obs, settling, y, t))
     }

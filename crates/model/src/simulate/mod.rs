@@ -211,17 +211,9 @@ pub fn simulate_continued(case: &Case, previous: &Summary) -> Result<Summary, Si
                 &mut stats,
             )?;
             let settling = Settling {
-                kind: prev_kind,
                 settle_time_s: Some(at_s),
-                period_s: None,
                 returns,
-                lyapunov_per_s: None,
-                window_from_s: t,
-                window_to_s: t_end,
-                kicked_at_s: None,
-                undecided_decay_s: None,
-                persistent: None,
-                chaos_checked: None,
+                ..Settling::over(prev_kind, t, t_end)
             };
             Ok(finish_settled(
                 &sys,
@@ -354,19 +346,7 @@ impl<'a> Run<'a> {
         let w = self.case.window;
         let mut obs = self.observer(w.transient_s);
         let (t, y) = self.integrate(0.0, y0, w.duration_s, &mut (&mut obs, &mut *rec), stats)?;
-        let settling = Settling {
-            kind: AttractorKind::NotJudged,
-            settle_time_s: None,
-            period_s: None,
-            returns: 0,
-            lyapunov_per_s: None,
-            window_from_s: w.transient_s,
-            window_to_s: t,
-            kicked_at_s: None,
-            undecided_decay_s: None,
-            persistent: None,
-            chaos_checked: None,
-        };
+        let settling = Settling::over(AttractorKind::NotJudged, w.transient_s, t);
         Ok((obs, settling, y, t))
     }
 
@@ -479,17 +459,10 @@ impl<'a> Run<'a> {
         let mut obs = self.observer(t1);
         let (t, y) = self.integrate(t1, y1, t_end, &mut (&mut obs, &mut watch), stats)?;
         let settling = Settling {
-            kind,
             settle_time_s,
             period_s,
             returns,
-            lyapunov_per_s: None,
-            window_from_s: t1,
-            window_to_s: t,
-            kicked_at_s: None,
-            undecided_decay_s: None,
-            persistent: None,
-            chaos_checked: None,
+            ..Settling::over(kind, t1, t)
         };
         // A periodic orbit's own k points; none for a quiet motion (nothing
         // on the section) or an unsettled one (a transient is no target).
