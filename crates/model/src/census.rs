@@ -212,8 +212,14 @@ impl Census {
     /// Share of the random starts that reached attractor `i` (None without
     /// random starts).
     pub fn basin_fraction(&self, i: usize) -> Option<f64> {
-        (self.random_starts > 0)
-            .then(|| f64::from(self.attractors[i].random_hits) / f64::from(self.random_starts))
+        self.fraction(self.attractors[i].random_hits)
+    }
+
+    /// `hits` random starts as a share of them all (None without random
+    /// starts): the basin fractions of attractors and of persistent
+    /// regimes alike.
+    pub fn fraction(&self, hits: u32) -> Option<f64> {
+        (self.random_starts > 0).then(|| f64::from(hits) / f64::from(self.random_starts))
     }
 
     /// Whether more than one attractor was found.
@@ -223,15 +229,13 @@ impl Census {
 
     /// Share of the random starts ending in a regime with `f`.
     fn share(&self, f: impl Fn(Regime) -> bool) -> Option<f64> {
-        (self.random_starts > 0).then(|| {
-            let hits: u32 = self
-                .attractors
-                .iter()
-                .filter(|a| f(a.summary.regime))
-                .map(|a| a.random_hits)
-                .sum();
-            f64::from(hits) / f64::from(self.random_starts)
-        })
+        let hits: u32 = self
+            .attractors
+            .iter()
+            .filter(|a| f(a.summary.regime))
+            .map(|a| a.random_hits)
+            .sum();
+        self.fraction(hits)
     }
 
     /// Share of the random starts that end in stick-slip (alone or with
@@ -261,7 +265,7 @@ impl Census {
     pub fn persistent(&self) -> Vec<PersistentOutcome> {
         let mut out: Vec<PersistentOutcome> = Vec::new();
         for st in &self.starts {
-            let Some(p) = st.persistent.filter(|_| st.attractor.is_none()) else {
+            let Some(p) = st.persistent else {
                 continue;
             };
             let i = match out.iter().position(|o| o.regime == p.regime) {
@@ -295,7 +299,6 @@ impl Census {
         self.starts
             .iter()
             .find(|s| s.kind == kind)
-            .filter(|s| s.attractor.is_none())
             .and_then(|s| s.persistent)
     }
 

@@ -161,6 +161,12 @@ pub struct SummaryObserver {
 }
 
 impl SummaryObserver {
+    /// The regime its window saw: stick-slip where the bit stuck at all,
+    /// bit-bounce where it left the rock at all.
+    pub fn regime_seen(&self) -> Regime {
+        Regime::from_flags(self.stick_time_s > 0.0, self.bounce_time_s > 0.0)
+    }
+
     /// A fresh observer for the window starting at `t_from_s`.
     pub fn new(t_from_s: f64, criteria: &Criteria, rop_c1: f64, rop_c2_m_per_s: f64) -> Self {
         Self {

@@ -162,7 +162,9 @@ impl StepObserver for Marks {
         if s.y1[3] <= self.stick_w {
             self.stick.mark(s.t1, self.gap_s);
         }
-        if sys.gap(s.t1, &s.y1) <= self.bounce_g {
+        // |s0 sin(n_b phi)| <= s0: the surface's sine (a step's one
+        // transcendental here) only where the bit can be off the rock.
+        if s.y1[0] - sys.s0_m <= self.bounce_g && sys.gap(s.t1, &s.y1) <= self.bounce_g {
             self.bounce.mark(s.t1, self.gap_s);
         }
     }

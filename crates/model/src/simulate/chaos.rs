@@ -6,7 +6,7 @@
 use super::{MaybeRecord, Run, RunResult};
 use crate::case::SimError;
 use crate::integrate::{SolverStats, StepObserver};
-use crate::observe::{Recorder, Regime, SummaryObserver};
+use crate::observe::{Recorder, SummaryObserver};
 use crate::persist::{Marks, Persistence};
 use crate::settle::{AttractorKind, Settling};
 use crate::system::{DrillString, State};
@@ -82,7 +82,7 @@ impl Run<'_> {
         if settling.kind != AttractorKind::Chaotic || t >= st.chaos_confirm_to_s {
             return Ok((obs, settling, y, t));
         }
-        let regime = Regime::from_flags(obs.stick_time_s > 0.0, obs.bounce_time_s > 0.0);
+        let regime = obs.regime_seen();
         // Since when the run has been in the chaotic regime: its unbroken
         // chain of marks, or (already broken off by the summary's end) the
         // summary window that saw it.

@@ -486,7 +486,7 @@ impl<'a> Run<'a> {
 /// at its end ([`Marks::persistence`]).
 fn with_persistence((obs, mut settling, y, t): RunResult, marks: &Marks) -> RunResult {
     if settling.persistent.is_none() {
-        let regime = Regime::from_flags(obs.stick_time_s > 0.0, obs.bounce_time_s > 0.0);
+        let regime = obs.regime_seen();
         settling.persistent = marks.persistence(regime, t);
     }
     (obs, settling, y, t)
@@ -535,7 +535,7 @@ fn finish(
     let regime = if settling.kind == AttractorKind::Unsettled {
         Regime::Unsettled
     } else {
-        Regime::from_flags(stick, bounce)
+        obs.regime_seen()
     };
     Summary {
         regime,

@@ -71,7 +71,7 @@ pub(crate) fn census_json(c: &drillsweep_model::Census) -> serde_json::Value {
         "persistent_from_rest": c.persistent_from(drillsweep_model::census::StartKind::Rest),
         "persistent": c.persistent().iter().map(|p| json!({
             "regime": p.regime.as_str(),
-            "fraction": (c.random_starts > 0).then(|| f64::from(p.random_hits) / f64::from(c.random_starts)),
+            "fraction": c.fraction(p.random_hits),
             "reached_from_rest": p.from_rest,
             "reached_from_rotating": p.from_rotating,
             "seen_s": [p.seen_s.0, p.seen_s.1],

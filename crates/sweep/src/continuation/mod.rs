@@ -150,10 +150,8 @@ fn nothing_started(job: &Job, slices: &[Slice]) -> Result<()> {
             })
         })
         .collect();
-    let start = match job.start {
-        StartFamily::SteadyRotation => "steady-rotation",
-        StartFamily::Cycle => "cycle",
-    };
+    let start = clap::ValueEnum::to_possible_value(&job.start)
+        .map_or_else(String::new, |v| v.get_name().to_owned());
     bail!(
         "--start {start} (continue.start) at {point}: no branch could start: {}",
         why.join("; ")

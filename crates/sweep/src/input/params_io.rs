@@ -163,14 +163,6 @@ pub struct Overrides {
 }
 
 impl Overrides {
-    /// Only `--set` overrides.
-    pub fn sets(sets: &[String]) -> Self {
-        Self {
-            sets: sets.to_vec(),
-            ..Self::default()
-        }
-    }
-
     /// Applies these over `t` (a full parameter table), checking after each
     /// layer so that an error names the layer.
     pub fn apply(&self, t: &mut Table) -> Result<()> {

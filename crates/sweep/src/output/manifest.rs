@@ -39,19 +39,27 @@ pub fn fresh_folder(out: &Path, force: bool) -> Result<()> {
         );
     }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    remove_temporaries(out)
+    // What a killed atomic write leaves (`NAME.tmpPID`).
+    remove_leftovers(out, crate::output::table::is_tmp_name)
 }
 
-/// Removes what a killed atomic write leaves in a result folder: files
-/// named `NAME.tmpPID` ([`crate::output::table::tmp_path`]).
-pub fn remove_temporaries(out: &Path) -> Result<()> {
-    let entries =
-        std::fs::read_dir(out).with_context(|| format!("cannot read {}", out.display()))?;
+/// Removes the files and folders of `out` whose names `leftover` picks
+/// (what a kill can leave behind); a folder that is not there has none.
+pub fn remove_leftovers(out: &Path, leftover: impl Fn(&str) -> bool) -> Result<()> {
+    let Ok(entries) = std::fs::read_dir(out) else {
+        return Ok(());
+    };
     for e in entries.flatten() {
-        if crate::output::table::is_tmp_name(&e.file_name().to_string_lossy()) && e.path().is_file()
-        {
-            remove_if_present(&e.path())?;
+        if !leftover(&e.file_name().to_string_lossy()) {
+            continue;
         }
+        let p = e.path();
+        let r = if p.is_dir() {
+            std::fs::remove_dir_all(&p)
+        } else {
+            std::fs::remove_file(&p)
+        };
+        r.with_context(|| format!("cannot remove the leftover {}", p.display()))?;
     }
     Ok(())
 }

@@ -353,22 +353,9 @@ fn inspect_folder(
 /// (`NAME.tmpPID`, never renamed), and the chunks of a run that finished
 /// (its manifest says complete; the kill came while they were removed).
 fn remove_leftovers(out: &Path) -> Result<()> {
-    let Ok(entries) = std::fs::read_dir(out) else {
-        return Ok(());
-    };
-    for e in entries.flatten() {
-        let name = e.file_name().to_string_lossy().into_owned();
-        if crate::output::table::is_tmp_name(&name) || name.starts_with(".chunks.done") {
-            let p = e.path();
-            let r = if p.is_dir() {
-                std::fs::remove_dir_all(&p)
-            } else {
-                std::fs::remove_file(&p)
-            };
-            r.with_context(|| format!("cannot remove the leftover {}", p.display()))?;
-        }
-    }
-    Ok(())
+    crate::output::manifest::remove_leftovers(out, |name| {
+        crate::output::table::is_tmp_name(name) || name.starts_with(".chunks.done")
+    })
 }
 
 /// Moments at which the end-to-end tests stop a run to kill it.
