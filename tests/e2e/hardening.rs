@@ -465,6 +465,12 @@ fn continuations_and_envelopes_killed_anywhere_lose_nothing_and_fake_nothing() {
         ]
     };
     ok(&env("ewhole"), &d);
+    // A forced run that died before its first batch left only its plan:
+    // the finished result is still protected.
+    std::fs::create_dir_all(d.join("ewhole/.pairs")).unwrap();
+    std::fs::write(d.join("ewhole/.pairs/plan.json"), b"{}").unwrap();
+    refused(&d, &env("ewhole"), &["already holds results", "--force"]);
+    std::fs::remove_dir_all(d.join("ewhole/.pairs")).unwrap();
     std::fs::create_dir_all(d.join("ecut")).unwrap();
     kill_at(
         &d,

@@ -25,6 +25,13 @@ fn every_attractor_of_the_paper_set_keeps_its_regime_for_20000_s() {
         let c = census(&case, &opts).unwrap();
         assert!(!c.attractors.is_empty(), "{}: no attractor", pt.name);
         for a in &c.attractors {
+            // A chaotic attractor has been in its regime through the check.
+            if a.summary.settling.kind == drillsweep_model::AttractorKind::Chaotic {
+                let p = a.summary.settling.persistent.expect("chaos persisted");
+                let to = case.window.settle.chaos_confirm_to_s;
+                assert_eq!(p.regime, a.summary.regime, "{}", pt.name);
+                assert!(p.seen_s > 0.9 * to, "{}: {p:?}", pt.name);
+            }
             let mut long = case.clone();
             long.start = InitialState::Given(a.example_start);
             long.window = Window::fixed(20_000.0, 19_800.0);

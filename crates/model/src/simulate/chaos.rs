@@ -101,13 +101,15 @@ impl Run<'_> {
             None => Some(t),
         };
         settling.chaos_checked = Some((t2, left.is_none()));
-        if let Some(left) = left {
+        // In the regime since `since`: to the end of the check where it
+        // held (the run's own marks stop at `t`), until it left otherwise.
+        settling.persistent = Some(Persistence {
+            regime,
+            seen_s: left.unwrap_or(t2) - since,
+        });
+        if left.is_some() {
             settling.kind = AttractorKind::Unsettled;
             settling.settle_time_s = None;
-            settling.persistent = Some(Persistence {
-                regime,
-                seen_s: left - since,
-            });
         }
         Ok((obs, settling, y2, t2))
     }

@@ -57,21 +57,20 @@ pub fn rows(
         "pairs_per_batch": PAIRS_PER_BATCH,
         "shard": [shard.index, shard.count],
     });
-    // An unfinished run's batches are looked at first: a run started with
-    // --force over a finished one keeps the old tables and manifest until
-    // its own final write, and --resume continues it.
-    if !dir.exists() && out.join("manifest.json").exists() && !force {
+    // An unfinished run is one with batches: a run started with --force
+    // over a finished one keeps the old tables and manifest until its own
+    // final write, and --resume continues it; one that failed before its
+    // first batch (a full disk on its plan) left nothing to resume.
+    let has_batches = std::fs::read_dir(&dir).is_ok_and(|r| {
+        r.flatten()
+            .any(|e| e.file_name().to_string_lossy().starts_with("batch-"))
+    });
+    if !has_batches && out.join("manifest.json").exists() && !force {
         bail!(
             "{} already holds results: use --force to replace them, or another --out",
             out.display()
         );
     }
-    // A run that failed before its first batch (a full disk on its plan)
-    // left nothing to resume.
-    let has_batches = std::fs::read_dir(&dir).is_ok_and(|r| {
-        r.flatten()
-            .any(|e| e.file_name().to_string_lossy().starts_with("batch-"))
-    });
     if dir.exists() && !has_batches {
         std::fs::remove_dir_all(&dir)
             .with_context(|| format!("cannot remove {}", dir.display()))?;
