@@ -229,9 +229,11 @@ pub(crate) struct Bad {
 
 /// Runs `args` in `d`, which must be refused as bad input (exit 2, no
 /// panic) with a message holding every needle.
-pub(crate) fn refused(d: &Path, args: &[&str], needles: &[&str]) {
+/// Runs `args` in `d`, which must be refused (exit 2, no panic) with a
+/// message holding every needle; the message, for further checks.
+pub(crate) fn refused(d: &Path, args: &[&str], needles: &[&str]) -> String {
     let o = run(args, d);
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
     assert_eq!(
         o.status.code(),
         Some(2),
@@ -242,6 +244,7 @@ pub(crate) fn refused(d: &Path, args: &[&str], needles: &[&str]) {
     for n in needles {
         assert!(err.contains(n), "{args:?}: message {err:?} lacks {n:?}");
     }
+    err
 }
 
 pub(crate) fn fails_with(d: &Path, spec: &str, needles: &[&str]) {

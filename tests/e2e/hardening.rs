@@ -122,10 +122,11 @@ fn flags_and_keys_a_command_cannot_use_are_refused_naming_them() {
         "rop.toml",
         "name = \"rop\"\n[rop_fit]\nfit = \"x.toml\"\nc1 = [0.0, 1e-5, 1.0]\n",
     );
-    let o = run(&["calibrate", "rop.toml", "--out", "r"], &d);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("c1") && err.contains("got 3"), "{err}");
+    refused(
+        &d,
+        &["calibrate", "rop.toml", "--out", "r"],
+        &["c1", "got 3"],
+    );
     // --curves where there is no map to draw them on.
     write_spec(&d, "dep.toml", DEPTH_SPEC);
     sweep(&d, "dep.toml", "dep", &[]);
@@ -146,7 +147,8 @@ fn flags_and_keys_a_command_cannot_use_are_refused_naming_them() {
     assert_ne!(rpm_only, GRID_SPEC);
     write_spec(&d, "g.toml", &rpm_only);
     sweep(&d, "g.toml", "g", &[]);
-    let o = run(
+    refused(
+        &d,
         &[
             "continue",
             "--depth-m",
@@ -169,13 +171,7 @@ fn flags_and_keys_a_command_cannot_use_are_refused_naming_them() {
             "--out",
             "over",
         ],
-        &d,
-    );
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("--overlay") && err.contains("f_b_klbf"),
-        "{err}"
+        &["--overlay", "f_b_klbf"],
     );
     assert!(!d.join("over").exists(), "refused before the run");
 }
@@ -367,16 +363,18 @@ fn messages_name_the_flag_and_the_number_as_typed() {
         a.extend([flag, value]);
         refused(&d, &a, &[flag, "-", "whole number"]);
     }
-    let o = run(&["simulate", "--no-plot", "--max-duration-s", "1e-9"], &d);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("--max-duration-s 1e-9"), "{err}");
+    let err = refused(
+        &d,
+        &["simulate", "--no-plot", "--max-duration-s", "1e-9"],
+        &["--max-duration-s 1e-9"],
+    );
     assert!(
         !err.contains("0.000000001") && !err.contains("max_duration_s"),
         "{err}"
     );
     // From rest at 200 rpm and 2 klbf the bit rotates smoothly: no cycle.
-    let o = run(
+    let err = refused(
+        &d,
         &[
             "continue",
             "--depth-m",
@@ -399,18 +397,9 @@ fn messages_name_the_flag_and_the_number_as_typed() {
             "--out",
             "nocycle",
         ],
-        &d,
+        &["--start cycle", "200"],
     );
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_ne!(o.status.code(), Some(0), "{err}");
-    assert!(
-        !err.contains("panicked") && !err.contains("warning: second value"),
-        "{err}"
-    );
-    assert!(
-        err.contains("--start cycle") && err.contains("200"),
-        "{err}"
-    );
+    assert!(!err.contains("warning: second value"), "{err}");
 }
 
 /// Item 4: a continuation killed before and during its final write leaves
@@ -566,33 +555,22 @@ fn a_full_disk_fails_naming_the_file_and_a_rerun_with_space_succeeds() {
     let c = cont.to_str().unwrap();
     let cowned = continuation_args(c, "80");
     let cargs = args(&cowned);
-    let o = run(&cargs, &d);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(!err.contains("panicked"), "{err}");
-    assert!(
-        err.contains(c) && err.contains(".parquet"),
-        "names the file: {err}"
-    );
+    // The file named, with the system's reason.
+    let err = refused(&d, &cargs, &[c, ".parquet"]);
     assert!(err.to_lowercase().contains("no space left"), "{err}");
-    let left: Vec<String> = std::fs::read_dir(&cont)
-        .map(|r| {
-            r.flatten()
-                .map(|e| e.file_name().to_string_lossy().into_owned())
-                .collect()
-        })
-        .unwrap_or_default();
-    assert!(left.iter().all(|n| !n.contains(".tmp")), "{left:?}");
+    assert!(
+        walk(&cont).iter().all(|n| !n.contains(".tmp")),
+        "temporary files left"
+    );
     assert!(!cont.join("manifest.json").exists());
     // The envelope: its batch or its tables do not fit.
     let e = d.join("disk/env");
-    let o = run(&args(&env(e.to_str().unwrap())), &d);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
+    let err = refused(&d, &args(&env(e.to_str().unwrap())), &[e.to_str().unwrap()]);
     assert!(err.to_lowercase().contains("no space left"), "{err}");
-    assert!(err.contains(e.to_str().unwrap()), "names the file: {err}");
-    let tmp_left = walk(&e).into_iter().filter(|n| n.contains(".tmp")).count();
-    assert_eq!(tmp_left, 0, "temporary files left");
+    assert!(
+        walk(&e).iter().all(|n| !n.contains(".tmp")),
+        "temporary files left"
+    );
     // With space again, the reruns succeed and equal the unhindered runs.
     disk.free();
     ok(&cargs, &d);
