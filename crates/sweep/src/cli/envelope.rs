@@ -14,6 +14,16 @@ use crate::envelope::Job;
 use crate::input::axis::AxisSpec;
 use crate::input::params_io::Overrides;
 use crate::output::plot;
+use drillsweep_model::envelope::atlas::AtlasSettings;
+
+/// `--method`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum MethodFlag {
+    /// Interpolated between nodes, the exceptions in full.
+    Tracked,
+    /// Every sample in full.
+    Full,
+}
 
 /// The flags of `envelope`.
 #[derive(Args, Debug)]
@@ -24,11 +34,36 @@ pub(crate) struct EnvelopeArgs {
     /// Weights on bit, klbf: a value, a comma list or `start:stop:count`.
     #[arg(long, allow_hyphen_values = true, required_unless_present = "well")]
     wob_klbf: Option<String>,
-    /// Along this depth sweep's well instead: one envelope per stretch of
-    /// its operating point (at its middle depth and its WOB), and the rig's
+    /// Along this depth sweep's well instead: the envelope at every logged
+    /// depth of its log (its depth steps without a log), and the rig's
     /// logged speed placed in it (`operating.parquet`).
     #[arg(long, value_name = "SPEC.toml", conflicts_with = "depth_m")]
     well: Option<PathBuf>,
+    /// With --well: one envelope per stretch of one operating point (at its
+    /// middle depth and WOB) instead of one per sample.
+    #[arg(long, requires = "well", conflicts_with_all = ["every_m", "at_depth_m"])]
+    per_stretch: bool,
+    /// With --well, at every sample: `tracked` interpolates each sample
+    /// between the families' edges computed at nodes about the samples (a
+    /// sample where an edge appears or two meet is computed in full);
+    /// `full` computes every sample in full.
+    #[arg(long, value_enum, default_value = "tracked")]
+    method: MethodFlag,
+    /// With a tracked envelope: this many samples (picked at random, seed
+    /// 1) computed in full as well, with their census checks, and compared
+    /// (`verify.parquet`, the manifest's `tracked.verify`).
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = parse_starts)]
+    verify_samples: u32,
+    /// The tracked envelope's nodes: depth between them, m.
+    #[arg(long, allow_negative_numbers = true)]
+    node_depth_step_m: Option<f64>,
+    /// The tracked envelope's nodes: WOB between them, klbf.
+    #[arg(long, allow_negative_numbers = true)]
+    node_wob_step_klbf: Option<f64>,
+    /// The tracked envelope's nodes of steady rotation: k_c between them,
+    /// relative (0.1: 10 %).
+    #[arg(long, allow_negative_numbers = true)]
+    node_kc_step: Option<f64>,
     /// With --well and --wob-klbf: the (rpm, WOB) map at this one depth of
     /// the well (its string, k_c and lithology there), over the WOBs given.
     #[arg(long, requires_all = ["well", "wob_klbf"], conflicts_with = "every_m", allow_negative_numbers = true)]
@@ -37,9 +72,11 @@ pub(crate) struct EnvelopeArgs {
     /// stretch (a log's operating point jumps from one metre to the next).
     #[arg(long, requires = "well", allow_negative_numbers = true)]
     every_m: Option<f64>,
-    /// The rotary-speed range searched, rpm: `A:B`.
-    #[arg(long, default_value = "20:200", allow_hyphen_values = true)]
-    rpm: String,
+    /// The rotary-speed range searched, rpm: `A:B` (default 20:200; along
+    /// a well up to 10 % above the rig's fastest logged speed where that is
+    /// higher, so that every sample's speed is inside).
+    #[arg(long, allow_hyphen_values = true)]
+    rpm: Option<String>,
     /// Rock contact stiffness k_c, N/m.
     #[arg(long, allow_negative_numbers = true)]
     kc_n_per_m: Option<f64>,
@@ -109,11 +146,31 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
         params.formation.k_c_n_per_m = k;
     }
     params.validate()?;
-    let (from, to) = a
-        .rpm
+    let rpm = a.rpm.as_deref().unwrap_or("20:200");
+    let (from, mut to) = rpm
         .split_once(':')
         .and_then(|(x, y)| Some((x.trim().parse::<f64>().ok()?, y.trim().parse::<f64>().ok()?)))
-        .with_context(|| format!("--rpm {:?}: expected A:B in rpm", a.rpm))?;
+        .with_context(|| format!("--rpm {rpm:?}: expected A:B in rpm"))?;
+    let samples =
+        a.well.is_some() && a.at_depth_m.is_none() && !a.per_stretch && a.every_m.is_none();
+    let given = |f: bool, flag: &str| -> Result<()> {
+        if f {
+            anyhow::bail!(
+                "{flag}: for an envelope at every sample of a well (--well without --per-stretch, --every-m or --at-depth-m)"
+            );
+        }
+        Ok(())
+    };
+    given(!samples && a.method != MethodFlag::Tracked, "--method")?;
+    let tracked_only = [
+        (a.verify_samples > 0, "--verify-samples"),
+        (a.node_depth_step_m.is_some(), "--node-depth-step-m"),
+        (a.node_wob_step_klbf.is_some(), "--node-wob-step-klbf"),
+        (a.node_kc_step.is_some(), "--node-kc-step"),
+    ];
+    for (f, flag) in tracked_only {
+        given(f && !(samples && a.method == MethodFlag::Tracked), flag)?;
+    }
     if a.every_m.is_some() && a.well.is_none() {
         anyhow::bail!("--every-m samples a well: give --well SPEC.toml");
     }
@@ -148,10 +205,27 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
                     "--wob-klbf with --well: the well gives its own WOB; add --at-depth-m D for the (rpm, WOB) map at one depth"
                 );
             }
-            Some(crate::envelope::Stretch::of_well(w, &over, a.every_m)?)
+            let along = match (a.every_m, a.per_stretch) {
+                (Some(m), _) => crate::envelope::Along::EveryM(m),
+                (None, true) => crate::envelope::Along::Stretches,
+                (None, false) => crate::envelope::Along::Samples,
+            };
+            let s = crate::envelope::Stretch::of_well(w, &over, along)?;
+            // The rig's fastest speed inside the range unless --rpm says.
+            let fastest = s.iter().map(|s| s.rig_rpm()).fold(0.0, f64::max);
+            if a.rpm.is_none() && 1.1 * fastest > to {
+                to = 10.0 * (1.1 * fastest / 10.0).ceil();
+            }
+            Some(s)
         }
         (None, _) => None,
     };
+    let defaults = AtlasSettings::default();
+    let tracked = (samples && a.method == MethodFlag::Tracked).then(|| AtlasSettings {
+        depth_step_m: a.node_depth_step_m.unwrap_or(defaults.depth_step_m),
+        wob_step_klbf: a.node_wob_step_klbf.unwrap_or(defaults.wob_step_klbf),
+        kc_step_rel: a.node_kc_step.unwrap_or(defaults.kc_step_rel),
+    });
     let job = Job {
         name: a.name.clone(),
         params: params.clone(),
@@ -161,6 +235,8 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
         rpm_to: to,
         check_starts: a.check_starts,
         well,
+        tracked,
+        verify_samples: a.verify_samples,
     };
     job.check()?;
     let resolved = json!({
@@ -168,6 +244,9 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
         "at_depth_m": a.at_depth_m,
         "params": params, "params_file": a.params, "set": a.sets,
         "kc_n_per_m": a.kc_n_per_m, "check_starts": a.check_starts,
+        "per_stretch": a.per_stretch, "every_m": a.every_m,
+        "method": samples.then_some(if tracked.is_some() { "tracked" } else { "full" }),
+        "atlas": tracked, "verify_samples": a.verify_samples, "rpm_searched": [from, to],
     });
     Ok((job, resolved))
 }

@@ -27,9 +27,22 @@ impl WellPath {
     /// logged depth without samples is left out), with `over` (a
     /// parameter file, a table, `--set`s) applied over its own parameters.
     pub fn load(path: &Path, over: &Overrides) -> Result<Self> {
-        let spec = SweepSpec::load(path)?;
-        if spec.depth.is_none() {
-            bail!("{}: --well needs a depth sweep spec", path.display());
+        Self::load_as(path, over, false)
+    }
+
+    /// Every logged depth of the depth sweep `path`'s log (as
+    /// `depth.at_log_samples = true` gives them, whatever its own depth
+    /// step), or its depth steps where it has no log.
+    pub fn load_samples(path: &Path, over: &Overrides) -> Result<Self> {
+        Self::load_as(path, over, true)
+    }
+
+    fn load_as(path: &Path, over: &Overrides, samples: bool) -> Result<Self> {
+        let mut spec = SweepSpec::load(path)?;
+        match spec.depth.as_mut() {
+            None => bail!("{}: --well needs a depth sweep spec", path.display()),
+            Some(d) if samples && d.well.log.is_some() => d.at_log_samples = true,
+            Some(_) => {}
         }
         let own = Overrides {
             file: spec.params_file.clone(),
@@ -40,6 +53,11 @@ impl WellPath {
             .over(&own)
             .with_context(|| format!("{}: parameters", path.display()))?;
         Self::from_spec(&spec, params).with_context(|| format!("{}", path.display()))
+    }
+
+    /// Its depths and the parameters at each, in depth order.
+    pub fn points(&self) -> &[(f64, Params)] {
+        &self.points
     }
 
     /// The same from a loaded depth sweep spec and its parameters.

@@ -19,7 +19,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use drillsweep_model::Params;
 use polars::prelude::*;
 use serde_json::json;
@@ -28,12 +28,13 @@ pub mod pairs;
 mod resume;
 pub mod spec;
 pub mod tables;
+pub mod tracked;
 pub mod well;
 
-pub use self::pairs::{ENVELOPE_NEWTON_TOL, ENVELOPE_RTOL, Row, compute, pairs, rows_of};
+pub use self::pairs::{ENVELOPE_NEWTON_TOL, ENVELOPE_RTOL, Method, Row, compute, pairs};
 pub use self::spec::{Job, job_beside};
 pub use self::tables::{Computed, assemble, frame, operating_frame};
-pub use self::well::{MAX_PAIRS, Stretch};
+pub use self::well::{Along, MAX_PAIRS, MAX_SAMPLES, Stretch};
 pub use crate::output::table::PAIR_INDEX;
 
 /// What a run wrote.
@@ -63,6 +64,33 @@ pub fn run(
 ) -> Result<Outcome> {
     let started = std::time::SystemTime::now();
     let t = Instant::now();
+    if let Some(a) = &job.tracked {
+        // At every sample: one piece, under a minute (nothing to resume).
+        if shard.count > 1 {
+            anyhow::bail!(
+                "--shard with an envelope at every sample: it runs in one piece; shard a --per-stretch or --every-m envelope"
+            );
+        }
+        if out.join("manifest.json").exists() && !force {
+            anyhow::bail!(
+                "{} already holds results: use --force to replace them, or another --out",
+                out.display()
+            );
+        }
+        std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+        let tr = tracked::compute(job, a, threads)?;
+        let mut c = assemble(
+            job,
+            tr.rows,
+            threads,
+            resolved,
+            started,
+            t.elapsed().as_secs_f64(),
+            Some(&tr.info),
+        )?;
+        c.write(out, "manifest.json")?;
+        return Ok(c.outcome);
+    }
     let indexed = resume::rows(job, out, threads, force, resume, shard, resolved)?;
     let index: Vec<u32> = indexed.iter().map(|(i, _)| *i).collect();
     let rows = indexed.into_iter().map(|(_, r)| r).collect();
@@ -91,6 +119,7 @@ pub fn run(
         resolved,
         started,
         t.elapsed().as_secs_f64(),
+        None,
     )?;
     if sharded {
         c.envelope
@@ -143,7 +172,13 @@ pub fn compute_all(
 ) -> Result<Computed> {
     let started = std::time::SystemTime::now();
     let t = Instant::now();
-    let rows = compute(job, threads)?;
+    let (rows, info) = match &job.tracked {
+        Some(a) => {
+            let tr = tracked::compute(job, a, threads)?;
+            (tr.rows, Some(tr.info))
+        }
+        None => (compute(job, threads)?, None),
+    };
     assemble(
         job,
         rows,
@@ -151,6 +186,7 @@ pub fn compute_all(
         resolved,
         started,
         t.elapsed().as_secs_f64(),
+        info.as_ref(),
     )
 }
 

@@ -23,9 +23,36 @@ pub const ENVELOPE_RTOL: f64 = 1e-8;
 /// The Newton tolerance that goes with [`ENVELOPE_RTOL`].
 pub const ENVELOPE_NEWTON_TOL: f64 = 1e-6;
 
+/// How a pair's intervals were obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Both families continued over the range at the pair itself.
+    Full,
+    /// Interpolated between the nodes about it ([`drillsweep_model::envelope::atlas`]).
+    Tracked,
+    /// One family interpolated, the other computed at the pair itself
+    /// (`method_reason` says which and why).
+    Mixed,
+}
+
+impl Method {
+    /// The name in the tables.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Full => "full",
+            Self::Tracked => "tracked",
+            Self::Mixed => "mixed",
+        }
+    }
+}
+
 /// One interval with its check.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Row {
+    /// The index of its pair (its sample or stretch along a well) in the
+    /// job.
+    pub pair: u32,
     /// Depth, m.
     pub depth_m: f64,
     /// WOB, klbf.
@@ -44,6 +71,10 @@ pub struct Row {
     pub check_agrees: Option<bool>,
     /// Why the pair failed.
     pub error: Option<String>,
+    /// How its intervals were obtained.
+    pub method: Method,
+    /// Why a pair of a tracked run was computed in full.
+    pub method_reason: Option<String>,
 }
 
 /// Whether a census's attractor regimes fit a class.
@@ -55,11 +86,57 @@ fn agrees(class: EnvelopeClass, regimes: &[Regime]) -> bool {
     n.is_none_or(|x| x == normal) && s.is_none_or(|x| x == stick) && b.is_none_or(|x| x == bounce)
 }
 
-fn pair(job: &Job, depth_m: f64, wob_klbf: f64, given: Option<&Params>) -> Vec<Row> {
+/// The continuation settings of the envelope's branches.
+pub fn settings_of(job: &Job) -> ContinuationSettings {
+    ContinuationSettings {
+        from: job.rpm_from,
+        to: job.rpm_to,
+        rtol: ENVELOPE_RTOL,
+        newton_tol: ENVELOPE_NEWTON_TOL,
+        ..ContinuationSettings::default()
+    }
+}
+
+/// The census check at the middle of one interval of `p`'s envelope: the
+/// attractors' regimes and whether they fit the class.
+fn check(job: &Job, p: &Params, iv: &Interval) -> (Option<String>, Option<bool>) {
+    if job.check_starts == 0 {
+        return (None, None);
+    }
+    let mut q = p.clone();
+    q.operating.omega_mr_rad_s = rpm_to_rad_s(0.5 * (iv.rpm_from + iv.rpm_to));
+    let opts = CensusOptions {
+        random_starts: job.check_starts,
+        seed: 1,
+        early_stop: true,
+    };
+    match census(&Case::new(q, InitialState::Rest), &opts) {
+        Ok(c) => {
+            let mut r: Vec<Regime> = c.attractors.iter().map(|a| a.summary.regime).collect();
+            r.retain(|r| *r != Regime::Unsettled);
+            let mut names: Vec<&str> = r.iter().map(|r| r.as_str()).collect();
+            names.sort_unstable();
+            names.dedup();
+            (Some(names.join(",")), Some(agrees(iv.class, &r)))
+        }
+        Err(e) => (Some(format!("census failed: {e}")), None),
+    }
+}
+
+/// One pair's rows, computed in full: its intervals (each with its check)
+/// or its error row.
+pub fn pair(
+    job: &Job,
+    index: u32,
+    depth_m: f64,
+    wob_klbf: f64,
+    given: Option<&Params>,
+) -> Vec<Row> {
     // The rock of the row: the stretch's (along a well) or the job's.
     let rock = given.unwrap_or(&job.params).formation.clone();
     let fail = |e: String| {
         vec![Row {
+            pair: index,
             depth_m,
             wob_klbf,
             k_c_n_per_m: rock.k_c_n_per_m,
@@ -69,6 +146,8 @@ fn pair(job: &Job, depth_m: f64, wob_klbf: f64, given: Option<&Params>) -> Vec<R
             check_regimes: None,
             check_agrees: None,
             error: Some(e),
+            method: Method::Full,
+            method_reason: None,
         }]
     };
     let p = match given {
@@ -82,13 +161,7 @@ fn pair(job: &Job, depth_m: f64, wob_klbf: f64, given: Option<&Params>) -> Vec<R
             Err(e) => return fail(format!("{e:#}")),
         },
     };
-    let settings = ContinuationSettings {
-        from: job.rpm_from,
-        to: job.rpm_to,
-        rtol: ENVELOPE_RTOL,
-        newton_tol: ENVELOPE_NEWTON_TOL,
-        ..ContinuationSettings::default()
-    };
+    let settings = settings_of(job);
     let env = match envelope(&p, &settings) {
         Ok(e) => e,
         Err(e) => return fail(e.to_string()),
@@ -96,40 +169,20 @@ fn pair(job: &Job, depth_m: f64, wob_klbf: f64, given: Option<&Params>) -> Vec<R
     env.intervals
         .iter()
         .map(|iv| {
-            let mid = 0.5 * (iv.rpm_from + iv.rpm_to);
-            let (regimes, ok) = if job.check_starts > 0 {
-                let mut q = p.clone();
-                q.operating.omega_mr_rad_s = rpm_to_rad_s(mid);
-                let opts = CensusOptions {
-                    random_starts: job.check_starts,
-                    seed: 1,
-                    early_stop: true,
-                };
-                match census(&Case::new(q, InitialState::Rest), &opts) {
-                    Ok(c) => {
-                        let mut r: Vec<Regime> =
-                            c.attractors.iter().map(|a| a.summary.regime).collect();
-                        r.retain(|r| *r != Regime::Unsettled);
-                        let mut names: Vec<&str> = r.iter().map(|r| r.as_str()).collect();
-                        names.sort_unstable();
-                        names.dedup();
-                        (Some(names.join(",")), Some(agrees(iv.class, &r)))
-                    }
-                    Err(e) => (Some(format!("census failed: {e}")), None),
-                }
-            } else {
-                (None, None)
-            };
+            let (regimes, ok) = check(job, &p, iv);
             Row {
+                pair: index,
                 depth_m,
                 wob_klbf,
                 k_c_n_per_m: rock.k_c_n_per_m,
                 lithology: rock.lithology.clone(),
                 interval: Some(*iv),
-                check_rpm: (job.check_starts > 0).then_some(mid),
+                check_rpm: (job.check_starts > 0).then_some(0.5 * (iv.rpm_from + iv.rpm_to)),
                 check_regimes: regimes,
                 check_agrees: ok,
                 error: None,
+                method: Method::Full,
+                method_reason: None,
             }
         })
         .collect()
@@ -158,22 +211,16 @@ pub fn pairs(job: &Job) -> Vec<(f64, f64, Option<&Params>)> {
     }
 }
 
-/// The rows of some pairs (each pair's intervals, or its error row).
-pub fn rows_of(job: &Job, pairs: &[(f64, f64, Option<&Params>)]) -> Vec<Row> {
-    pairs
-        .iter()
-        .flat_map(|&(d, w, p)| pair(job, d, w, p))
-        .collect()
-}
-
-/// Computes every pair on `threads` workers (0 or None: all cores).
+/// Computes every pair in full on `threads` workers (0 or None: all
+/// cores).
 pub fn compute(job: &Job, threads: Option<usize>) -> Result<Vec<Row>> {
     let pool = crate::run::exec::worker_pool(threads)?;
     let pairs = pairs(job);
     Ok(pool.install(|| {
         pairs
             .par_iter()
-            .map(|&(d, w, p)| pair(job, d, w, p))
+            .enumerate()
+            .map(|(i, &(d, w, p))| pair(job, i as u32, d, w, p))
             .collect::<Vec<_>>()
             .into_iter()
             .flatten()

@@ -12,7 +12,8 @@ use anyhow::{Context, Result, bail};
 use rayon::prelude::*;
 use serde_json::{Value, json};
 
-use super::{Job, Row, pairs, rows_of};
+use super::pairs::pair;
+use super::{Job, Row, pairs};
 use crate::output::manifest::{write_json, write_text};
 use crate::run::exec::{TestPause, test_pause, worker_pool};
 use crate::run::shard::Shard;
@@ -116,11 +117,9 @@ pub fn rows(
             let rows: Vec<Indexed> = batches[b]
                 .iter()
                 .enumerate()
-                .flat_map(|(k, p)| {
+                .flat_map(|(k, &(d, w, p))| {
                     let i = (b * PAIRS_PER_BATCH + k) as u32;
-                    rows_of(job, std::slice::from_ref(p))
-                        .into_iter()
-                        .map(move |r| (i, r))
+                    pair(job, i, d, w, p).into_iter().map(move |r| (i, r))
                 })
                 .collect();
             write_text(&batch_path(&dir, b), &serde_json::to_string(&rows)?)?;

@@ -6,6 +6,8 @@ use anyhow::{Context, Result, bail};
 use drillsweep_model::Params;
 use drillsweep_model::units::{klbf_to_n, rpm_to_rad_s};
 
+use drillsweep_model::envelope::atlas::AtlasSettings;
+
 use super::well::{MAX_PAIRS, Stretch};
 
 /// A resolved envelope job.
@@ -26,8 +28,16 @@ pub struct Job {
     /// Random starts of each check point's census (0: no checks).
     pub check_starts: u32,
     /// Along a well instead of `depths_m` x `wobs_klbf`: one pair per
-    /// stretch of its operating point (see [`Stretch`]).
+    /// sample or stretch of its operating point (see [`Stretch`]).
     pub well: Option<Vec<Stretch>>,
+    /// Along a well: its pairs interpolated between the families' edges on
+    /// lattices of nodes with these spacings
+    /// ([`drillsweep_model::envelope::atlas`]) instead of each computed in
+    /// full.
+    pub tracked: Option<AtlasSettings>,
+    /// With `tracked`: how many samples, picked at random (seed 1), to
+    /// compute in full as well and compare (`verify.parquet`).
+    pub verify_samples: u32,
 }
 
 impl Job {
@@ -52,9 +62,19 @@ impl Job {
                 crate::input::spec::MAX_CENSUS_STARTS
             );
         }
+        if let Some(a) = &self.tracked {
+            a.check()
+                .map_err(|e| anyhow::anyhow!("the envelope's lattice: {e}"))?;
+        }
         if let Some(w) = &self.well {
             if w.is_empty() {
                 bail!("--well: no stretch of the well to take an envelope of");
+            }
+            if self.tracked.is_none() && w.len() > MAX_PAIRS {
+                bail!(
+                    "--well: {} places, more than the {MAX_PAIRS} computed in full accepted",
+                    w.len()
+                );
             }
             return Ok(());
         }
@@ -93,7 +113,12 @@ pub fn job_beside(
     e: &crate::input::spec::EnvelopeSpec,
     params: &Params,
 ) -> Result<Job> {
-    let well = crate::continuation::well::WellPath::from_spec(spec, params.clone())
+    // Every logged depth of its log (or its depth steps without one).
+    let mut spec = spec.clone();
+    if let Some(d) = spec.depth.as_mut() {
+        d.at_log_samples |= d.well.log.is_some();
+    }
+    let samples = crate::continuation::well::WellPath::from_spec(&spec, params.clone())
         .context("[envelope]")?;
     let job = Job {
         name: spec.name.clone(),
@@ -103,7 +128,9 @@ pub fn job_beside(
         rpm_from: e.rpm[0],
         rpm_to: e.rpm[1],
         check_starts: e.check_starts,
-        well: Some(Stretch::of_path(&well)?),
+        well: Some(Stretch::samples(&samples)?),
+        tracked: Some(AtlasSettings::default()),
+        verify_samples: e.verify_samples,
     };
     job.check().context("[envelope]")?;
     Ok(job)

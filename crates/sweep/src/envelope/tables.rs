@@ -11,6 +11,7 @@ use serde_json::json;
 use super::Outcome;
 use super::pairs::Row;
 use super::spec::Job;
+use super::tracked::{TrackedInfo, Verified};
 use super::well::Stretch;
 use crate::output::manifest::{iso_time, remove_if_present, version_info, write_json};
 use crate::output::table::{column_of, write_parquet};
@@ -38,6 +39,25 @@ pub fn frame(rows: &[Row]) -> Result<DataFrame> {
             column_of("check_regimes", rows, |r| r.check_regimes.clone()),
             column_of("check_agrees", rows, |r| r.check_agrees),
             column_of("error", rows, |r| r.error.clone()),
+            column_of("method", rows, |r| r.method.as_str()),
+            column_of("method_reason", rows, |r| r.method_reason.clone()),
+        ],
+    )?)
+}
+
+/// `verify.parquet`: the tracked samples computed in full as well.
+pub fn verify_frame(v: &[Verified]) -> Result<DataFrame> {
+    Ok(DataFrame::new(
+        v.len(),
+        vec![
+            column_of("pair", v, |r| r.pair),
+            column_of("depth_m", v, |r| r.depth_m),
+            column_of("rig_rpm", v, |r| r.rig_rpm),
+            column_of("class_tracked", v, |r| r.class_tracked),
+            column_of("class_full", v, |r| r.class_full),
+            column_of("same_intervals", v, |r| r.same_intervals),
+            column_of("max_edge_diff_rpm", v, |r| r.max_edge_diff_rpm),
+            column_of("error", v, |r| r.error.clone()),
         ],
     )?)
 }
@@ -132,21 +152,26 @@ pub fn operating_frame(stretches: &[Stretch], rows: &[Row]) -> Result<DataFrame>
         s: &'a Stretch,
         rpm: f64,
         at: Standing,
+        first: Option<&'a Row>,
+    }
+    // The rows of each stretch (by its index; the rows are in pair order,
+    // a shard's hold its own pairs only).
+    let mut of: std::collections::BTreeMap<u32, Vec<&Row>> = Default::default();
+    for r in rows {
+        of.entry(r.pair).or_default().push(r);
     }
     let ops: Vec<Op> = stretches
         .iter()
-        .map(|s| {
-            let depth = s.params.operating.depth_m;
+        .enumerate()
+        .map(|(i, s)| {
             let rpm = s.rig_rpm();
-            let mine: Vec<&Interval> = rows
-                .iter()
-                .filter(|r| r.depth_m == depth)
-                .filter_map(|r| r.interval.as_ref())
-                .collect();
+            let mine = of.get(&(i as u32)).map_or(&[][..], Vec::as_slice);
+            let ivs: Vec<&Interval> = mine.iter().filter_map(|r| r.interval.as_ref()).collect();
             Op {
                 s,
                 rpm,
-                at: Standing::of(rpm, &mine),
+                at: Standing::of(rpm, &ivs),
+                first: mine.first().copied(),
             }
         })
         .collect();
@@ -172,6 +197,11 @@ pub fn operating_frame(stretches: &[Stretch], rows: &[Row]) -> Result<DataFrame>
             column_of("smooth_edge_down", &ops, |o| bound(o.at.smooth_down)),
             column_of("smooth_rpm_up", &ops, |o| o.at.smooth_up.map(|u| u.0)),
             column_of("smooth_edge_up", &ops, |o| bound(o.at.smooth_up)),
+            column_of("method", &ops, |o| o.first.map(|r| r.method.as_str())),
+            column_of("method_reason", &ops, |o| {
+                o.first.and_then(|r| r.method_reason.clone())
+            }),
+            column_of("error", &ops, |o| o.first.and_then(|r| r.error.clone())),
         ],
     )?)
 }
@@ -183,6 +213,8 @@ pub struct Computed {
     pub envelope: DataFrame,
     /// `operating.parquet`, along a well.
     pub operating: Option<DataFrame>,
+    /// `verify.parquet`, of a tracked run that verified samples.
+    pub verify: Option<DataFrame>,
     /// The account (JSON).
     pub account: serde_json::Value,
     /// Its rows and counts.
@@ -197,6 +229,7 @@ pub fn assemble(
     resolved: &serde_json::Value,
     started: std::time::SystemTime,
     wall_s: f64,
+    tracked: Option<&TrackedInfo>,
 ) -> Result<Computed> {
     let envelope = frame(&rows)?;
     let operating = match &job.well {
@@ -227,14 +260,53 @@ pub fn assemble(
         "cost": { "wall_s": wall_s },
         "build": version_info(),
     });
+    let mut account = account;
+    let mut verify = None;
+    if let Some(t) = tracked {
+        account["tracked"] = tracked_account(t);
+        verify = Some(verify_frame(&t.verified)?);
+    }
     Ok(Computed {
         envelope,
         operating,
+        verify,
         account,
         outcome: Outcome {
             rows,
             disagreements,
             failed,
+        },
+    })
+}
+
+/// The account of a tracked run: its lattice, nodes, the samples computed
+/// in full, its cost and its verification.
+fn tracked_account(t: &TrackedInfo) -> serde_json::Value {
+    let v = &t.verified;
+    let classes_differ = v
+        .iter()
+        .filter(|r| r.error.is_none() && r.class_tracked != r.class_full)
+        .count();
+    let shapes_differ = v
+        .iter()
+        .filter(|r| r.error.is_none() && !r.same_intervals)
+        .count();
+    let max_diff = v
+        .iter()
+        .filter_map(|r| r.max_edge_diff_rpm)
+        .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))));
+    json!({
+        "atlas": t.atlas,
+        "nodes": t.nodes,
+        "nodes_failed": t.nodes_failed,
+        "samples_full": t.full,
+        "cost_s": { "nodes": t.cost_s[0], "samples": t.cost_s[1], "verify": t.cost_s[2] },
+        "verify": {
+            "samples": v.len(),
+            "failed": v.iter().filter(|r| r.error.is_some()).count(),
+            "classes_at_rig_differ": classes_differ,
+            "intervals_differ": shapes_differ,
+            "max_edge_diff_rpm": max_diff,
         },
     })
 }
@@ -247,10 +319,16 @@ impl Computed {
         remove_if_present(&out.join(account))?;
         write_parquet(&out.join("envelope.parquet"), &mut self.envelope)?;
         test_pause(out, TestPause::Written("envelope.parquet"));
-        match &mut self.operating {
-            Some(o) => write_parquet(&out.join("operating.parquet"), o)?,
-            // A table of an earlier run along a well is not this run's.
-            None => remove_if_present(&out.join("operating.parquet"))?,
+        // A table of an earlier run that this one does not write is not
+        // this run's.
+        for (name, t) in [
+            ("operating.parquet", &mut self.operating),
+            ("verify.parquet", &mut self.verify),
+        ] {
+            match t {
+                Some(t) => write_parquet(&out.join(name), t)?,
+                None => remove_if_present(&out.join(name))?,
+            }
         }
         write_json(&out.join(account), &self.account)
     }

@@ -14,6 +14,10 @@ use crate::input::params_io::Overrides;
 /// samples).
 pub const MAX_PAIRS: usize = 10_000;
 
+/// Most logged depths of an envelope at every sample (whose pairs are
+/// interpolated, not each computed).
+pub const MAX_SAMPLES: usize = 1_000_000;
+
 /// A stretch of a well with one operating point: its envelope is computed
 /// at its middle depth and its WOB, and the rig's logged speed is placed in
 /// it.
@@ -27,16 +31,51 @@ pub struct Stretch {
     pub params: Params,
 }
 
+/// Where along a well the envelope is taken.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Along {
+    /// At every logged depth (every depth step where the well has no log).
+    Samples,
+    /// One per stretch of one operating point, at its middle.
+    Stretches,
+    /// Every this many metres.
+    EveryM(f64),
+}
+
 impl Stretch {
-    /// The stretches of a depth sweep's well over its whole range (or
-    /// samples every `every_m`).
-    pub fn of_well(path: &Path, over: &Overrides, every_m: Option<f64>) -> Result<Vec<Self>> {
-        let w = WellPath::load(path, over)?;
-        match every_m {
-            Some(step) => Self::every(&w, step),
-            None => Self::of_path(&w),
+    /// The places along a depth sweep's well where its envelope is taken.
+    pub fn of_well(path: &Path, over: &Overrides, along: Along) -> Result<Vec<Self>> {
+        match along {
+            Along::Samples => Self::samples(&WellPath::load_samples(path, over)?),
+            Along::Stretches => Self::of_path(&WellPath::load(path, over)?),
+            Along::EveryM(step) => Self::every(&WellPath::load(path, over)?, step),
         }
         .with_context(|| format!("{}", path.display()))
+    }
+
+    /// Every depth of a well's path, each standing for the metres half way
+    /// to its neighbours.
+    pub fn samples(w: &WellPath) -> Result<Vec<Self>> {
+        let pts = w.points();
+        if pts.len() > MAX_SAMPLES {
+            bail!(
+                "{} logged depths, more than the {MAX_SAMPLES} accepted",
+                pts.len()
+            );
+        }
+        Ok(pts
+            .iter()
+            .enumerate()
+            .map(|(i, (z, p))| {
+                let before = if i > 0 { pts[i - 1].0 } else { *z };
+                let after = pts.get(i + 1).map_or(*z, |q| q.0);
+                Self {
+                    from_m: 0.5 * (before + z),
+                    to_m: 0.5 * (z + after),
+                    params: p.clone(),
+                }
+            })
+            .collect())
     }
 
     /// Samples of a well every `step_m` (each standing for `step_m` of

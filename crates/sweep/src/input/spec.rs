@@ -60,9 +60,15 @@ pub struct EnvelopeSpec {
     /// The rotary-speed range searched, rpm.
     #[serde(default = "default_envelope_rpm", deserialize_with = "two_values")]
     pub rpm: [f64; 2],
-    /// Random starts of each interval's census check (0: none).
+    /// Random starts of each interval's census check (0: none): at the
+    /// verified samples (the envelope at every sample is interpolated, and
+    /// checked against full envelopes there).
     #[serde(default = "default_envelope_checks")]
     pub check_starts: u32,
+    /// Samples, picked at random (seed 1), computed in full as well and
+    /// compared with the interpolated envelope (`verify.parquet`).
+    #[serde(default)]
+    pub verify_samples: u32,
 }
 
 /// A two-value range `[from, to]` of a spec, refused with any other

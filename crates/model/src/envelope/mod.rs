@@ -28,6 +28,11 @@ use crate::bifurcation::{
     Branch, ContinuationError, ContinuationSettings, Family, ParamAxis, SpecialKind,
     cycle_from_run, cycles_from_hopf, steady_rotation,
 };
+
+pub mod atlas;
+pub mod edges;
+
+pub use self::edges::{FamilyEdges, classify, cycle_edges, intervals, rotation_edges};
 use crate::params::Params;
 use crate::simulate::{Case, InitialState, simulate};
 
@@ -130,67 +135,50 @@ pub struct Envelope {
     /// The cycle family of the autonomous system (None: no Hopf point in
     /// the range and no periodic stick-slip from rest at its low end).
     pub cycles: Option<Branch>,
+    /// What each family says along the speed axis (the intervals are
+    /// assembled from them, [`edges::intervals`]).
+    pub edges: FamilyEdges,
 }
 
-/// The value of `f` at `rpm` along a branch: the first pair of consecutive
-/// points about `rpm` (in arclength order), for which `keep` holds at both.
-fn along<T>(
-    b: &Branch,
-    rpm: f64,
-    keep: impl Fn(&crate::bifurcation::BranchPoint) -> bool,
-    f: impl Fn(&crate::bifurcation::BranchPoint, &crate::bifurcation::BranchPoint, f64) -> T,
-) -> Option<T> {
-    b.points.windows(2).find_map(|w| {
-        let (a, c) = (&w[0], &w[1]);
-        let (x0, x1) = (a.param_value, c.param_value);
-        let inside = (x0 - rpm) * (x1 - rpm) <= 0.0 && x0 != x1;
-        (inside && keep(a) && keep(c)).then(|| f(a, c, (rpm - x0) / (x1 - x0)))
-    })
-}
-
-/// The class at one speed.
-fn class_at(rot: &Branch, cycles: Option<&Branch>, rpm: f64) -> EnvelopeClass {
-    let rotation = along(
-        rot,
-        rpm,
-        |_| true,
-        |a, c, s| {
-            let gap = a.gap_min_m + s * (c.gap_min_m - a.gap_min_m);
-            // The stability of the nearer end (a boundary between them is a
-            // breakpoint, so both agree inside an interval).
-            let stable = if s < 0.5 { a.stable } else { c.stable };
-            (stable, gap <= 0.0)
-        },
-    );
-    let cycle = cycles.is_some_and(|b| along(b, rpm, |p| p.stable, |_, _, _| ()).is_some());
-    match (rotation, cycle) {
-        (Some((true, false)), false) => EnvelopeClass::SmoothOnly,
-        (Some((true, false)), true) => EnvelopeClass::Bistable,
-        (Some((false, false)), true) => EnvelopeClass::StickSlipOnly,
-        (Some((_, true)), true) => EnvelopeClass::StickSlipAndBitBounce,
-        (Some((true, true)), false) => EnvelopeClass::BitBounce,
-        (None, true) => EnvelopeClass::StickSlipOnly,
-        _ => EnvelopeClass::Unsettled,
-    }
-}
-
-/// The envelope of `base` (its depth, WOB and rock; its rotary speed is
-/// the continued parameter) over `settings.from..settings.to` rpm.
-pub fn envelope(
-    base: &Params,
-    settings: &ContinuationSettings,
-) -> Result<Envelope, ContinuationError> {
-    let axis = ParamAxis::rpm();
-    let (lo, hi) = (
+/// The settings' range, low end first.
+fn range_of(settings: &ContinuationSettings) -> (f64, f64) {
+    (
         settings.from.min(settings.to),
         settings.from.max(settings.to),
-    );
+    )
+}
+
+/// Steady rotation of `base` over the settings' range (and the range, low
+/// end first).
+pub fn rotation_family(
+    base: &Params,
+    settings: &ContinuationSettings,
+) -> Result<(Branch, f64, f64), ContinuationError> {
+    let (lo, hi) = range_of(settings);
     let up = ContinuationSettings {
         from: lo,
         to: hi,
         ..settings.clone()
     };
-    let rotation = steady_rotation(base, &axis, &up)?;
+    Ok((steady_rotation(base, &ParamAxis::rpm(), &up)?, lo, hi))
+}
+
+/// The stable stick-slip cycles of `base` without its lobes (`s0 = 0`)
+/// from the settings' low end (None: no cycle to start from). `rotation`
+/// is steady rotation of `base` over the range where it is known already
+/// (used for its Hopf point when `base` has no lobes).
+pub fn cycle_family(
+    base: &Params,
+    settings: &ContinuationSettings,
+    rotation: Option<&Branch>,
+) -> Result<Option<Branch>, ContinuationError> {
+    let axis = ParamAxis::rpm();
+    let (lo, hi) = range_of(settings);
+    let up = ContinuationSettings {
+        from: lo,
+        to: hi,
+        ..settings.clone()
+    };
     // The cycles of the autonomous system.
     let mut flat = base.clone();
     flat.formation.s0_m = 0.0;
@@ -229,10 +217,9 @@ pub fn envelope(
         None => {
             // Steady rotation of the autonomous system, for its Hopf point
             // (only where the run from rest gave no cycle).
-            let rot0 = if base.formation.s0_m == 0.0 {
-                rotation.clone()
-            } else {
-                steady_rotation(&flat, &axis, &up)?
+            let rot0 = match rotation {
+                Some(r) if base.formation.s0_m == 0.0 => r.clone(),
+                _ => steady_rotation(&flat, &axis, &up)?,
             };
             let hopf = rot0.specials.iter().find(|s| s.kind == SpecialKind::Hopf);
             match hopf {
@@ -249,87 +236,25 @@ pub fn envelope(
             }
         }
     };
-    let cycles = cycles.filter(|b| b.family == Family::Cycle && !b.points.is_empty());
-    // Breakpoints: the special points that change a class, and where the
-    // computed stable cycles end.
-    let mut cuts: Vec<(f64, Bound)> = rotation
-        .specials
-        .iter()
-        .filter(|s| {
-            matches!(
-                s.kind,
-                SpecialKind::Hopf
-                    | SpecialKind::NeimarkSacker
-                    | SpecialKind::Fold
-                    | SpecialKind::Grazing
-            )
-        })
-        .map(|s| (s.point.param_value, Bound::Rotation(s.kind)))
-        .collect();
-    if let Some(b) = &cycles {
-        // Folds where the cycles change stability (the fold near a Hopf
-        // point, where the amplitude passes through zero, is none).
-        let changes = |i: usize| {
-            b.points
-                .get(i + 1)
-                .is_some_and(|n| n.stable != b.points[i].stable)
-        };
-        cuts.extend(
-            b.specials
-                .iter()
-                .filter(|s| s.kind == SpecialKind::Fold && changes(s.after_index))
-                .map(|s| (s.point.param_value, Bound::CycleFold)),
-        );
-        let stable: Vec<f64> = b
-            .points
-            .iter()
-            .filter(|p| p.stable)
-            .map(|p| p.param_value)
-            .collect();
-        if let (Some(min), Some(max)) = (
-            stable.iter().copied().reduce(f64::min),
-            stable.iter().copied().reduce(f64::max),
-        ) {
-            let has_fold = b
-                .specials
-                .iter()
-                .any(|s| s.kind == SpecialKind::Fold && changes(s.after_index));
-            for (end, is_fold_end) in [(min, false), (max, true)] {
-                if !(is_fold_end && has_fold) {
-                    cuts.push((end, Bound::CycleEnd));
-                }
-            }
-        }
-    }
-    cuts.retain(|(x, _)| *x > lo && *x < hi);
-    cuts.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut edges = vec![(lo, Bound::Range)];
-    edges.extend(cuts);
-    edges.push((hi, Bound::Range));
-    let mut intervals: Vec<Interval> = Vec::new();
-    for w in edges.windows(2) {
-        let (a, b) = (w[0], w[1]);
-        if b.0 - a.0 <= 1e-9 * (hi - lo) {
-            continue;
-        }
-        let class = class_at(&rotation, cycles.as_ref(), 0.5 * (a.0 + b.0));
-        match intervals.last_mut() {
-            Some(last) if last.class == class => {
-                last.rpm_to = b.0;
-                last.bound_to = b.1;
-            }
-            _ => intervals.push(Interval {
-                rpm_from: a.0,
-                rpm_to: b.0,
-                class,
-                bound_from: a.1,
-                bound_to: b.1,
-            }),
-        }
-    }
+    Ok(cycles.filter(|b| b.family == Family::Cycle && !b.points.is_empty()))
+}
+
+/// The envelope of `base` (its depth, WOB and rock; its rotary speed is
+/// the continued parameter) over `settings.from..settings.to` rpm.
+pub fn envelope(
+    base: &Params,
+    settings: &ContinuationSettings,
+) -> Result<Envelope, ContinuationError> {
+    let (rotation, lo, hi) = rotation_family(base, settings)?;
+    let cycles = cycle_family(base, settings, Some(&rotation))?;
+    let edges = FamilyEdges {
+        rotation: rotation_edges(&rotation, lo, hi),
+        cycles: cycle_edges(cycles.as_ref(), lo, hi),
+    };
     Ok(Envelope {
-        intervals,
+        intervals: intervals(&edges, lo, hi),
         rotation,
         cycles,
+        edges,
     })
 }

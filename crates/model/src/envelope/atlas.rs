@@ -1,0 +1,481 @@
+//! The envelope at every sample of a log without computing it at every
+//! sample: each family's edges ([`super::edges`]) computed on a lattice of
+//! nodes about the samples and interpolated between them.
+//!
+//! What each family depends on decides its lattice:
+//!
+//! - **steady rotation** (cheap: one branch over the range, about 0.1 s)
+//!   on depth, WOB and k_c: a lattice in (depth, WOB, ln k_c);
+//! - **the stick-slip cycles** (the costly family: seconds a branch) are
+//!   those of the system without lobes (`s0 = 0`), whose axial equation
+//!   does not see the rotation: at its rest on the rock the weight on bit
+//!   is `F_b` whatever `k_c`, so the cycles, their fold and their
+//!   stability do not depend on `k_c` (to 2e-4 rpm in the computed folds,
+//!   `cycle_edges_do_not_depend_on_k_c` in the tests): a lattice in
+//!   (depth, WOB) only.
+//!
+//! A sample's edges are the cubic Lagrange interpolant, in each axis, of
+//! the four nearest nodes (fewer where the axis has fewer; the stencil is
+//! shifted to stay inside the nodes that bracket the samples, so nothing
+//! is extrapolated). It stands only where every node of its stencil has
+//! the same shape (the same bifurcations in the same order and the same
+//! states between them); where an edge appears, disappears or two meet
+//! inside the stencil (a codimension-two point), or a node failed, the
+//! sample is left to the full envelope, with the reason
+//! ([`Atlas::evaluate`]).
+//!
+//! The parameters other than depth, WOB, k_c and the rotary speed may
+//! change along a log (a lithology's friction, say): samples are grouped by
+//! them, each group with its own lattices.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use super::edges::{Edges, FamilyEdges, RotationState, cycle_edges, intervals, rotation_edges};
+use super::{Interval, cycle_family, rotation_family};
+use crate::bifurcation::ContinuationSettings;
+use crate::params::Params;
+use crate::units::{klbf_to_n, n_to_klbf, rpm_to_rad_s};
+
+/// The lattice spacings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AtlasSettings {
+    /// Depth between nodes, m.
+    pub depth_step_m: f64,
+    /// WOB between nodes, klbf.
+    pub wob_step_klbf: f64,
+    /// k_c between nodes of steady rotation, relative (nodes evenly
+    /// spaced in ln k_c).
+    pub kc_step_rel: f64,
+}
+
+impl Default for AtlasSettings {
+    fn default() -> Self {
+        Self {
+            depth_step_m: 500.0,
+            wob_step_klbf: 3.0,
+            kc_step_rel: 0.1,
+        }
+    }
+}
+
+impl AtlasSettings {
+    /// Checks the settings; the message names the field.
+    pub fn check(&self) -> Result<(), String> {
+        for (name, v) in [
+            ("depth_step_m", self.depth_step_m),
+            ("wob_step_klbf", self.wob_step_klbf),
+            ("kc_step_rel", self.kc_step_rel),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{name} {v}: expected a number > 0"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One axis of a lattice: nodes `0..=last` at `origin + i step` (in ln
+/// where `log`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Axis {
+    origin: f64,
+    step: f64,
+    last: i64,
+    log: bool,
+}
+
+impl Axis {
+    fn new(values: impl Iterator<Item = f64> + Clone, step: f64, log: bool) -> Self {
+        let t = |v: f64| if log { v.ln() } else { v };
+        let lo = values.clone().map(t).fold(f64::INFINITY, f64::min);
+        let hi = values.map(t).fold(f64::NEG_INFINITY, f64::max);
+        // Whole cells from the lowest sample to the highest, no wider than
+        // `step`: the end nodes are the samples' extremes.
+        let last = ((hi - lo) / step - 1e-9).ceil().max(0.0) as i64;
+        Self {
+            origin: lo,
+            step: if last > 0 {
+                (hi - lo) / last as f64
+            } else {
+                step
+            },
+            last,
+            log,
+        }
+    }
+
+    fn value(&self, i: i64) -> f64 {
+        let u = self.origin + i as f64 * self.step;
+        if self.log { u.exp() } else { u }
+    }
+
+    /// The `order + 1` nodes about `x` (fewer where the axis has fewer)
+    /// and their Lagrange weights.
+    fn stencil(&self, x: f64, order: i64) -> Vec<(i64, f64)> {
+        let u = ((if self.log { x.ln() } else { x }) - self.origin) / self.step;
+        let width = (self.last + 1).min(order + 1);
+        let start = (u.floor() as i64 - (width - 1) / 2).clamp(0, self.last + 1 - width);
+        let nodes: Vec<i64> = (start..start + width).collect();
+        nodes
+            .iter()
+            .map(|&i| {
+                let w = nodes
+                    .iter()
+                    .filter(|&&j| j != i)
+                    .map(|&j| (u - j as f64) / (i - j) as f64)
+                    .product();
+                (i, w)
+            })
+            .collect()
+    }
+}
+
+/// Which family a node computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NodeFamily {
+    /// Steady rotation, at (depth, WOB, k_c).
+    Rotation,
+    /// The stable cycles, at (depth, WOB).
+    Cycles,
+}
+
+/// The interpolation's order in each axis (cubic).
+const CUBIC: i64 = 3;
+
+/// A node: its group, family and lattice index.
+pub type NodeKey = (usize, NodeFamily, [i64; 3]);
+
+/// One node to compute.
+#[derive(Debug, Clone)]
+pub struct Node {
+    /// Its key.
+    pub key: NodeKey,
+    /// The parameters there (the rotary speed at the range's low end).
+    pub params: Params,
+}
+
+/// A node's edges.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum NodeEdges {
+    /// Steady rotation's.
+    Rotation(Edges<RotationState>),
+    /// The cycles'.
+    Cycles(Edges<bool>),
+}
+
+/// The edges of one node's family, over `settings.from..settings.to`.
+pub fn node_edges(node: &Node, settings: &ContinuationSettings) -> Result<NodeEdges, String> {
+    let (lo, hi) = (
+        settings.from.min(settings.to),
+        settings.from.max(settings.to),
+    );
+    match node.key.1 {
+        NodeFamily::Rotation => {
+            let (rot, lo, hi) =
+                rotation_family(&node.params, settings).map_err(|e| e.to_string())?;
+            Ok(NodeEdges::Rotation(rotation_edges(&rot, lo, hi)))
+        }
+        NodeFamily::Cycles => {
+            let c = cycle_family(&node.params, settings, None).map_err(|e| e.to_string())?;
+            Ok(NodeEdges::Cycles(cycle_edges(c.as_ref(), lo, hi)))
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+struct Group {
+    base: Params,
+    depth: Axis,
+    wob: Axis,
+    kc: Axis,
+}
+
+/// A sample's place: its group and operating point.
+#[derive(Debug, Clone, Copy)]
+struct Place {
+    group: usize,
+    depth_m: f64,
+    wob_klbf: f64,
+    k_c: f64,
+}
+
+/// The lattices about a log's samples and, once computed, their nodes'
+/// edges.
+#[derive(Debug, Clone)]
+pub struct Atlas {
+    groups: Vec<Group>,
+    places: Vec<Place>,
+    edges: BTreeMap<NodeKey, Result<NodeEdges, String>>,
+    lo: f64,
+    hi: f64,
+}
+
+/// The parameters that group samples: all but the operating point and k_c.
+fn group_key(p: &Params) -> String {
+    let mut q = p.clone();
+    q.operating.depth_m = 0.0;
+    q.operating.f_b_n = 0.0;
+    q.operating.omega_mr_rad_s = 0.0;
+    q.formation.k_c_n_per_m = 0.0;
+    format!("{q:?}")
+}
+
+impl Atlas {
+    /// The lattices about `samples` for envelopes over `lo..hi` rpm.
+    pub fn plan(samples: &[Params], settings: &AtlasSettings, lo: f64, hi: f64) -> Self {
+        let mut keys: Vec<String> = Vec::new();
+        let mut members: Vec<Vec<usize>> = Vec::new();
+        let mut places = Vec::with_capacity(samples.len());
+        for (i, p) in samples.iter().enumerate() {
+            let k = group_key(p);
+            let g = match keys.iter().position(|x| *x == k) {
+                Some(g) => g,
+                None => {
+                    keys.push(k);
+                    members.push(vec![]);
+                    keys.len() - 1
+                }
+            };
+            members[g].push(i);
+            places.push(Place {
+                group: g,
+                depth_m: p.operating.depth_m,
+                wob_klbf: n_to_klbf(p.operating.f_b_n),
+                k_c: p.formation.k_c_n_per_m,
+            });
+        }
+        let groups = members
+            .iter()
+            .map(|m| {
+                let pl = &places;
+                let at = |f: fn(&Place) -> f64| m.iter().map(move |&i| f(&pl[i]));
+                Group {
+                    base: samples[m[0]].clone(),
+                    depth: Axis::new(at(|p| p.depth_m), settings.depth_step_m, false),
+                    wob: Axis::new(at(|p| p.wob_klbf), settings.wob_step_klbf, false),
+                    kc: Axis::new(at(|p| p.k_c), settings.kc_step_rel.ln_1p(), true),
+                }
+            })
+            .collect();
+        Self {
+            groups,
+            places,
+            edges: BTreeMap::new(),
+            lo,
+            hi,
+        }
+    }
+
+    /// The stencil of one family at a sample: node keys and weights
+    /// (Lagrange of `order` in each axis).
+    fn stencil(&self, sample: usize, family: NodeFamily, order: i64) -> Vec<(NodeKey, f64)> {
+        let pl = &self.places[sample];
+        let g = &self.groups[pl.group];
+        let ds = g.depth.stencil(pl.depth_m, order);
+        let ws = g.wob.stencil(pl.wob_klbf, order);
+        let ks = match family {
+            NodeFamily::Rotation => g.kc.stencil(pl.k_c, order),
+            NodeFamily::Cycles => vec![(0, 1.0)],
+        };
+        let mut out = Vec::with_capacity(ds.len() * ws.len() * ks.len());
+        for &(i, a) in &ds {
+            for &(j, b) in &ws {
+                for &(k, c) in &ks {
+                    out.push(((pl.group, family, [i, j, k]), a * b * c));
+                }
+            }
+        }
+        out
+    }
+
+    /// Every node some sample's stencil needs, in key order.
+    pub fn nodes(&self) -> Vec<Node> {
+        let mut keys: Vec<NodeKey> = (0..self.places.len())
+            .flat_map(|s| {
+                [NodeFamily::Rotation, NodeFamily::Cycles]
+                    .into_iter()
+                    .flat_map(move |f| self.stencil(s, f, CUBIC).into_iter().map(|(k, _)| k))
+            })
+            .collect();
+        keys.sort_unstable();
+        keys.dedup();
+        keys.into_iter()
+            .map(|key| {
+                let g = &self.groups[key.0];
+                let mut p = g.base.clone();
+                p.operating.depth_m = g.depth.value(key.2[0]);
+                p.operating.f_b_n = klbf_to_n(g.wob.value(key.2[1]));
+                if key.1 == NodeFamily::Rotation {
+                    p.formation.k_c_n_per_m = g.kc.value(key.2[2]);
+                }
+                p.operating.omega_mr_rad_s = rpm_to_rad_s(self.lo);
+                Node { key, params: p }
+            })
+            .collect()
+    }
+
+    /// Takes computed nodes' edges.
+    pub fn fill(
+        &mut self,
+        computed: impl IntoIterator<Item = (NodeKey, Result<NodeEdges, String>)>,
+    ) {
+        self.edges.extend(computed);
+    }
+
+    /// One family's interpolated edges at a sample: cubic, or linear where
+    /// the cubic stencil's nodes differ in shape and the nearer ones do
+    /// not (a node of zero weight, the sample on a node, does not count).
+    fn family<S: Copy + PartialEq>(
+        &self,
+        sample: usize,
+        family: NodeFamily,
+        pick: impl Fn(&NodeEdges) -> Option<&Edges<S>>,
+        name: &str,
+    ) -> Result<Edges<S>, String> {
+        let cubic = self.family_of(sample, family, &pick, name, CUBIC);
+        match cubic {
+            Err(e) if e.contains("changes") => self
+                .family_of(sample, family, &pick, name, 1)
+                .map_err(|_| e),
+            r => r,
+        }
+    }
+
+    fn family_of<S: Copy + PartialEq>(
+        &self,
+        sample: usize,
+        family: NodeFamily,
+        pick: &impl Fn(&NodeEdges) -> Option<&Edges<S>>,
+        name: &str,
+        order: i64,
+    ) -> Result<Edges<S>, String> {
+        let st = self.stencil(sample, family, order);
+        let mut got: Vec<(&Edges<S>, f64)> = Vec::with_capacity(st.len());
+        for (key, w) in &st {
+            if w.abs() < 1e-12 {
+                continue;
+            }
+            match self.edges.get(key) {
+                Some(Ok(e)) => match pick(e) {
+                    Some(e) => got.push((e, *w)),
+                    None => return Err(format!("{name}: a node of the wrong family")),
+                },
+                Some(Err(e)) => return Err(format!("{name}: a node failed: {e}")),
+                None => return Err(format!("{name}: a node was not computed")),
+            }
+        }
+        let first = got[0].0;
+        if let Some((other, _)) = got.iter().find(|(e, _)| !e.same_shape(first)) {
+            return Err(format!(
+                "{name} changes between the nodes about it ({} against {})",
+                first.shape(),
+                other.shape()
+            ));
+        }
+        let cuts: Vec<(f64, super::Bound)> = (0..first.cuts.len())
+            .map(|c| {
+                let rpm = got.iter().map(|(e, w)| w * e.cuts[c].0).sum();
+                (rpm, first.cuts[c].1)
+            })
+            .collect();
+        if cuts.windows(2).any(|w| w[1].0 < w[0].0) {
+            return Err(format!("{name}: interpolated edges out of order"));
+        }
+        Ok(Edges {
+            cuts,
+            states: first.states.clone(),
+        })
+    }
+
+    /// Steady rotation's interpolated edges at sample `i`, or why they
+    /// cannot be.
+    pub fn rotation_at(&self, i: usize) -> Result<Edges<RotationState>, String> {
+        self.family(
+            i,
+            NodeFamily::Rotation,
+            |e| match e {
+                NodeEdges::Rotation(r) => Some(r),
+                NodeEdges::Cycles(_) => None,
+            },
+            "steady rotation",
+        )
+    }
+
+    /// The cycles' interpolated edges at sample `i`, or why they cannot be.
+    pub fn cycles_at(&self, i: usize) -> Result<Edges<bool>, String> {
+        self.family(
+            i,
+            NodeFamily::Cycles,
+            |e| match e {
+                NodeEdges::Cycles(c) => Some(c),
+                NodeEdges::Rotation(_) => None,
+            },
+            "the stick-slip cycles",
+        )
+    }
+
+    /// The node of one family at exactly sample `i`'s operating point (for
+    /// a sample the lattice cannot interpolate); its key's index is the
+    /// sample's.
+    pub fn at_sample(&self, i: usize, family: NodeFamily, samples: &[Params]) -> Node {
+        let mut p = samples[i].clone();
+        p.operating.omega_mr_rad_s = rpm_to_rad_s(self.lo);
+        Node {
+            key: (self.places[i].group, family, [i as i64, -1, -1]),
+            params: p,
+        }
+    }
+
+    /// The intervals of a sample from its families' edges.
+    pub fn intervals(&self, rotation: Edges<RotationState>, cycles: Edges<bool>) -> Vec<Interval> {
+        intervals(&FamilyEdges { rotation, cycles }, self.lo, self.hi)
+    }
+
+    /// How many samples.
+    pub fn len(&self) -> usize {
+        self.places.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.places.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_stencil_reproduces_cubics_and_stays_inside_the_nodes() {
+        let ax = Axis::new([2.0, 20.0].into_iter(), 3.2, false);
+        assert_eq!(ax.last, 6);
+        assert_eq!((ax.value(0), ax.value(6)), (2.0, 20.0));
+        let f = |x: f64| 0.3 * x * x * x - 2.0 * x * x + x - 7.0;
+        for x in [2.0, 2.5, 7.1, 13.3, 19.9, 20.0] {
+            let st = ax.stencil(x, CUBIC);
+            assert_eq!(st.len(), 4);
+            assert!(st.iter().all(|(i, _)| (0..=6).contains(i)));
+            let v: f64 = st.iter().map(|(i, w)| w * f(ax.value(*i))).sum();
+            assert!(
+                (v - f(x)).abs() < 1e-9 * f(x).abs().max(1.0),
+                "{x}: {v} vs {}",
+                f(x)
+            );
+        }
+        // One value: one node, weight one.
+        let one = Axis::new([5.0, 5.0].into_iter(), 3.0, false);
+        assert_eq!(one.stencil(5.0, CUBIC), vec![(0, 1.0)]);
+        // Linear: the two nodes about x.
+        let st = ax.stencil(7.1, 1);
+        assert_eq!(st.iter().map(|s| s.0).collect::<Vec<_>>(), vec![1, 2]);
+        // In ln: the nodes are evenly spaced ratios.
+        let lg = Axis::new([1e7, 2e7].into_iter(), 0.1f64.ln_1p(), true);
+        assert!((lg.value(1) / lg.value(0) - 1.1).abs() < 1e-12);
+        assert!(lg.value(lg.last) >= 2e7 * (1.0 - 1e-12));
+    }
+}

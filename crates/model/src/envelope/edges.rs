@@ -1,0 +1,244 @@
+//! What each family says along the speed axis, on its own: where it
+//! changes (its cuts: the special points that bound an envelope's
+//! intervals) and what holds between them (its state on each piece).
+//!
+//! The envelope's intervals are assembled from the two families' edges
+//! ([`intervals`]), so an envelope whose edges were interpolated between
+//! computed ones (the atlas along a log, [`super::atlas`]) has exactly the
+//! meaning of one computed in full: the same cuts, the same classes of the
+//! same states.
+
+use serde::{Deserialize, Serialize};
+
+use super::{Bound, EnvelopeClass, Interval};
+use crate::bifurcation::{Branch, BranchPoint, SpecialKind};
+
+/// Steady rotation on one piece: `None` where its branch does not reach,
+/// else `(stable, off the rock)`.
+pub type RotationState = Option<(bool, bool)>;
+
+/// One family's cuts, in increasing speed, and its state on each of the
+/// `cuts.len() + 1` pieces between them (the first from the range's low
+/// end, the last beyond the last cut).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Edges<S> {
+    /// Speed (rpm) and kind of each cut.
+    pub cuts: Vec<(f64, Bound)>,
+    /// The state on each piece.
+    pub states: Vec<S>,
+}
+
+impl<S: Copy + PartialEq> Edges<S> {
+    /// The state at `rpm` (on the piece holding it).
+    pub fn state_at(&self, rpm: f64) -> S {
+        self.states[self.cuts.partition_point(|c| c.0 < rpm)]
+    }
+
+    /// Whether two edges have the same cuts (kinds, in order) and states:
+    /// then each cut of one is the same bifurcation as the other's, and
+    /// their speeds can be interpolated.
+    pub fn same_shape(&self, other: &Self) -> bool {
+        self.states == other.states
+            && self.cuts.len() == other.cuts.len()
+            && self.cuts.iter().zip(&other.cuts).all(|(a, b)| a.1 == b.1)
+    }
+
+    /// A name of the shape, for the reason a sample was computed in full:
+    /// `hopf,fold_of_cycles`.
+    pub fn shape(&self) -> String {
+        if self.cuts.is_empty() {
+            return "no edge".to_owned();
+        }
+        let names: Vec<&str> = self.cuts.iter().map(|c| c.1.as_str()).collect();
+        names.join(",")
+    }
+}
+
+/// The two families' edges of one case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FamilyEdges {
+    /// Steady rotation of the case as given, over the envelope's range.
+    pub rotation: Edges<RotationState>,
+    /// The stable stick-slip cycles of the autonomous system (true: a
+    /// stable cycle), over the range the cycles were followed.
+    pub cycles: Edges<bool>,
+}
+
+/// The value of `f` at `rpm` along a branch: the first pair of consecutive
+/// points about `rpm` (in arclength order), for which `keep` holds at both.
+fn along<T>(
+    b: &Branch,
+    rpm: f64,
+    keep: impl Fn(&BranchPoint) -> bool,
+    f: impl Fn(&BranchPoint, &BranchPoint, f64) -> T,
+) -> Option<T> {
+    b.points.windows(2).find_map(|w| {
+        let (a, c) = (&w[0], &w[1]);
+        let (x0, x1) = (a.param_value, c.param_value);
+        let inside = (x0 - rpm) * (x1 - rpm) <= 0.0 && x0 != x1;
+        (inside && keep(a) && keep(c)).then(|| f(a, c, (rpm - x0) / (x1 - x0)))
+    })
+}
+
+/// The middle of each piece between `lo`, the cuts and `hi` (beyond a
+/// last cut at or above `hi`: a little past it).
+fn middles(cuts: &[(f64, Bound)], lo: f64, hi: f64) -> Vec<f64> {
+    let mut ends = vec![lo];
+    ends.extend(cuts.iter().map(|c| c.0));
+    let last = *ends.last().unwrap_or(&lo);
+    ends.push(if last < hi {
+        hi
+    } else {
+        last + 1e-3 * (hi - lo)
+    });
+    ends.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect()
+}
+
+/// Steady rotation's edges over `lo..hi` rpm: its Hopf / Neimark-Sacker,
+/// fold and grazing points, and between them whether it is stable and on
+/// the rock (at the middle of each piece).
+pub fn rotation_edges(rot: &Branch, lo: f64, hi: f64) -> Edges<RotationState> {
+    let mut cuts: Vec<(f64, Bound)> = rot
+        .specials
+        .iter()
+        .filter(|s| {
+            matches!(
+                s.kind,
+                SpecialKind::Hopf
+                    | SpecialKind::NeimarkSacker
+                    | SpecialKind::Fold
+                    | SpecialKind::Grazing
+            )
+        })
+        .map(|s| (s.point.param_value, Bound::Rotation(s.kind)))
+        .filter(|(x, _)| *x > lo && *x < hi)
+        .collect();
+    cuts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let states = middles(&cuts, lo, hi)
+        .into_iter()
+        .map(|rpm| {
+            along(
+                rot,
+                rpm,
+                |_| true,
+                |a, c, s| {
+                    let gap = a.gap_min_m + s * (c.gap_min_m - a.gap_min_m);
+                    // The stability of the nearer end (a boundary between
+                    // them is a cut, so both agree inside a piece).
+                    let stable = if s < 0.5 { a.stable } else { c.stable };
+                    (stable, gap <= 0.0)
+                },
+            )
+        })
+        .collect();
+    Edges { cuts, states }
+}
+
+/// The stable cycles' edges above `lo` rpm: the folds where the cycles
+/// change stability and where the computed stable cycles end, and between
+/// them whether a stable cycle exists. `hi` is the envelope's top (the
+/// cycles are followed beyond it, so cuts above it are kept: a fold that
+/// moves across the top does not change the shape).
+pub fn cycle_edges(cycles: Option<&Branch>, lo: f64, hi: f64) -> Edges<bool> {
+    let Some(b) = cycles else {
+        return Edges {
+            cuts: vec![],
+            states: vec![false],
+        };
+    };
+    // Folds where the cycles change stability (the fold near a Hopf point,
+    // where the amplitude passes through zero, is none).
+    let changes = |i: usize| {
+        b.points
+            .get(i + 1)
+            .is_some_and(|n| n.stable != b.points[i].stable)
+    };
+    let is_fold = |s: &&crate::bifurcation::SpecialPoint| {
+        s.kind == SpecialKind::Fold && changes(s.after_index)
+    };
+    let mut cuts: Vec<(f64, Bound)> = b
+        .specials
+        .iter()
+        .filter(is_fold)
+        .map(|s| (s.point.param_value, Bound::CycleFold))
+        .collect();
+    let stable: Vec<f64> = b
+        .points
+        .iter()
+        .filter(|p| p.stable)
+        .map(|p| p.param_value)
+        .collect();
+    if let (Some(min), Some(max)) = (
+        stable.iter().copied().reduce(f64::min),
+        stable.iter().copied().reduce(f64::max),
+    ) {
+        let has_fold = b.specials.iter().any(|s| is_fold(&s));
+        for (end, is_fold_end) in [(min, false), (max, true)] {
+            if !(is_fold_end && has_fold) {
+                cuts.push((end, Bound::CycleEnd));
+            }
+        }
+    }
+    cuts.retain(|(x, _)| *x > lo);
+    cuts.sort_by(|a, c| a.0.total_cmp(&c.0));
+    let states = middles(&cuts, lo, hi)
+        .into_iter()
+        .map(|rpm| along(b, rpm, |p| p.stable, |_, _, _| ()).is_some())
+        .collect();
+    Edges { cuts, states }
+}
+
+/// The class where steady rotation is in `rotation` and a stable cycle
+/// exists or not.
+pub fn classify(rotation: RotationState, cycle: bool) -> EnvelopeClass {
+    match (rotation, cycle) {
+        (Some((true, false)), false) => EnvelopeClass::SmoothOnly,
+        (Some((true, false)), true) => EnvelopeClass::Bistable,
+        (Some((false, false)), true) => EnvelopeClass::StickSlipOnly,
+        (Some((_, true)), true) => EnvelopeClass::StickSlipAndBitBounce,
+        (Some((true, true)), false) => EnvelopeClass::BitBounce,
+        (None, true) => EnvelopeClass::StickSlipOnly,
+        _ => EnvelopeClass::Unsettled,
+    }
+}
+
+/// The intervals over `lo..hi` rpm: cut at both families' cuts inside the
+/// range, each piece classed by both families' states there, neighbours of
+/// one class merged.
+pub fn intervals(edges: &FamilyEdges, lo: f64, hi: f64) -> Vec<Interval> {
+    let mut cuts: Vec<(f64, Bound)> = edges
+        .rotation
+        .cuts
+        .iter()
+        .chain(&edges.cycles.cuts)
+        .copied()
+        .filter(|(x, _)| *x > lo && *x < hi)
+        .collect();
+    cuts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut ends = vec![(lo, Bound::Range)];
+    ends.extend(cuts);
+    ends.push((hi, Bound::Range));
+    let mut out: Vec<Interval> = Vec::new();
+    for w in ends.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        if b.0 - a.0 <= 1e-9 * (hi - lo) {
+            continue;
+        }
+        let mid = 0.5 * (a.0 + b.0);
+        let class = classify(edges.rotation.state_at(mid), edges.cycles.state_at(mid));
+        match out.last_mut() {
+            Some(last) if last.class == class => {
+                last.rpm_to = b.0;
+                last.bound_to = b.1;
+            }
+            _ => out.push(Interval {
+                rpm_from: a.0,
+                rpm_to: b.0,
+                class,
+                bound_from: a.1,
+                bound_to: b.1,
+            }),
+        }
+    }
+    out
+}

@@ -1,0 +1,272 @@
+//! The envelope at every sample of a well
+//! ([`drillsweep_model::envelope::atlas`]): the families' edges computed
+//! at the nodes about the samples (in parallel), each sample's intervals
+//! interpolated between its nodes, and the samples the atlas leaves (an
+//! edge that appears or meets another between the nodes, a node that
+//! failed) computed in full, with the reason. `--verify-samples N`
+//! computes N seeded random samples in full as well and compares.
+
+use anyhow::Result;
+use drillsweep_model::census::SplitMix64;
+use drillsweep_model::envelope::Interval;
+use drillsweep_model::envelope::atlas::{
+    Atlas, AtlasSettings, Node, NodeEdges, NodeFamily, NodeKey, node_edges,
+};
+use drillsweep_model::units::n_to_klbf;
+use rayon::prelude::*;
+
+use super::pairs::{Method, Row, pair, settings_of};
+use super::spec::Job;
+
+/// A tracked sample computed in full as well, and how the two compare.
+#[derive(Debug, Clone)]
+pub struct Verified {
+    /// The sample's index.
+    pub pair: u32,
+    /// Its depth, m.
+    pub depth_m: f64,
+    /// The rig's speed there, rpm.
+    pub rig_rpm: f64,
+    /// The class at the rig's speed: tracked, full.
+    pub class_tracked: Option<&'static str>,
+    /// See `class_tracked`.
+    pub class_full: Option<&'static str>,
+    /// Whether both have the same intervals (classes and bounds, in order).
+    pub same_intervals: bool,
+    /// With the same intervals, the largest difference of an interval's
+    /// end, rpm.
+    pub max_edge_diff_rpm: Option<f64>,
+    /// Why the full envelope failed.
+    pub error: Option<String>,
+}
+
+/// A tracked run's rows and account.
+pub struct Tracked {
+    /// The rows, in sample order.
+    pub rows: Vec<Row>,
+    /// What the run did.
+    pub info: TrackedInfo,
+}
+
+/// What a tracked run did.
+#[derive(Debug, Clone)]
+pub struct TrackedInfo {
+    /// The lattice spacings.
+    pub atlas: AtlasSettings,
+    /// Nodes computed, and of them failed.
+    pub nodes: usize,
+    /// See `nodes`.
+    pub nodes_failed: usize,
+    /// Samples with a family computed at the sample.
+    pub full: usize,
+    /// The verified samples.
+    pub verified: Vec<Verified>,
+    /// Seconds on the nodes, on the samples (interpolation and the full
+    /// ones), on the verification.
+    pub cost_s: [f64; 3],
+}
+
+fn class_at(rpm: f64, ivs: &[Interval]) -> Option<&'static str> {
+    ivs.iter()
+        .find(|i| rpm >= i.rpm_from && rpm <= i.rpm_to)
+        .map(|i| i.class.as_str())
+}
+
+/// Computes the tracked envelope of the job's samples on `threads`
+/// workers.
+pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Result<Tracked> {
+    let stretches = job.well.as_deref().unwrap_or(&[]);
+    let samples: Vec<_> = stretches.iter().map(|s| s.params.clone()).collect();
+    let settings = settings_of(job);
+    let pool = crate::run::exec::worker_pool(threads)?;
+    let t = std::time::Instant::now();
+    let mut map = Atlas::plan(&samples, atlas, job.rpm_from, job.rpm_to);
+    let nodes = map.nodes();
+    let computed: Vec<_> = pool.install(|| {
+        nodes
+            .par_iter()
+            .map(|n| (n.key, node_edges(n, &settings)))
+            .collect()
+    });
+    let nodes_failed = computed.iter().filter(|(_, r)| r.is_err()).count();
+    map.fill(computed);
+    let t_nodes = t.elapsed().as_secs_f64();
+    eprintln!(
+        "{}: {} nodes ({nodes_failed} failed) about {} samples in {t_nodes:.1} s",
+        job.name,
+        nodes.len(),
+        samples.len()
+    );
+    let t = std::time::Instant::now();
+    // Each family interpolated where its nodes agree in shape, computed at
+    // the sample itself where they do not (in parallel, as the nodes).
+    let rot: Vec<_> = (0..samples.len()).map(|i| map.rotation_at(i)).collect();
+    let cyc: Vec<_> = (0..samples.len()).map(|i| map.cycles_at(i)).collect();
+    let own: Vec<Node> = (0..samples.len())
+        .flat_map(|i| {
+            let r = rot[i]
+                .is_err()
+                .then(|| map.at_sample(i, NodeFamily::Rotation, &samples));
+            let c = cyc[i]
+                .is_err()
+                .then(|| map.at_sample(i, NodeFamily::Cycles, &samples));
+            r.into_iter().chain(c)
+        })
+        .collect();
+    let at_sample: std::collections::HashMap<NodeKey, Result<NodeEdges, String>> =
+        pool.install(|| {
+            own.par_iter()
+                .map(|n| (n.key, node_edges(n, &settings)))
+                .collect()
+        });
+    let per_sample: Vec<Vec<Row>> = stretches
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let o = &s.params.operating;
+            let fam = |f: NodeFamily| at_sample.get(&map.at_sample(i, f, &samples).key);
+            let mut why = Vec::new();
+            let rotation = match &rot[i] {
+                Ok(e) => Ok(e.clone()),
+                Err(w) => {
+                    why.push(format!("{w}: computed at the sample"));
+                    match fam(NodeFamily::Rotation) {
+                        Some(Ok(NodeEdges::Rotation(e))) => Ok(e.clone()),
+                        Some(Err(e)) => Err(e.clone()),
+                        _ => Err("steady rotation at the sample: not computed".to_owned()),
+                    }
+                }
+            };
+            let cycles = match &cyc[i] {
+                Ok(e) => Ok(e.clone()),
+                Err(w) => {
+                    why.push(format!("{w}: computed at the sample"));
+                    match fam(NodeFamily::Cycles) {
+                        Some(Ok(NodeEdges::Cycles(e))) => Ok(e.clone()),
+                        Some(Err(e)) => Err(e.clone()),
+                        _ => Err("the cycles at the sample: not computed".to_owned()),
+                    }
+                }
+            };
+            let method = match why.len() {
+                0 => Method::Tracked,
+                1 => Method::Mixed,
+                _ => Method::Full,
+            };
+            let row = |iv: Option<Interval>, error: Option<String>| Row {
+                pair: i as u32,
+                depth_m: o.depth_m,
+                wob_klbf: n_to_klbf(o.f_b_n),
+                k_c_n_per_m: s.params.formation.k_c_n_per_m,
+                lithology: s.params.formation.lithology.clone(),
+                interval: iv,
+                check_rpm: None,
+                check_regimes: None,
+                check_agrees: None,
+                error,
+                method,
+                method_reason: (!why.is_empty()).then(|| why.join("; ")),
+            };
+            match (rotation, cycles) {
+                (Ok(r), Ok(c)) => map
+                    .intervals(r, c)
+                    .into_iter()
+                    .map(|iv| row(Some(iv), None))
+                    .collect(),
+                (Err(e), _) | (_, Err(e)) => vec![row(None, Some(e))],
+            }
+        })
+        .collect();
+    let full = per_sample
+        .iter()
+        .filter(|r| r.first().is_some_and(|r| r.method != Method::Tracked))
+        .count();
+    let t_samples = t.elapsed().as_secs_f64();
+    eprintln!(
+        "{}: {} samples interpolated, {full} with a family computed at the sample ({} computations), in {t_samples:.1} s",
+        job.name,
+        per_sample.len() - full,
+        own.len()
+    );
+    let t = std::time::Instant::now();
+    let verified = verify(job, stretches, &per_sample, &pool);
+    Ok(Tracked {
+        rows: per_sample.into_iter().flatten().collect(),
+        info: TrackedInfo {
+            atlas: *atlas,
+            nodes: nodes.len(),
+            nodes_failed,
+            full,
+            verified,
+            cost_s: [t_nodes, t_samples, t.elapsed().as_secs_f64()],
+        },
+    })
+}
+
+/// `job.verify_samples` tracked samples, picked at random (seed 1), each
+/// computed in full (with the job's census checks) and compared.
+fn verify(
+    job: &Job,
+    stretches: &[super::Stretch],
+    per_sample: &[Vec<Row>],
+    pool: &rayon::ThreadPool,
+) -> Vec<Verified> {
+    let mut tracked: Vec<usize> = (0..per_sample.len())
+        .filter(|&i| per_sample[i].iter().all(|r| r.method == Method::Tracked))
+        .collect();
+    let n = (job.verify_samples as usize).min(tracked.len());
+    // A partial Fisher-Yates shuffle: the first n are the sample.
+    let mut rng = SplitMix64(1);
+    for k in 0..n {
+        let j =
+            k + ((rng.next_f64() * (tracked.len() - k) as f64) as usize).min(tracked.len() - k - 1);
+        tracked.swap(k, j);
+    }
+    let mut picked = tracked[..n].to_vec();
+    picked.sort_unstable();
+    pool.install(|| {
+        picked
+            .par_iter()
+            .map(|&i| {
+                let s = &stretches[i];
+                let o = &s.params.operating;
+                let rig = s.rig_rpm();
+                let full = pair(
+                    job,
+                    i as u32,
+                    o.depth_m,
+                    n_to_klbf(o.f_b_n),
+                    Some(&s.params),
+                );
+                let a: Vec<Interval> = per_sample[i].iter().filter_map(|r| r.interval).collect();
+                let b: Vec<Interval> = full.iter().filter_map(|r| r.interval).collect();
+                let same = a.len() == b.len()
+                    && a.iter().zip(&b).all(|(x, y)| {
+                        x.class == y.class
+                            && x.bound_from == y.bound_from
+                            && x.bound_to == y.bound_to
+                    });
+                let diff = same.then(|| {
+                    a.iter()
+                        .zip(&b)
+                        .map(|(x, y)| {
+                            (x.rpm_from - y.rpm_from)
+                                .abs()
+                                .max((x.rpm_to - y.rpm_to).abs())
+                        })
+                        .fold(0.0, f64::max)
+                });
+                Verified {
+                    pair: i as u32,
+                    depth_m: o.depth_m,
+                    rig_rpm: rig,
+                    class_tracked: class_at(rig, &a),
+                    class_full: class_at(rig, &b),
+                    same_intervals: same,
+                    max_edge_diff_rpm: diff,
+                    error: full.iter().find_map(|r| r.error.clone()),
+                }
+            })
+            .collect()
+    })
+}
