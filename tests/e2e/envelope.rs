@@ -114,6 +114,7 @@ fn envelope_along_the_sample_well_places_the_rigs_speed_in_it() {
             "envelope",
             "--well",
             well.to_str().unwrap(),
+            "--per-stretch",
             "--check-starts",
             "0",
             "--out",
@@ -380,6 +381,7 @@ fn envelope_shards_merged_equal_one_run() {
         if let Some(s) = shard {
             a.extend(["--shard", s]);
         }
+        a.push("--per-stretch");
         ok(&a, &d);
     };
     run_to("whole", None);
@@ -394,4 +396,157 @@ fn envelope_shards_merged_equal_one_run() {
         );
     }
     ok(&["plot", "m"], &d);
+}
+
+#[test]
+fn envelope_at_every_sample_of_the_sample_well_matches_full_envelopes() {
+    // Without --per-stretch: every logged depth of the sample well (1361),
+    // interpolated between nodes; 12 random samples computed in full as
+    // well agree in every class and bound, and every edge within 0.05 rpm.
+    let d = tmp("envelope-samples");
+    let well = sample_well();
+    let w = well.to_str().unwrap();
+    ok(
+        &[
+            "envelope",
+            "--well",
+            w,
+            "--check-starts",
+            "0",
+            "--verify-samples",
+            "12",
+            "--out",
+            "s",
+            "--no-plot",
+        ],
+        &d,
+    );
+    let o = read(&d.join("s/operating.parquet"));
+    assert_eq!(o.height(), 1361, "one row per logged depth");
+    assert!(strs(&o, "method").iter().all(|m| *m == "tracked"), "{o:?}");
+    assert!(strs(&o, "class").iter().all(|c| *c == "smooth_only"));
+    let v = read(&d.join("s/verify.parquet"));
+    assert_eq!(v.height(), 12);
+    assert!(
+        v.column("same_intervals")
+            .unwrap()
+            .bool()
+            .unwrap()
+            .iter()
+            .all(|b| b == Some(true))
+    );
+    assert_eq!(strs(&v, "class_tracked"), strs(&v, "class_full"));
+    assert!(
+        f64s(&v, "max_edge_diff_rpm").iter().all(|x| *x < 0.05),
+        "{v:?}"
+    );
+    // The rig's 176.4 rpm at 1591-1610 m is within a few rpm of the
+    // grazing edge of the bit-bounce window there, at every sample.
+    let z = f64s(&o, "depth_m");
+    let margin = f64s(&o, "safe_margin_rpm");
+    let near: Vec<usize> = (0..o.height())
+        .filter(|&i| (1592.0..=1609.0).contains(&z[i]))
+        .collect();
+    assert!(!near.is_empty());
+    assert!(
+        near.iter().all(|&i| margin[i] > 0.0 && margin[i] < 3.0),
+        "{margin:?}"
+    );
+    // Smooth where the rig is: the advice is its own speed and WOB.
+    assert_eq!(f64s(&o, "smooth_rpm_down"), f64s(&o, "rig_rpm"));
+    assert_eq!(f64s(&o, "smooth_wob_down_klbf"), f64s(&o, "f_b_klbf"));
+    // The sample nearest the edge rerun as one envelope (its depth, WOB,
+    // k_c, lithology): the same intervals, edges within 0.05 rpm.
+    let k = near
+        .iter()
+        .copied()
+        .min_by(|&a, &b| margin[a].total_cmp(&margin[b]))
+        .unwrap();
+    let (zs, ws, ks) = (
+        z[k].to_string(),
+        f64s(&o, "f_b_klbf")[k].to_string(),
+        f64s(&o, "k_c_n_per_m")[k].to_string(),
+    );
+    let lset = format!("formation.lithology={}", strs(&o, "lithology")[k]);
+    ok(
+        &[
+            "envelope",
+            "--depth-m",
+            &zs,
+            "--wob-klbf",
+            &ws,
+            "--kc-n-per-m",
+            &ks,
+            "--set",
+            &lset,
+            "--check-starts",
+            "0",
+            "--out",
+            "one",
+            "--no-plot",
+        ],
+        &d,
+    );
+    let one = read(&d.join("one/envelope.parquet"));
+    let e = read(&d.join("s/envelope.parquet"));
+    let at: Vec<usize> = (0..e.height())
+        .filter(|&i| f64s(&e, "depth_m")[i] == z[k])
+        .collect();
+    assert_eq!(at.len(), one.height());
+    for c in ["class", "bound_from", "bound_to"] {
+        let all = strs(&e, c);
+        let mine: Vec<&str> = at.iter().map(|&i| all[i]).collect();
+        assert_eq!(strs(&one, c), mine, "{c}");
+    }
+    for c in ["rpm_from", "rpm_to"] {
+        let all = f64s(&e, c);
+        for (x, &i) in f64s(&one, c).iter().zip(&at) {
+            assert!((x - all[i]).abs() < 0.05, "{c}: {x} against {}", all[i]);
+        }
+    }
+    // Refused: a shard of it, verification or nodes without it.
+    refused(
+        &d,
+        &["envelope", "--well", w, "--shard", "0/2", "--no-plot"],
+        &["--shard", "one piece"],
+    );
+    refused(
+        &d,
+        &[
+            "envelope",
+            "--well",
+            w,
+            "--per-stretch",
+            "--verify-samples",
+            "3",
+            "--no-plot",
+        ],
+        &["--verify-samples", "every sample"],
+    );
+    refused(
+        &d,
+        &[
+            "envelope",
+            "--well",
+            w,
+            "--every-m",
+            "50",
+            "--method",
+            "full",
+            "--no-plot",
+        ],
+        &["--method", "every sample"],
+    );
+    refused(
+        &d,
+        &[
+            "envelope",
+            "--well",
+            w,
+            "--node-wob-step-klbf",
+            "0",
+            "--no-plot",
+        ],
+        &["wob_step_klbf 0", "> 0"],
+    );
 }

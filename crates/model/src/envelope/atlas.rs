@@ -177,7 +177,8 @@ pub fn node_edges(node: &Node, settings: &ContinuationSettings) -> Result<NodeEd
         NodeFamily::Rotation => {
             let (rot, lo, hi) =
                 rotation_family(&node.params, settings).map_err(|e| e.to_string())?;
-            Ok(NodeEdges::Rotation(rotation_edges(&rot, lo, hi)))
+            let _ = (lo, hi);
+            Ok(NodeEdges::Rotation(rotation_edges(&rot)))
         }
         NodeFamily::Cycles => {
             let c = cycle_family(&node.params, settings, None).map_err(|e| e.to_string())?;
@@ -272,8 +273,7 @@ impl Atlas {
 
     /// The stencil of one family at a sample: node keys and weights
     /// (Lagrange of `order` in each axis).
-    fn stencil(&self, sample: usize, family: NodeFamily, order: i64) -> Vec<(NodeKey, f64)> {
-        let pl = &self.places[sample];
+    fn stencil(&self, pl: &Place, family: NodeFamily, order: i64) -> Vec<(NodeKey, f64)> {
         let g = &self.groups[pl.group];
         let ds = g.depth.stencil(pl.depth_m, order);
         let ws = g.wob.stencil(pl.wob_klbf, order);
@@ -298,7 +298,11 @@ impl Atlas {
             .flat_map(|s| {
                 [NodeFamily::Rotation, NodeFamily::Cycles]
                     .into_iter()
-                    .flat_map(move |f| self.stencil(s, f, CUBIC).into_iter().map(|(k, _)| k))
+                    .flat_map(move |f| {
+                        self.stencil(&self.places[s], f, CUBIC)
+                            .into_iter()
+                            .map(|(k, _)| k)
+                    })
             })
             .collect();
         keys.sort_unstable();
@@ -331,7 +335,7 @@ impl Atlas {
     /// not (a node of zero weight, the sample on a node, does not count).
     fn family<S: Copy + PartialEq>(
         &self,
-        sample: usize,
+        sample: &Place,
         family: NodeFamily,
         pick: impl Fn(&NodeEdges) -> Option<&Edges<S>>,
         name: &str,
@@ -347,7 +351,7 @@ impl Atlas {
 
     fn family_of<S: Copy + PartialEq>(
         &self,
-        sample: usize,
+        sample: &Place,
         family: NodeFamily,
         pick: &impl Fn(&NodeEdges) -> Option<&Edges<S>>,
         name: &str,
@@ -382,20 +386,35 @@ impl Atlas {
                 (rpm, first.cuts[c].1)
             })
             .collect();
-        if cuts.windows(2).any(|w| w[1].0 < w[0].0) {
+        // In speed order, a family's cuts stay so (their order along a
+        // branch may change in speed).
+        if first.path.is_none() && cuts.windows(2).any(|w| w[1].0 < w[0].0) {
             return Err(format!("{name}: interpolated edges out of order"));
         }
+        let path = first.path.map(|_| {
+            let at = |f: fn(&(f64, f64)) -> f64| {
+                got.iter()
+                    .map(|(e, w)| w * e.path.as_ref().map_or(0.0, f))
+                    .sum()
+            };
+            (at(|p| p.0), at(|p| p.1))
+        });
         Ok(Edges {
             cuts,
             states: first.states.clone(),
+            path,
         })
     }
 
     /// Steady rotation's interpolated edges at sample `i`, or why they
     /// cannot be.
     pub fn rotation_at(&self, i: usize) -> Result<Edges<RotationState>, String> {
+        self.rotation_of(&self.places[i])
+    }
+
+    fn rotation_of(&self, pl: &Place) -> Result<Edges<RotationState>, String> {
         self.family(
-            i,
+            pl,
             NodeFamily::Rotation,
             |e| match e {
                 NodeEdges::Rotation(r) => Some(r),
@@ -407,8 +426,12 @@ impl Atlas {
 
     /// The cycles' interpolated edges at sample `i`, or why they cannot be.
     pub fn cycles_at(&self, i: usize) -> Result<Edges<bool>, String> {
+        self.cycles_of(&self.places[i])
+    }
+
+    fn cycles_of(&self, pl: &Place) -> Result<Edges<bool>, String> {
         self.family(
-            i,
+            pl,
             NodeFamily::Cycles,
             |e| match e {
                 NodeEdges::Cycles(c) => Some(c),
@@ -433,6 +456,23 @@ impl Atlas {
     /// The intervals of a sample from its families' edges.
     pub fn intervals(&self, rotation: Edges<RotationState>, cycles: Edges<bool>) -> Vec<Interval> {
         intervals(&FamilyEdges { rotation, cycles }, self.lo, self.hi)
+    }
+
+    /// The WOBs (klbf) the lattice of sample `i`'s group spans: where its
+    /// envelope can be interpolated at other WOBs.
+    pub fn wob_span(&self, i: usize) -> (f64, f64) {
+        let w = &self.groups[self.places[i].group].wob;
+        (w.value(0), w.value(w.last))
+    }
+
+    /// The intervals at sample `i`'s depth and k_c with another WOB
+    /// (inside [`Atlas::wob_span`]), interpolated, or why they cannot be.
+    pub fn at_wob(&self, i: usize, wob_klbf: f64) -> Result<Vec<Interval>, String> {
+        let pl = Place {
+            wob_klbf,
+            ..self.places[i]
+        };
+        Ok(self.intervals(self.rotation_of(&pl)?, self.cycles_of(&pl)?))
     }
 
     /// How many samples.

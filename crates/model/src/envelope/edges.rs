@@ -17,21 +17,44 @@ use crate::bifurcation::{Branch, BranchPoint, SpecialKind};
 /// else `(stable, off the rock)`.
 pub type RotationState = Option<(bool, bool)>;
 
-/// One family's cuts, in increasing speed, and its state on each of the
-/// `cuts.len() + 1` pieces between them (the first from the range's low
-/// end, the last beyond the last cut).
+/// One family's cuts and its state on each of the `cuts.len() + 1` pieces
+/// between them.
+///
+/// Two readings: without `path`, the cuts are in increasing speed and the
+/// pieces lie between them (the first from the range's low end, the last
+/// beyond the last cut). With `path = Some((start, end))` the cuts are the
+/// special points in their order along the branch (by arclength), which
+/// runs from `start` rpm through them to `end` rpm, turning back at its
+/// folds; the state at a speed is that of the first piece along the branch
+/// that spans it (as the envelope reads a branch). Two edges of a branch
+/// that cross in speed as the operating point moves (a grazing point
+/// passing a fold of a bit-bounce window) keep their order along the
+/// branch, so the shape does not change where the speeds swap.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Edges<S> {
     /// Speed (rpm) and kind of each cut.
     pub cuts: Vec<(f64, Bound)>,
     /// The state on each piece.
     pub states: Vec<S>,
+    /// Along a branch: its first and last speed, rpm.
+    pub path: Option<(f64, f64)>,
 }
 
 impl<S: Copy + PartialEq> Edges<S> {
-    /// The state at `rpm` (on the piece holding it).
-    pub fn state_at(&self, rpm: f64) -> S {
-        self.states[self.cuts.partition_point(|c| c.0 < rpm)]
+    /// The state at `rpm` (on the piece holding it; along a branch, the
+    /// first such piece, and `None` where no piece spans it).
+    pub fn state_at(&self, rpm: f64) -> Option<S> {
+        match self.path {
+            None => Some(self.states[self.cuts.partition_point(|c| c.0 < rpm)]),
+            Some((start, end)) => {
+                let mut ends = vec![start];
+                ends.extend(self.cuts.iter().map(|c| c.0));
+                ends.push(end);
+                ends.windows(2)
+                    .position(|w| w[0].min(w[1]) <= rpm && rpm <= w[0].max(w[1]))
+                    .map(|k| self.states[k])
+            }
+        }
     }
 
     /// Whether two edges have the same cuts (kinds, in order) and states:
@@ -94,11 +117,12 @@ fn middles(cuts: &[(f64, Bound)], lo: f64, hi: f64) -> Vec<f64> {
     ends.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect()
 }
 
-/// Steady rotation's edges over `lo..hi` rpm: its Hopf / Neimark-Sacker,
-/// fold and grazing points, and between them whether it is stable and on
-/// the rock (at the middle of each piece).
-pub fn rotation_edges(rot: &Branch, lo: f64, hi: f64) -> Edges<RotationState> {
-    let mut cuts: Vec<(f64, Bound)> = rot
+/// Steady rotation's edges along its branch: its Hopf / Neimark-Sacker,
+/// fold and grazing points in branch order, and on each piece between
+/// them whether it is stable and on the rock (at a branch point inside the
+/// piece, or the first after it where the piece holds none).
+pub fn rotation_edges(rot: &Branch) -> Edges<RotationState> {
+    let mut sp: Vec<&crate::bifurcation::SpecialPoint> = rot
         .specials
         .iter()
         .filter(|s| {
@@ -110,28 +134,46 @@ pub fn rotation_edges(rot: &Branch, lo: f64, hi: f64) -> Edges<RotationState> {
                     | SpecialKind::Grazing
             )
         })
-        .map(|s| (s.point.param_value, Bound::Rotation(s.kind)))
-        .filter(|(x, _)| *x > lo && *x < hi)
         .collect();
-    cuts.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let states = middles(&cuts, lo, hi)
-        .into_iter()
-        .map(|rpm| {
-            along(
-                rot,
-                rpm,
-                |_| true,
-                |a, c, s| {
-                    let gap = a.gap_min_m + s * (c.gap_min_m - a.gap_min_m);
-                    // The stability of the nearer end (a boundary between
-                    // them is a cut, so both agree inside a piece).
-                    let stable = if s < 0.5 { a.stable } else { c.stable };
-                    (stable, gap <= 0.0)
-                },
-            )
+    // Branch order: by the point before each, then along that step.
+    sp.sort_by(|a, b| {
+        a.after_index.cmp(&b.after_index).then_with(|| {
+            let x0 = rot.points.get(a.after_index).map_or(0.0, |p| p.param_value);
+            (a.point.param_value - x0)
+                .abs()
+                .total_cmp(&(b.point.param_value - x0).abs())
+        })
+    });
+    let n = rot.points.len();
+    let (Some(first), Some(last)) = (rot.points.first(), rot.points.last()) else {
+        return Edges {
+            cuts: vec![],
+            states: vec![None],
+            path: None,
+        };
+    };
+    let state = |p: &BranchPoint| Some((p.stable, p.gap_min_m <= 0.0));
+    // Piece k runs from special k-1 to special k: its points are those
+    // after the first's step up to the second's.
+    let mut bounds: Vec<usize> = vec![0];
+    bounds.extend(sp.iter().map(|s| s.after_index + 1));
+    bounds.push(n);
+    let states = bounds
+        .windows(2)
+        .map(|w| {
+            let (a, b) = (w[0], w[1].max(w[0] + 1).min(n));
+            let mid = (a + b - 1) / 2;
+            rot.points.get(mid.min(n - 1)).and_then(state)
         })
         .collect();
-    Edges { cuts, states }
+    Edges {
+        cuts: sp
+            .iter()
+            .map(|s| (s.point.param_value, Bound::Rotation(s.kind)))
+            .collect(),
+        states,
+        path: Some((first.param_value, last.param_value)),
+    }
 }
 
 /// The stable cycles' edges above `lo` rpm: the folds where the cycles
@@ -144,6 +186,7 @@ pub fn cycle_edges(cycles: Option<&Branch>, lo: f64, hi: f64) -> Edges<bool> {
         return Edges {
             cuts: vec![],
             states: vec![false],
+            path: None,
         };
     };
     // Folds where the cycles change stability (the fold near a Hopf point,
@@ -185,7 +228,11 @@ pub fn cycle_edges(cycles: Option<&Branch>, lo: f64, hi: f64) -> Edges<bool> {
         .into_iter()
         .map(|rpm| along(b, rpm, |p| p.stable, |_, _, _| ()).is_some())
         .collect();
-    Edges { cuts, states }
+    Edges {
+        cuts,
+        states,
+        path: None,
+    }
 }
 
 /// The class where steady rotation is in `rotation` and a stable cycle
@@ -225,7 +272,10 @@ pub fn intervals(edges: &FamilyEdges, lo: f64, hi: f64) -> Vec<Interval> {
             continue;
         }
         let mid = 0.5 * (a.0 + b.0);
-        let class = classify(edges.rotation.state_at(mid), edges.cycles.state_at(mid));
+        let class = classify(
+            edges.rotation.state_at(mid).flatten(),
+            edges.cycles.state_at(mid).unwrap_or(false),
+        );
         match out.last_mut() {
             Some(last) if last.class == class => {
                 last.rpm_to = b.0;

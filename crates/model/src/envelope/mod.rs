@@ -248,7 +248,7 @@ pub fn envelope(
     let (rotation, lo, hi) = rotation_family(base, settings)?;
     let cycles = cycle_family(base, settings, Some(&rotation))?;
     let edges = FamilyEdges {
-        rotation: rotation_edges(&rotation, lo, hi),
+        rotation: rotation_edges(&rotation),
         cycles: cycle_edges(cycles.as_ref(), lo, hi),
     };
     Ok(Envelope {

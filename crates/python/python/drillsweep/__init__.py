@@ -395,8 +395,14 @@ def envelope(
     wob_klbf: Optional[Axis] = None,
     well: Optional[Union[str, os.PathLike]] = None,
     every_m: Optional[float] = None,
+    per_stretch: bool = False,
     at_depth_m: Optional[float] = None,
-    rpm: Tuple[float, float] = (20, 200),
+    method: Optional[str] = None,
+    verify_samples: Optional[int] = None,
+    node_depth_step_m: Optional[float] = None,
+    node_wob_step_klbf: Optional[float] = None,
+    node_kc_step: Optional[float] = None,
+    rpm: Optional[Tuple[float, float]] = None,
     kc_n_per_m: Optional[float] = None,
     params: Optional[Union[str, os.PathLike]] = None,
     set: Sets = None,
@@ -406,19 +412,31 @@ def envelope(
 ) -> Result:
     """The safe operating envelope, as ``drillsweep envelope``: at each depth
     and WOB (``depth_m``, ``wob_klbf``: numbers, lists or ``(start, stop,
-    count)``), or along a depth sweep's ``well`` (a spec; ``every_m`` to
-    sample it; ``at_depth_m`` with ``wob_klbf`` for the (rpm, WOB) map at
-    one depth of it), the rotary-speed range ``rpm=(A, B)`` cut into intervals of
-    ``smooth_only``, ``bistable``, ``stick_slip_only``, ``bit_bounce``...,
-    each checked by a census of ``check_starts`` random starts (default 8).
-    Returns a :class:`Result` with ``envelope`` (and ``operating`` along a
-    well), docs/envelope.md."""
-    if not (isinstance(rpm, (tuple, list)) and len(rpm) == 2):
+    count)``), or along a depth sweep's ``well`` (a spec): at every logged
+    depth, interpolated between nodes (``method="tracked"``, the default;
+    ``"full"`` computes each), or ``per_stretch=True``, ``every_m`` to
+    sample it, ``at_depth_m`` with ``wob_klbf`` for the (rpm, WOB) map at one
+    depth of it. The rotary-speed range ``rpm=(A, B)`` (default (20, 200),
+    along a well up to 10 % above the rig's fastest speed) is cut into
+    intervals of ``smooth_only``, ``bistable``, ``stick_slip_only``,
+    ``bit_bounce``..., each checked by a census of ``check_starts`` random
+    starts (default 8; at every sample: at the ``verify_samples`` samples
+    computed in full as well). Returns a :class:`Result` with ``envelope``
+    (``operating`` along a well, ``verify`` with ``verify_samples``),
+    docs/envelope.md."""
+    if rpm is not None and not (isinstance(rpm, (tuple, list)) and len(rpm) == 2):
         raise ValueError(f"rpm={rpm!r}: expected (A, B), the range searched in rpm")
+    if method is not None and method not in ("tracked", "full"):
+        raise ValueError(f"method={method!r}: expected 'tracked' or 'full'")
     args = _args(
         scalars=dict(well=well, every_m=every_m, at_depth_m=at_depth_m, kc_n_per_m=kc_n_per_m, params=params,
-                     check_starts=check_starts, name=name, threads=threads),
+                     check_starts=check_starts, name=name, threads=threads, method=method,
+                     verify_samples=verify_samples, node_depth_step_m=node_depth_step_m,
+                     node_wob_step_klbf=node_wob_step_klbf, node_kc_step=node_kc_step),
         axes=dict(depth_m=depth_m, wob_klbf=wob_klbf),
+        flags=dict(per_stretch=per_stretch),
         sets=set,
-    ) + ["--rpm", f"{_number('rpm', rpm[0])}:{_number('rpm', rpm[1])}"]
+    )
+    if rpm is not None:
+        args += ["--rpm", f"{_number('rpm', rpm[0])}:{_number('rpm', rpm[1])}"]
     return Result(_drillsweep.envelope(args))

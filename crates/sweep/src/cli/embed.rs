@@ -236,6 +236,9 @@ pub fn envelope(args: &[String]) -> Result<Output> {
     if let Some(o) = e.operating {
         out.tables.push(("operating", o));
     }
+    if let Some(v) = e.verify {
+        out.tables.push(("verify", v));
+    }
     Ok(out)
 }
 

@@ -93,13 +93,24 @@ pub fn run(
     }
     let indexed = resume::rows(job, out, threads, force, resume, shard, resolved)?;
     let index: Vec<u32> = indexed.iter().map(|(i, _)| *i).collect();
-    let rows = indexed.into_iter().map(|(_, r)| r).collect();
+    let mut rows: Vec<Row> = indexed.into_iter().map(|(_, r)| r).collect();
     // A shard's operating table holds its own stretches only (their
     // indices along the well are its pair_index there).
     let sharded = shard.count > 1;
     let stretches: Vec<usize> = (0..job.well.as_ref().map_or(0, Vec::len))
         .filter(|&i| !sharded || resume::in_shard(i, shard))
         .collect();
+    if sharded {
+        // A shard's operating table counts its own stretches from 0.
+        let local: std::collections::HashMap<u32, u32> = stretches
+            .iter()
+            .enumerate()
+            .map(|(k, &i)| (i as u32, k as u32))
+            .collect();
+        for r in &mut rows {
+            r.pair = local.get(&r.pair).copied().unwrap_or(r.pair);
+        }
+    }
     let mine;
     let view = if sharded && job.well.is_some() {
         let mut j = job.clone();

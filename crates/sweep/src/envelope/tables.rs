@@ -147,12 +147,17 @@ impl Standing {
 /// safe margin ([`Standing`]) and the advice: the nearest speeds down and
 /// up at the logged WOB where only smooth drilling remains, and the edge
 /// that bounds each.
-pub fn operating_frame(stretches: &[Stretch], rows: &[Row]) -> Result<DataFrame> {
+pub fn operating_frame(
+    stretches: &[Stretch],
+    rows: &[Row],
+    wob_down: Option<&[Option<(f64, Bound)>]>,
+) -> Result<DataFrame> {
     struct Op<'a> {
         s: &'a Stretch,
         rpm: f64,
         at: Standing,
         first: Option<&'a Row>,
+        wob: Option<(f64, Bound)>,
     }
     // The rows of each stretch (by its index; the rows are in pair order,
     // a shard's hold its own pairs only).
@@ -160,6 +165,7 @@ pub fn operating_frame(stretches: &[Stretch], rows: &[Row]) -> Result<DataFrame>
     for r in rows {
         of.entry(r.pair).or_default().push(r);
     }
+    let wob = |i: usize| wob_down.and_then(|w| w.get(i).copied().flatten());
     let ops: Vec<Op> = stretches
         .iter()
         .enumerate()
@@ -172,6 +178,7 @@ pub fn operating_frame(stretches: &[Stretch], rows: &[Row]) -> Result<DataFrame>
                 rpm,
                 at: Standing::of(rpm, &ivs),
                 first: mine.first().copied(),
+                wob: wob(i),
             }
         })
         .collect();
@@ -197,6 +204,8 @@ pub fn operating_frame(stretches: &[Stretch], rows: &[Row]) -> Result<DataFrame>
             column_of("smooth_edge_down", &ops, |o| bound(o.at.smooth_down)),
             column_of("smooth_rpm_up", &ops, |o| o.at.smooth_up.map(|u| u.0)),
             column_of("smooth_edge_up", &ops, |o| bound(o.at.smooth_up)),
+            column_of("smooth_wob_down_klbf", &ops, |o| o.wob.map(|w| w.0)),
+            column_of("smooth_wob_edge", &ops, |o| bound(o.wob)),
             column_of("method", &ops, |o| o.first.map(|r| r.method.as_str())),
             column_of("method_reason", &ops, |o| {
                 o.first.and_then(|r| r.method_reason.clone())
@@ -233,7 +242,11 @@ pub fn assemble(
 ) -> Result<Computed> {
     let envelope = frame(&rows)?;
     let operating = match &job.well {
-        Some(w) => Some(operating_frame(w, &rows)?),
+        Some(w) => Some(operating_frame(
+            w,
+            &rows,
+            tracked.map(|t| t.wob_down.as_slice()),
+        )?),
         None => None,
     };
     let disagreements = rows

@@ -8,10 +8,10 @@
 
 use anyhow::Result;
 use drillsweep_model::census::SplitMix64;
-use drillsweep_model::envelope::Interval;
 use drillsweep_model::envelope::atlas::{
     Atlas, AtlasSettings, Node, NodeEdges, NodeFamily, NodeKey, node_edges,
 };
+use drillsweep_model::envelope::{Bound, EnvelopeClass, Interval};
 use drillsweep_model::units::n_to_klbf;
 use rayon::prelude::*;
 
@@ -61,6 +61,8 @@ pub struct TrackedInfo {
     pub full: usize,
     /// The verified samples.
     pub verified: Vec<Verified>,
+    /// Each sample's advice on WOB ([`smooth_wob_down`]).
+    pub wob_down: Vec<Option<(f64, Bound)>>,
     /// Seconds on the nodes, on the samples (interpolation and the full
     /// ones), on the verification.
     pub cost_s: [f64; 3],
@@ -82,17 +84,33 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
     let t = std::time::Instant::now();
     let mut map = Atlas::plan(&samples, atlas, job.rpm_from, job.rpm_to);
     let nodes = map.nodes();
-    let computed: Vec<_> = pool.install(|| {
+    let timed: Vec<_> = pool.install(|| {
         nodes
             .par_iter()
-            .map(|n| (n.key, node_edges(n, &settings)))
+            .map(|n| {
+                let t = std::time::Instant::now();
+                let e = node_edges(n, &settings);
+                ((n.key, e), t.elapsed().as_secs_f64())
+            })
             .collect()
     });
+    // One core's seconds on each family's nodes.
+    let on = |f: NodeFamily| -> (usize, f64) {
+        let of: Vec<f64> = timed
+            .iter()
+            .filter(|((k, _), _)| k.1 == f)
+            .map(|x| x.1)
+            .collect();
+        (of.len(), of.iter().sum())
+    };
+    let (nr, sr) = on(NodeFamily::Rotation);
+    let (nc, sc) = on(NodeFamily::Cycles);
+    let computed: Vec<_> = timed.into_iter().map(|x| x.0).collect();
     let nodes_failed = computed.iter().filter(|(_, r)| r.is_err()).count();
     map.fill(computed);
     let t_nodes = t.elapsed().as_secs_f64();
     eprintln!(
-        "{}: {} nodes ({nodes_failed} failed) about {} samples in {t_nodes:.1} s",
+        "{}: {} nodes ({nodes_failed} failed; steady rotation {nr} in {sr:.1} s of one core, cycles {nc} in {sc:.1} s) about {} samples in {t_nodes:.1} s",
         job.name,
         nodes.len(),
         samples.len()
@@ -188,6 +206,15 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
         per_sample.len() - full,
         own.len()
     );
+    let wob_down: Vec<Option<(f64, Bound)>> = pool.install(|| {
+        stretches
+            .par_iter()
+            .enumerate()
+            .map(|(i, s)| {
+                smooth_wob_down(&map, i, n_to_klbf(s.params.operating.f_b_n), s.rig_rpm())
+            })
+            .collect()
+    });
     let t = std::time::Instant::now();
     let verified = verify(job, stretches, &per_sample, &pool);
     Ok(Tracked {
@@ -198,9 +225,59 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
             nodes_failed,
             full,
             verified,
+            wob_down,
             cost_s: [t_nodes, t_samples, t.elapsed().as_secs_f64()],
         },
     })
+}
+
+/// WOB steps of the search down from the logged WOB, klbf (each crossing
+/// then bisected to 0.01 klbf).
+const WOB_SEARCH_STEP_KLBF: f64 = 0.25;
+
+/// The highest WOB at or below the logged one where the rig's speed lies
+/// in a `smooth_only` interval of the envelope at the sample's depth and
+/// k_c (the logged WOB itself when it does), and the edge that bounds that
+/// interval nearest the rig's speed there: interpolated on the sample's
+/// lattice, so only down to the lowest WOB of its group's samples (None
+/// below it, or where the lattice cannot interpolate).
+pub fn smooth_wob_down(map: &Atlas, i: usize, wob: f64, rpm: f64) -> Option<(f64, Bound)> {
+    let (lowest, _) = map.wob_span(i);
+    // The smooth interval holding the rig's speed at WOB w, if any.
+    let smooth = |w: f64| -> Result<Option<Interval>, String> {
+        Ok(map.at_wob(i, w)?.into_iter().find(|iv| {
+            iv.class == EnvelopeClass::SmoothOnly && rpm >= iv.rpm_from && rpm <= iv.rpm_to
+        }))
+    };
+    let edge = |iv: Interval| {
+        if (rpm - iv.rpm_from).abs() <= (iv.rpm_to - rpm).abs() {
+            iv.bound_from
+        } else {
+            iv.bound_to
+        }
+    };
+    if let Some(iv) = smooth(wob).ok()? {
+        return Some((wob, edge(iv)));
+    }
+    let mut above = wob;
+    while above > lowest {
+        let w = (above - WOB_SEARCH_STEP_KLBF).max(lowest);
+        if smooth(w).ok()?.is_some() {
+            // Bisect between the smooth WOB and the one above it.
+            let (mut a, mut b) = (w, above);
+            while b - a > 0.01 {
+                let m = 0.5 * (a + b);
+                if smooth(m).ok()?.is_some() {
+                    a = m;
+                } else {
+                    b = m;
+                }
+            }
+            return smooth(a).ok()?.map(|iv| (a, edge(iv)));
+        }
+        above = w;
+    }
+    None
 }
 
 /// `job.verify_samples` tracked samples, picked at random (seed 1), each

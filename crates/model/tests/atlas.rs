@@ -1,0 +1,89 @@
+//! The envelope interpolated between nodes ([`drillsweep_model::envelope::atlas`])
+//! against the envelope computed in full, and the physical fact the cycle
+//! lattice stands on.
+
+use drillsweep_model::Params;
+use drillsweep_model::bifurcation::ContinuationSettings;
+use drillsweep_model::envelope::atlas::{Atlas, AtlasSettings, node_edges};
+use drillsweep_model::envelope::{Bound, cycle_edges, cycle_family, envelope};
+use drillsweep_model::reference::with_operating_point;
+
+fn settings() -> ContinuationSettings {
+    ContinuationSettings {
+        from: 20.0,
+        to: 200.0,
+        rtol: 1e-8,
+        newton_tol: 1e-6,
+        ..ContinuationSettings::default()
+    }
+}
+
+fn at(depth_m: f64, wob_klbf: f64, k_c: f64) -> Params {
+    with_operating_point(&Params::default(), depth_m, 20.0, wob_klbf, k_c, "shale")
+}
+
+#[test]
+fn cycle_edges_do_not_depend_on_k_c() {
+    // Without lobes the axial equation does not see the rotation: on the
+    // rock the weight on bit is F_b whatever k_c, so the stick-slip cycles
+    // and their fold are the same at any k_c (to the shooting's tolerance).
+    let fold = |k_c: f64| {
+        let c = cycle_family(&at(1800.0, 10.0, k_c), &settings(), None).unwrap();
+        let e = cycle_edges(c.as_ref(), 20.0, 200.0);
+        let f: Vec<f64> = e
+            .cuts
+            .iter()
+            .filter(|c| c.1 == Bound::CycleFold)
+            .map(|c| c.0)
+            .collect();
+        assert_eq!(f.len(), 1, "{e:?}");
+        f[0]
+    };
+    let (a, b) = (fold(1.09e7), fold(5e7));
+    assert!(a > 100.0 && a < 200.0, "fold at {a} rpm");
+    assert!(
+        (a - b).abs() < 1e-3,
+        "fold {a} rpm at k_c 1.09e7, {b} at 5e7"
+    );
+}
+
+#[test]
+fn interpolated_envelopes_match_full_ones_between_nodes() {
+    // Samples at 1700 to 1900 m and 8 to 14 klbf, k_c 1.0e7 to 1.3e7: the
+    // lattice's nodes at the extremes and every 3 klbf, 100 m and 10 %;
+    // two samples between nodes, against their envelopes in full.
+    let samples = vec![
+        at(1700.0, 8.0, 1.0e7),
+        at(1900.0, 14.0, 1.3e7),
+        at(1763.0, 9.7, 1.12e7),
+        at(1851.0, 12.6, 1.21e7),
+    ];
+    let lattice = AtlasSettings {
+        depth_step_m: 100.0,
+        wob_step_klbf: 3.0,
+        kc_step_rel: 0.1,
+    };
+    let mut atlas = Atlas::plan(&samples, &lattice, 20.0, 200.0);
+    let nodes = atlas.nodes();
+    let computed: Vec<_> = nodes
+        .iter()
+        .map(|n| (n.key, node_edges(n, &settings())))
+        .collect();
+    atlas.fill(computed);
+    for i in [2, 3] {
+        let r = atlas.rotation_at(i).unwrap();
+        let c = atlas.cycles_at(i).unwrap();
+        let tracked = atlas.intervals(r, c);
+        let full = envelope(&samples[i], &settings()).unwrap().intervals;
+        assert_eq!(tracked.len(), full.len(), "{tracked:?}\n{full:?}");
+        for (a, b) in tracked.iter().zip(&full) {
+            assert_eq!(
+                (a.class, a.bound_from, a.bound_to),
+                (b.class, b.bound_from, b.bound_to)
+            );
+            // The tolerance: every edge within 0.05 rpm.
+            assert!((a.rpm_from - b.rpm_from).abs() < 0.05, "{a:?} {b:?}");
+            assert!((a.rpm_to - b.rpm_to).abs() < 0.05, "{a:?} {b:?}");
+        }
+    }
+}
