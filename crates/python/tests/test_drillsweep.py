@@ -200,6 +200,21 @@ def test_envelope_equals_cli_envelope(tmp_path):
                                                  "stick_slip_and_bit_bounce", "unsettled"}
 
 
+def test_envelope_at_every_sample_of_a_well_equals_cli(tmp_path):
+    spec = ROOT / "sweeps" / "reservoir-section.toml"
+    r = drillsweep.envelope(well=spec, check_starts=0, verify_samples=3)
+    out = tmp_path / "w"
+    p = cli("envelope", "--well", str(spec), "--check-starts", "0", "--verify-samples", "3",
+            "--out", str(out), "--no-plot")
+    assert p.returncode == 0, p.stderr
+    for t in ("envelope", "operating", "verify"):
+        assert_frame_equal(getattr(r, t), pl.read_parquet(out / f"{t}.parquet"))
+    assert r.operating.height == 1361 and set(r.operating["method"].unique()) == {"tracked"}
+    assert r.verify["same_intervals"].all() and r.verify["max_edge_diff_rpm"].max() < 0.05
+    with pytest.raises(ValueError, match="method"):
+        drillsweep.envelope(well=spec, method="fast")
+
+
 # One refusal of each class the command line's e2e tests check, with the
 # field its message names.
 REFUSALS = [

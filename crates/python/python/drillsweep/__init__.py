@@ -206,13 +206,13 @@ class Result:
     A sweep has ``cases`` and ``maxima`` (``attractors`` with a census,
     ``envelope`` and ``operating`` with an ``[envelope]``); a continuation
     ``branches``, ``points`` (and ``curves`` with a second parameter); an
-    envelope ``envelope`` (and ``operating`` along a well). Each is a polars
+    envelope ``envelope`` (``operating`` along a well, ``verify`` with ``verify_samples``). Each is a polars
     DataFrame with the columns of ``docs/tables.md``, or None where the run
     has no such table; ``tables`` holds them all by name. ``manifest`` is
     the dict of ``manifest.json``. :meth:`write` makes the result folder.
     """
 
-    _NAMES = ("cases", "maxima", "attractors", "envelope", "operating", "branches", "points", "curves")
+    _NAMES = ("cases", "maxima", "attractors", "envelope", "operating", "verify", "branches", "points", "curves")
 
     def __init__(self, native: Any) -> None:
         self._native = native

@@ -49,9 +49,9 @@ pub(crate) struct EnvelopeArgs {
     /// `full` computes every sample in full.
     #[arg(long, value_enum, default_value = "tracked")]
     method: MethodFlag,
-    /// With a tracked envelope: this many samples (picked at random, seed
-    /// 1) computed in full as well, with their census checks, and compared
-    /// (`verify.parquet`, the manifest's `tracked.verify`).
+    /// With a tracked envelope: this many samples, picked at random (seed
+    /// one), computed in full as well, with their census checks, and
+    /// compared (`verify.parquet`, the manifest's `tracked.verify`).
     #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = parse_starts)]
     verify_samples: u32,
     /// The tracked envelope's nodes: depth between them, m.
