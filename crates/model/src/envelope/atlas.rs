@@ -26,7 +26,8 @@
 //!
 //! The parameters other than depth, WOB, k_c and the rotary speed may
 //! change along a log (a lithology's friction, say): samples are grouped by
-//! them, each group with its own lattices.
+//! them, each group with its own lattices (the cycles' groups ignore the
+//! lobes and the lithology's name, which they do not see).
 
 use std::collections::BTreeMap;
 
@@ -195,10 +196,10 @@ struct Group {
     kc: Axis,
 }
 
-/// A sample's place: its group and operating point.
+/// A sample's place: its group of each family and its operating point.
 #[derive(Debug, Clone, Copy)]
 struct Place {
-    group: usize,
+    group: [usize; 2],
     depth_m: f64,
     wob_klbf: f64,
     k_c: f64,
@@ -208,60 +209,84 @@ struct Place {
 /// edges.
 #[derive(Debug, Clone)]
 pub struct Atlas {
-    groups: Vec<Group>,
+    /// Each family's groups (steady rotation's, the cycles').
+    groups: [Vec<Group>; 2],
     places: Vec<Place>,
     edges: BTreeMap<NodeKey, Result<NodeEdges, String>>,
     lo: f64,
     hi: f64,
 }
 
-/// The parameters that group samples: all but the operating point and k_c.
-fn group_key(p: &Params) -> String {
+impl NodeFamily {
+    fn index(self) -> usize {
+        match self {
+            Self::Rotation => 0,
+            Self::Cycles => 1,
+        }
+    }
+}
+
+/// The parameters that group samples for one family: all but the
+/// operating point and k_c; for the cycles (of the system without lobes)
+/// neither the lobes nor the lithology's name (a label: what the rock does
+/// is in its parameters) either, so that the lithologies of one well share
+/// their cycles' nodes.
+fn group_key(p: &Params, family: NodeFamily) -> String {
     let mut q = p.clone();
     q.operating.depth_m = 0.0;
     q.operating.f_b_n = 0.0;
     q.operating.omega_mr_rad_s = 0.0;
     q.formation.k_c_n_per_m = 0.0;
+    if family == NodeFamily::Cycles {
+        q.formation.s0_m = 0.0;
+        q.formation.lithology.clear();
+    }
     format!("{q:?}")
 }
 
 impl Atlas {
     /// The lattices about `samples` for envelopes over `lo..hi` rpm.
     pub fn plan(samples: &[Params], settings: &AtlasSettings, lo: f64, hi: f64) -> Self {
-        let mut keys: Vec<String> = Vec::new();
-        let mut members: Vec<Vec<usize>> = Vec::new();
-        let mut places = Vec::with_capacity(samples.len());
-        for (i, p) in samples.iter().enumerate() {
-            let k = group_key(p);
-            let g = match keys.iter().position(|x| *x == k) {
-                Some(g) => g,
-                None => {
-                    keys.push(k);
-                    members.push(vec![]);
-                    keys.len() - 1
-                }
-            };
-            members[g].push(i);
-            places.push(Place {
-                group: g,
+        let mut places: Vec<Place> = samples
+            .iter()
+            .map(|p| Place {
+                group: [0, 0],
                 depth_m: p.operating.depth_m,
                 wob_klbf: n_to_klbf(p.operating.f_b_n),
                 k_c: p.formation.k_c_n_per_m,
-            });
-        }
-        let groups = members
-            .iter()
-            .map(|m| {
-                let pl = &places;
-                let at = |f: fn(&Place) -> f64| m.iter().map(move |&i| f(&pl[i]));
-                Group {
-                    base: samples[m[0]].clone(),
-                    depth: Axis::new(at(|p| p.depth_m), settings.depth_step_m, false),
-                    wob: Axis::new(at(|p| p.wob_klbf), settings.wob_step_klbf, false),
-                    kc: Axis::new(at(|p| p.k_c), settings.kc_step_rel.ln_1p(), true),
-                }
             })
             .collect();
+        let mut groups: [Vec<Group>; 2] = [vec![], vec![]];
+        for family in [NodeFamily::Rotation, NodeFamily::Cycles] {
+            let mut keys: Vec<String> = Vec::new();
+            let mut members: Vec<Vec<usize>> = Vec::new();
+            for (i, p) in samples.iter().enumerate() {
+                let k = group_key(p, family);
+                let g = match keys.iter().position(|x| *x == k) {
+                    Some(g) => g,
+                    None => {
+                        keys.push(k);
+                        members.push(vec![]);
+                        keys.len() - 1
+                    }
+                };
+                members[g].push(i);
+                places[i].group[family.index()] = g;
+            }
+            groups[family.index()] = members
+                .iter()
+                .map(|m| {
+                    let pl = &places;
+                    let at = |f: fn(&Place) -> f64| m.iter().map(move |&i| f(&pl[i]));
+                    Group {
+                        base: samples[m[0]].clone(),
+                        depth: Axis::new(at(|p| p.depth_m), settings.depth_step_m, false),
+                        wob: Axis::new(at(|p| p.wob_klbf), settings.wob_step_klbf, false),
+                        kc: Axis::new(at(|p| p.k_c), settings.kc_step_rel.ln_1p(), true),
+                    }
+                })
+                .collect();
+        }
         Self {
             groups,
             places,
@@ -274,7 +299,8 @@ impl Atlas {
     /// The stencil of one family at a sample: node keys and weights
     /// (Lagrange of `order` in each axis).
     fn stencil(&self, pl: &Place, family: NodeFamily, order: i64) -> Vec<(NodeKey, f64)> {
-        let g = &self.groups[pl.group];
+        let gi = pl.group[family.index()];
+        let g = &self.groups[family.index()][gi];
         let ds = g.depth.stencil(pl.depth_m, order);
         let ws = g.wob.stencil(pl.wob_klbf, order);
         let ks = match family {
@@ -285,7 +311,7 @@ impl Atlas {
         for &(i, a) in &ds {
             for &(j, b) in &ws {
                 for &(k, c) in &ks {
-                    out.push(((pl.group, family, [i, j, k]), a * b * c));
+                    out.push(((gi, family, [i, j, k]), a * b * c));
                 }
             }
         }
@@ -309,7 +335,7 @@ impl Atlas {
         keys.dedup();
         keys.into_iter()
             .map(|key| {
-                let g = &self.groups[key.0];
+                let g = &self.groups[key.1.index()][key.0];
                 let mut p = g.base.clone();
                 p.operating.depth_m = g.depth.value(key.2[0]);
                 p.operating.f_b_n = klbf_to_n(g.wob.value(key.2[1]));
@@ -448,7 +474,11 @@ impl Atlas {
         let mut p = samples[i].clone();
         p.operating.omega_mr_rad_s = rpm_to_rad_s(self.lo);
         Node {
-            key: (self.places[i].group, family, [i as i64, -1, -1]),
+            key: (
+                self.places[i].group[family.index()],
+                family,
+                [i as i64, -1, -1],
+            ),
             params: p,
         }
     }
@@ -461,7 +491,9 @@ impl Atlas {
     /// The WOBs (klbf) the lattice of sample `i`'s group spans: where its
     /// envelope can be interpolated at other WOBs.
     pub fn wob_span(&self, i: usize) -> (f64, f64) {
-        let w = &self.groups[self.places[i].group].wob;
+        // The cycles' lattice spans at least the rotation's WOBs (it holds
+        // every lithology of the well).
+        let w = &self.groups[0][self.places[i].group[0]].wob;
         (w.value(0), w.value(w.last))
     }
 

@@ -165,7 +165,7 @@ pub fn beside_sweep(
         "envelope.json",
     )?;
     eprintln!(
-        "{}: envelope of {} stretches, {} intervals, {} check points disagree, in {:.1} s",
+        "{}: envelope at {} places along the well, {} intervals, {} check points disagree, in {:.1} s",
         spec.name,
         job.well.as_ref().map_or(0, Vec::len),
         o.rows.len() - o.failed,

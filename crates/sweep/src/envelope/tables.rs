@@ -58,6 +58,8 @@ pub fn verify_frame(v: &[Verified]) -> Result<DataFrame> {
             column_of("same_intervals", v, |r| r.same_intervals),
             column_of("max_edge_diff_rpm", v, |r| r.max_edge_diff_rpm),
             column_of("error", v, |r| r.error.clone()),
+            column_of("check_points", v, |r| r.check_points),
+            column_of("check_disagreements", v, |r| r.check_disagreements),
         ],
     )?)
 }
@@ -249,12 +251,22 @@ pub fn assemble(
         )?),
         None => None,
     };
+    // At every sample the census checks are those of the verified samples.
+    let verified = tracked.map_or(&[][..], |t| t.verified.as_slice());
     let disagreements = rows
         .iter()
         .filter(|r| r.check_agrees == Some(false))
-        .count();
+        .count()
+        + verified
+            .iter()
+            .map(|v| v.check_disagreements as usize)
+            .sum::<usize>();
     let failed = rows.iter().filter(|r| r.error.is_some()).count();
-    let checked = rows.iter().filter(|r| r.check_agrees.is_some()).count();
+    let checked = rows.iter().filter(|r| r.check_agrees.is_some()).count()
+        + verified
+            .iter()
+            .map(|v| v.check_points as usize)
+            .sum::<usize>();
     let account = json!({
         "kind": "envelope",
         "name": job.name,

@@ -38,6 +38,11 @@ pub struct Verified {
     pub max_edge_diff_rpm: Option<f64>,
     /// Why the full envelope failed.
     pub error: Option<String>,
+    /// The full envelope's census check points, and of them those that
+    /// disagree with their interval's class.
+    pub check_points: u32,
+    /// See `check_points`.
+    pub check_disagreements: u32,
 }
 
 /// A tracked run's rows and account.
@@ -342,6 +347,11 @@ fn verify(
                     same_intervals: same,
                     max_edge_diff_rpm: diff,
                     error: full.iter().find_map(|r| r.error.clone()),
+                    check_points: full.iter().filter(|r| r.check_agrees.is_some()).count() as u32,
+                    check_disagreements: full
+                        .iter()
+                        .filter(|r| r.check_agrees == Some(false))
+                        .count() as u32,
                 }
             })
             .collect()
