@@ -30,3 +30,11 @@ best_of() {
   done
   echo "$best $mb"
 }
+
+# measure LABEL COMMAND...: one run; prints "| LABEL | wall s | peak MB |".
+measure() {
+  local label=$1; shift
+  local w m
+  read -r w m <<< "$(timed "$@")"
+  echo "| $label | $w | $m |"
+}

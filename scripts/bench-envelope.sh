@@ -6,17 +6,11 @@
 # cores). One run each of the release binary; prints a Markdown table.
 #   scripts/bench-envelope.sh [--volve]
 source "$(dirname "$0")/bench-common.sh"
-measure() { # label, then the command; prints "| label | wall s | peak MB |"
-  local label=$1; shift
-  local w m
-  read -r w m <<< "$(timed "$@" --check-starts 0 --no-plot --force)"
-  echo "| $label | $w | $m |"
-}
 well=sweeps/reservoir-section.toml
 echo "| run (2 cores) | wall (s) | peak RSS (MB) |"
 echo "|---|---|---|"
-measure "sample well, every logged depth (1,361), tracked" "$bin" envelope --well "$well" --out "$work/s"
-measure "sample well, its 6 stretches in full" "$bin" envelope --well "$well" --per-stretch --out "$work/p"
+measure "sample well, every logged depth (1,361), tracked" "$bin" envelope --well "$well" --out "$work/s" --check-starts 0 --no-plot --force
+measure "sample well, its 6 stretches in full" "$bin" envelope --well "$well" --per-stretch --out "$work/p" --check-starts 0 --no-plot --force
 if [ "${1:-}" = "--volve" ]; then
-  measure "Volve F-5, every logged depth (17,883), tracked" "$bin" envelope --well sweeps/volve-f5-samples.toml --out "$work/v"
+  measure "Volve F-5, every logged depth (17,883), tracked" "$bin" envelope --well sweeps/volve-f5-samples.toml --out "$work/v" --check-starts 0 --no-plot --force
 fi

@@ -1,6 +1,10 @@
 //! `drillsweep envelope`: classes checked by censuses, along a well, at one
 //! depth of a well, killed and resumed, in shards.
 
+use std::path::Path;
+
+use polars::prelude::DataFrame;
+
 use crate::common::*;
 
 #[test]
@@ -155,38 +159,7 @@ fn envelope_along_the_sample_well_places_the_rigs_speed_in_it() {
     assert_eq!(f64s(&o, "smooth_rpm_up"), rig);
     // Each row carries its operating point: the 1591 m stretch rerun as one
     // envelope at its depth, WOB, k_c and lithology gives its intervals.
-    let (z, w, kc, lith) = (
-        f64s(&o, "depth_m")[k],
-        f64s(&o, "f_b_klbf")[k],
-        f64s(&o, "k_c_n_per_m")[k],
-        strs(&o, "lithology")[k].to_owned(),
-    );
-    let (zs, ws, ks) = (z.to_string(), w.to_string(), kc.to_string());
-    let lset = format!("formation.lithology={lith}");
-    ok(
-        &[
-            "envelope",
-            "--depth-m",
-            &zs,
-            "--wob-klbf",
-            &ws,
-            "--kc-n-per-m",
-            &ks,
-            "--set",
-            &lset,
-            "--check-starts",
-            "0",
-            "--out",
-            "one",
-            "--no-plot",
-        ],
-        &d,
-    );
-    let one = read(&d.join("one/envelope.parquet"));
-    let at: Vec<usize> = (0..e.height())
-        .filter(|&i| f64s(&e, "depth_m")[i] == z)
-        .collect();
-    assert_eq!(at.len(), one.height());
+    let (one, at) = rerun_as_one(&d, &o, &e, k);
     for c in ["rpm_from", "rpm_to", "k_c_n_per_m"] {
         let all = f64s(&e, c);
         let mine: Vec<f64> = at.iter().map(|&i| all[i]).collect();
@@ -398,6 +371,45 @@ fn envelope_shards_merged_equal_one_run() {
     ok(&["plot", "m"], &d);
 }
 
+/// Row `k` of an `operating.parquet` rerun as one envelope at its depth,
+/// WOB, k_c and lithology: that envelope's table, and the rows of the
+/// well's `envelope.parquet` `e` at that depth.
+fn rerun_as_one(d: &Path, o: &DataFrame, e: &DataFrame, k: usize) -> (DataFrame, Vec<usize>) {
+    let z = f64s(o, "depth_m")[k];
+    let (zs, ws, ks) = (
+        z.to_string(),
+        f64s(o, "f_b_klbf")[k].to_string(),
+        f64s(o, "k_c_n_per_m")[k].to_string(),
+    );
+    let lset = format!("formation.lithology={}", strs(o, "lithology")[k]);
+    let out = format!("one-{k}");
+    ok(
+        &[
+            "envelope",
+            "--depth-m",
+            &zs,
+            "--wob-klbf",
+            &ws,
+            "--kc-n-per-m",
+            &ks,
+            "--set",
+            &lset,
+            "--check-starts",
+            "0",
+            "--out",
+            &out,
+            "--no-plot",
+        ],
+        d,
+    );
+    let at: Vec<usize> = (0..e.height())
+        .filter(|&i| f64s(e, "depth_m")[i] == z)
+        .collect();
+    let one = read(&d.join(out).join("envelope.parquet"));
+    assert_eq!(at.len(), one.height(), "the intervals at {z} m");
+    (one, at)
+}
+
 #[test]
 fn envelope_at_every_sample_of_the_sample_well_matches_full_envelopes() {
     // Without --per-stretch: every logged depth of the sample well (1361),
@@ -462,37 +474,8 @@ fn envelope_at_every_sample_of_the_sample_well_matches_full_envelopes() {
         .copied()
         .min_by(|&a, &b| margin[a].total_cmp(&margin[b]))
         .unwrap();
-    let (zs, ws, ks) = (
-        z[k].to_string(),
-        f64s(&o, "f_b_klbf")[k].to_string(),
-        f64s(&o, "k_c_n_per_m")[k].to_string(),
-    );
-    let lset = format!("formation.lithology={}", strs(&o, "lithology")[k]);
-    ok(
-        &[
-            "envelope",
-            "--depth-m",
-            &zs,
-            "--wob-klbf",
-            &ws,
-            "--kc-n-per-m",
-            &ks,
-            "--set",
-            &lset,
-            "--check-starts",
-            "0",
-            "--out",
-            "one",
-            "--no-plot",
-        ],
-        &d,
-    );
-    let one = read(&d.join("one/envelope.parquet"));
     let e = read(&d.join("s/envelope.parquet"));
-    let at: Vec<usize> = (0..e.height())
-        .filter(|&i| f64s(&e, "depth_m")[i] == z[k])
-        .collect();
-    assert_eq!(at.len(), one.height());
+    let (one, at) = rerun_as_one(&d, &o, &e, k);
     for c in ["class", "bound_from", "bound_to"] {
         let all = strs(&e, c);
         let mine: Vec<&str> = at.iter().map(|&i| all[i]).collect();

@@ -545,9 +545,11 @@ mod tests {
         // Linear: the two nodes about x.
         let st = ax.stencil(7.1, 1);
         assert_eq!(st.iter().map(|s| s.0).collect::<Vec<_>>(), vec![1, 2]);
-        // In ln: the nodes are evenly spaced ratios.
+        // In ln: evenly spaced ratios of at most 1.1, the ends the extremes.
         let lg = Axis::new([1e7, 2e7].into_iter(), 0.1f64.ln_1p(), true);
-        assert!((lg.value(1) / lg.value(0) - 1.1).abs() < 1e-12);
-        assert!(lg.value(lg.last) >= 2e7 * (1.0 - 1e-12));
+        let r = lg.value(1) / lg.value(0);
+        assert!(r <= 1.1 && r > 1.05, "{r}");
+        assert!((lg.value(2) / lg.value(1) - r).abs() < 1e-12);
+        assert!((lg.value(0) - 1e7).abs() < 1e-3 && (lg.value(lg.last) - 2e7).abs() < 1e-3);
     }
 }

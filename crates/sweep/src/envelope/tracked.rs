@@ -11,12 +11,14 @@ use drillsweep_model::census::SplitMix64;
 use drillsweep_model::envelope::atlas::{
     Atlas, AtlasSettings, Node, NodeEdges, NodeFamily, NodeKey, node_edges,
 };
+use drillsweep_model::envelope::edges::Edges;
 use drillsweep_model::envelope::{Bound, EnvelopeClass, Interval};
 use drillsweep_model::units::n_to_klbf;
 use rayon::prelude::*;
 
 use super::pairs::{Method, Row, pair, settings_of};
 use super::spec::Job;
+use crate::run::exec::progress_bar;
 
 /// A tracked sample computed in full as well, and how the two compare.
 #[derive(Debug, Clone)]
@@ -89,16 +91,19 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
     let t = std::time::Instant::now();
     let mut map = Atlas::plan(&samples, atlas, job.rpm_from, job.rpm_to);
     let nodes = map.nodes();
+    let bar = progress_bar(false, nodes.len() as u64, 0, "nodes");
     let timed: Vec<_> = pool.install(|| {
         nodes
             .par_iter()
             .map(|n| {
                 let t = std::time::Instant::now();
                 let e = node_edges(n, &settings);
+                bar.inc(1);
                 ((n.key, e), t.elapsed().as_secs_f64())
             })
             .collect()
     });
+    bar.finish_and_clear();
     // One core's seconds on each family's nodes.
     let on = |f: NodeFamily| -> (usize, f64) {
         let of: Vec<f64> = timed
@@ -136,12 +141,18 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
             r.into_iter().chain(c)
         })
         .collect();
+    let bar = progress_bar(false, own.len() as u64, 0, "families at their samples");
     let at_sample: std::collections::HashMap<NodeKey, Result<NodeEdges, String>> =
         pool.install(|| {
             own.par_iter()
-                .map(|n| (n.key, node_edges(n, &settings)))
+                .map(|n| {
+                    let e = (n.key, node_edges(n, &settings));
+                    bar.inc(1);
+                    e
+                })
                 .collect()
         });
+    bar.finish_and_clear();
     let per_sample: Vec<Vec<Row>> = stretches
         .iter()
         .enumerate()
@@ -149,28 +160,14 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
             let o = &s.params.operating;
             let fam = |f: NodeFamily| at_sample.get(&map.at_sample(i, f, &samples).key);
             let mut why = Vec::new();
-            let rotation = match &rot[i] {
-                Ok(e) => Ok(e.clone()),
-                Err(w) => {
-                    why.push(format!("{w}: computed at the sample"));
-                    match fam(NodeFamily::Rotation) {
-                        Some(Ok(NodeEdges::Rotation(e))) => Ok(e.clone()),
-                        Some(Err(e)) => Err(e.clone()),
-                        _ => Err("steady rotation at the sample: not computed".to_owned()),
-                    }
-                }
-            };
-            let cycles = match &cyc[i] {
-                Ok(e) => Ok(e.clone()),
-                Err(w) => {
-                    why.push(format!("{w}: computed at the sample"));
-                    match fam(NodeFamily::Cycles) {
-                        Some(Ok(NodeEdges::Cycles(e))) => Ok(e.clone()),
-                        Some(Err(e)) => Err(e.clone()),
-                        _ => Err("the cycles at the sample: not computed".to_owned()),
-                    }
-                }
-            };
+            let rotation = own_or(&rot[i], fam(NodeFamily::Rotation), &mut why, |e| match e {
+                NodeEdges::Rotation(r) => Some(r),
+                NodeEdges::Cycles(_) => None,
+            });
+            let cycles = own_or(&cyc[i], fam(NodeFamily::Cycles), &mut why, |e| match e {
+                NodeEdges::Cycles(c) => Some(c),
+                NodeEdges::Rotation(_) => None,
+            });
             let method = match why.len() {
                 0 => Method::Tracked,
                 1 => Method::Mixed,
@@ -234,6 +231,29 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
             cost_s: [t_nodes, t_samples, t.elapsed().as_secs_f64()],
         },
     })
+}
+
+/// A family's edges at a sample: interpolated where the atlas could, else
+/// computed at the sample (`own`), the reason kept in `why`.
+fn own_or<S: Clone>(
+    interpolated: &Result<Edges<S>, String>,
+    own: Option<&Result<NodeEdges, String>>,
+    why: &mut Vec<String>,
+    pick: impl Fn(&NodeEdges) -> Option<&Edges<S>>,
+) -> Result<Edges<S>, String> {
+    match interpolated {
+        Ok(e) => Ok(e.clone()),
+        Err(w) => {
+            why.push(format!("{w}: computed at the sample"));
+            match own {
+                Some(Ok(e)) => pick(e)
+                    .cloned()
+                    .ok_or_else(|| format!("{w}: the sample's own node is of the other family")),
+                Some(Err(e)) => Err(e.clone()),
+                None => Err(format!("{w}: not computed at the sample")),
+            }
+        }
+    }
 }
 
 /// WOB steps of the search down from the logged WOB, klbf (each crossing

@@ -397,16 +397,17 @@ pub fn test_pause(dir: &Path, at: TestPause) {
     }
 }
 
-/// The progress bar (hidden when quiet or not on a terminal).
-fn progress_bar(quiet: bool, planned: u64, already: u64) -> ProgressBar {
+/// The progress bar of `planned` things called `unit` (hidden when quiet
+/// or not on a terminal).
+pub fn progress_bar(quiet: bool, planned: u64, already: u64, unit: &str) -> ProgressBar {
     let bar = if quiet || !std::io::stderr().is_terminal() {
         ProgressBar::hidden()
     } else {
         let b = ProgressBar::with_draw_target(Some(planned), ProgressDrawTarget::stderr());
         b.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} cases  {per_sec}  ETA {eta}  {msg}",
-            )
+            ProgressStyle::with_template(&format!(
+                "{{spinner}} [{{elapsed_precise}}] {{wide_bar}} {{pos}}/{{len}} {unit}  {{per_sec}}  ETA {{eta}}  {{msg}}"
+            ))
             .expect("template"),
         );
         b
@@ -576,7 +577,7 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
             .iter()
             .map(|&i| batch_cases(&batches[i]))
             .sum::<u64>();
-    let bar = progress_bar(opts.quiet, planned, already);
+    let bar = progress_bar(opts.quiet, planned, already, "cases");
     let pool = worker_pool(opts.threads)?;
     // Batches written by this run (base and refinement levels alike).
     let finished = AtomicUsize::new(0);
