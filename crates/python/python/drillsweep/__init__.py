@@ -225,6 +225,7 @@ class Result:
         self.attractors: Optional[pl.DataFrame] = self.tables.get("attractors")
         self.envelope: Optional[pl.DataFrame] = self.tables.get("envelope")
         self.operating: Optional[pl.DataFrame] = self.tables.get("operating")
+        self.verify: Optional[pl.DataFrame] = self.tables.get("verify")
         self.branches: Optional[pl.DataFrame] = self.tables.get("branches")
         self.points: Optional[pl.DataFrame] = self.tables.get("points")
         self.curves: Optional[pl.DataFrame] = self.tables.get("curves")
