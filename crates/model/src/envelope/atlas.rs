@@ -34,7 +34,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use super::edges::{Edges, FamilyEdges, RotationState, cycle_edges, intervals, rotation_edges};
-use super::{Interval, cycle_family, rotation_family};
+use super::{Interval, cycle_family, range_of, rotation_family};
 use crate::bifurcation::ContinuationSettings;
 use crate::params::Params;
 use crate::units::{klbf_to_n, n_to_klbf, rpm_to_rad_s};
@@ -168,20 +168,33 @@ pub enum NodeEdges {
     Cycles(Edges<bool>),
 }
 
+impl NodeEdges {
+    /// Steady rotation's edges, if these are.
+    pub fn rotation(&self) -> Option<&Edges<RotationState>> {
+        match self {
+            Self::Rotation(r) => Some(r),
+            Self::Cycles(_) => None,
+        }
+    }
+
+    /// The cycles' edges, if these are.
+    pub fn cycles(&self) -> Option<&Edges<bool>> {
+        match self {
+            Self::Cycles(c) => Some(c),
+            Self::Rotation(_) => None,
+        }
+    }
+}
+
 /// The edges of one node's family, over `settings.from..settings.to`.
 pub fn node_edges(node: &Node, settings: &ContinuationSettings) -> Result<NodeEdges, String> {
-    let (lo, hi) = (
-        settings.from.min(settings.to),
-        settings.from.max(settings.to),
-    );
     match node.key.1 {
         NodeFamily::Rotation => {
-            let (rot, lo, hi) =
-                rotation_family(&node.params, settings).map_err(|e| e.to_string())?;
-            let _ = (lo, hi);
+            let rot = rotation_family(&node.params, settings).map_err(|e| e.to_string())?;
             Ok(NodeEdges::Rotation(rotation_edges(&rot)))
         }
         NodeFamily::Cycles => {
+            let (lo, hi) = range_of(settings);
             let c = cycle_family(&node.params, settings, None).map_err(|e| e.to_string())?;
             Ok(NodeEdges::Cycles(cycle_edges(c.as_ref(), lo, hi)))
         }
@@ -442,10 +455,7 @@ impl Atlas {
         self.family(
             pl,
             NodeFamily::Rotation,
-            |e| match e {
-                NodeEdges::Rotation(r) => Some(r),
-                NodeEdges::Cycles(_) => None,
-            },
+            NodeEdges::rotation,
             "steady rotation",
         )
     }
@@ -459,10 +469,7 @@ impl Atlas {
         self.family(
             pl,
             NodeFamily::Cycles,
-            |e| match e {
-                NodeEdges::Cycles(c) => Some(c),
-                NodeEdges::Rotation(_) => None,
-            },
+            NodeEdges::cycles,
             "the stick-slip cycles",
         )
     }
@@ -474,13 +481,18 @@ impl Atlas {
         let mut p = samples[i].clone();
         p.operating.omega_mr_rad_s = rpm_to_rad_s(self.lo);
         Node {
-            key: (
-                self.places[i].group[family.index()],
-                family,
-                [i as i64, -1, -1],
-            ),
+            key: self.sample_key(i, family),
             params: p,
         }
+    }
+
+    /// The key of [`Atlas::at_sample`]'s node.
+    pub fn sample_key(&self, i: usize, family: NodeFamily) -> NodeKey {
+        (
+            self.places[i].group[family.index()],
+            family,
+            [i as i64, -1, -1],
+        )
     }
 
     /// The intervals of a sample from its families' edges.

@@ -141,26 +141,25 @@ pub struct Envelope {
 }
 
 /// The settings' range, low end first.
-fn range_of(settings: &ContinuationSettings) -> (f64, f64) {
+pub fn range_of(settings: &ContinuationSettings) -> (f64, f64) {
     (
         settings.from.min(settings.to),
         settings.from.max(settings.to),
     )
 }
 
-/// Steady rotation of `base` over the settings' range (and the range, low
-/// end first).
+/// Steady rotation of `base` over the settings' range.
 pub fn rotation_family(
     base: &Params,
     settings: &ContinuationSettings,
-) -> Result<(Branch, f64, f64), ContinuationError> {
+) -> Result<Branch, ContinuationError> {
     let (lo, hi) = range_of(settings);
     let up = ContinuationSettings {
         from: lo,
         to: hi,
         ..settings.clone()
     };
-    Ok((steady_rotation(base, &ParamAxis::rpm(), &up)?, lo, hi))
+    steady_rotation(base, &ParamAxis::rpm(), &up)
 }
 
 /// The stable stick-slip cycles of `base` without its lobes (`s0 = 0`)
@@ -245,7 +244,8 @@ pub fn envelope(
     base: &Params,
     settings: &ContinuationSettings,
 ) -> Result<Envelope, ContinuationError> {
-    let (rotation, lo, hi) = rotation_family(base, settings)?;
+    let (lo, hi) = range_of(settings);
+    let rotation = rotation_family(base, settings)?;
     let cycles = cycle_family(base, settings, Some(&rotation))?;
     let edges = FamilyEdges {
         rotation: rotation_edges(&rotation),

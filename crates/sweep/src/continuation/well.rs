@@ -39,10 +39,11 @@ impl WellPath {
 
     fn load_as(path: &Path, over: &Overrides, samples: bool) -> Result<Self> {
         let mut spec = SweepSpec::load(path)?;
-        match spec.depth.as_mut() {
-            None => bail!("{}: --well needs a depth sweep spec", path.display()),
-            Some(d) if samples && d.well.log.is_some() => d.at_log_samples = true,
-            Some(_) => {}
+        if spec.depth.is_none() {
+            bail!("{}: --well needs a depth sweep spec", path.display());
+        }
+        if samples {
+            spec = Self::at_every_sample(spec);
         }
         let own = Overrides {
             file: spec.params_file.clone(),
@@ -53,6 +54,15 @@ impl WellPath {
             .over(&own)
             .with_context(|| format!("{}: parameters", path.display()))?;
         Self::from_spec(&spec, params).with_context(|| format!("{}", path.display()))
+    }
+
+    /// The spec with a depth at every logged depth of its log, where it has
+    /// one (`depth.at_log_samples = true`).
+    pub fn at_every_sample(mut spec: SweepSpec) -> SweepSpec {
+        if let Some(d) = spec.depth.as_mut() {
+            d.at_log_samples |= d.well.log.is_some();
+        }
+        spec
     }
 
     /// Its depths and the parameters at each, in depth order.

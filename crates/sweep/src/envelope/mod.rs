@@ -71,12 +71,7 @@ pub fn run(
                 "--shard with an envelope at every sample: it runs in one piece; shard a --per-stretch or --every-m envelope"
             );
         }
-        if out.join("manifest.json").exists() && !force {
-            anyhow::bail!(
-                "{} already holds results: use --force to replace them, or another --out",
-                out.display()
-            );
-        }
+        resume::refuse_finished(out, force)?;
         std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
         let tr = tracked::compute(job, a, threads)?;
         let mut c = assemble(

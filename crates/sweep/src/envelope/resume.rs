@@ -41,6 +41,17 @@ fn read_batch(p: &Path) -> Option<Vec<Indexed>> {
     serde_json::from_str(&std::fs::read_to_string(p).ok()?).ok()
 }
 
+/// Refuses a folder holding a finished envelope unless `force`.
+pub fn refuse_finished(out: &Path, force: bool) -> Result<()> {
+    if out.join("manifest.json").exists() && !force {
+        bail!(
+            "{} already holds results: use --force to replace them, or another --out",
+            out.display()
+        );
+    }
+    Ok(())
+}
+
 /// The rows of every pair of `job` in `shard`, with their pair indices,
 /// computed into `out/.pairs/` (or read back from it on `resume`).
 pub fn rows(
@@ -66,11 +77,8 @@ pub fn rows(
         r.flatten()
             .any(|e| e.file_name().to_string_lossy().starts_with("batch-"))
     });
-    if !has_batches && out.join("manifest.json").exists() && !force {
-        bail!(
-            "{} already holds results: use --force to replace them, or another --out",
-            out.display()
-        );
+    if !has_batches {
+        refuse_finished(out, force)?;
     }
     if dir.exists() && !has_batches {
         std::fs::remove_dir_all(&dir)

@@ -114,11 +114,8 @@ pub fn job_beside(
     params: &Params,
 ) -> Result<Job> {
     // Every logged depth of its log (or its depth steps without one).
-    let mut spec = spec.clone();
-    if let Some(d) = spec.depth.as_mut() {
-        d.at_log_samples |= d.well.log.is_some();
-    }
-    let samples = crate::continuation::well::WellPath::from_spec(&spec, params.clone())
+    use crate::continuation::well::WellPath;
+    let samples = WellPath::from_spec(&WellPath::at_every_sample(spec.clone()), params.clone())
         .context("[envelope]")?;
     let job = Job {
         name: spec.name.clone(),

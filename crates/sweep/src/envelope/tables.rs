@@ -267,7 +267,7 @@ pub fn assemble(
             .iter()
             .map(|v| v.check_points as usize)
             .sum::<usize>();
-    let account = json!({
+    let mut account = json!({
         "kind": "envelope",
         "name": job.name,
         "status": "complete",
@@ -285,7 +285,6 @@ pub fn assemble(
         "cost": { "wall_s": wall_s },
         "build": version_info(),
     });
-    let mut account = account;
     let mut verify = None;
     if let Some(t) = tracked {
         account["tracked"] = tracked_account(t);

@@ -158,16 +158,20 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
         .enumerate()
         .map(|(i, s)| {
             let o = &s.params.operating;
-            let fam = |f: NodeFamily| at_sample.get(&map.at_sample(i, f, &samples).key);
+            let fam = |f: NodeFamily| at_sample.get(&map.sample_key(i, f));
             let mut why = Vec::new();
-            let rotation = own_or(&rot[i], fam(NodeFamily::Rotation), &mut why, |e| match e {
-                NodeEdges::Rotation(r) => Some(r),
-                NodeEdges::Cycles(_) => None,
-            });
-            let cycles = own_or(&cyc[i], fam(NodeFamily::Cycles), &mut why, |e| match e {
-                NodeEdges::Cycles(c) => Some(c),
-                NodeEdges::Rotation(_) => None,
-            });
+            let rotation = own_or(
+                &rot[i],
+                fam(NodeFamily::Rotation),
+                &mut why,
+                NodeEdges::rotation,
+            );
+            let cycles = own_or(
+                &cyc[i],
+                fam(NodeFamily::Cycles),
+                &mut why,
+                NodeEdges::cycles,
+            );
             let method = match why.len() {
                 0 => Method::Tracked,
                 1 => Method::Mixed,
