@@ -5,6 +5,7 @@ mod bifurcation;
 mod calibrate;
 mod common;
 mod envelope;
+mod follow;
 mod hardening;
 mod inputs;
 mod logs;

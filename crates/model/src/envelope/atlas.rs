@@ -78,12 +78,13 @@ impl AtlasSettings {
     }
 }
 
-/// One axis of a lattice: nodes `0..=last` at `origin + i step` (in ln
-/// where `log`).
+/// One axis of a lattice: nodes `first..=last` at `origin + i step` (in
+/// ln where `log`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Axis {
     origin: f64,
     step: f64,
+    first: i64,
     last: i64,
     log: bool,
 }
@@ -103,6 +104,24 @@ impl Axis {
             } else {
                 step
             },
+            first: 0,
+            last,
+            log,
+        }
+    }
+
+    /// An axis through `at` every `step`, its nodes covering `lo..=hi`
+    /// (in the axis's own values): for samples not known in advance.
+    fn through(at: f64, step: f64, lo: f64, hi: f64, log: bool) -> Self {
+        let t = |v: f64| if log { v.ln() } else { v };
+        let origin = t(at);
+        // Nodes inside `lo..=hi` only, at least the one at `at`.
+        let first = (((t(lo) - origin) / step) + 1e-9).ceil().min(0.0) as i64;
+        let last = (((t(hi) - origin) / step) - 1e-9).floor().max(0.0) as i64;
+        Self {
+            origin,
+            step,
+            first,
             last,
             log,
         }
@@ -117,8 +136,8 @@ impl Axis {
     /// and their Lagrange weights.
     fn stencil(&self, x: f64, order: i64) -> Vec<(i64, f64)> {
         let u = ((if self.log { x.ln() } else { x }) - self.origin) / self.step;
-        let width = (self.last + 1).min(order + 1);
-        let start = (u.floor() as i64 - (width - 1) / 2).clamp(0, self.last + 1 - width);
+        let width = (self.last - self.first + 1).min(order + 1);
+        let start = (u.floor() as i64 - (width - 1) / 2).clamp(self.first, self.last + 1 - width);
         let nodes: Vec<i64> = (start..start + width).collect();
         nodes
             .iter()
@@ -218,6 +237,10 @@ struct Place {
     k_c: f64,
 }
 
+/// An open lattice's steps, bounds (depth m, WOB klbf, k_c N/m) and
+/// whether each k_c is a group of its own.
+type Open = (AtlasSettings, [(f64, f64); 3], bool);
+
 /// The lattices about a log's samples and, once computed, their nodes'
 /// edges.
 #[derive(Debug, Clone)]
@@ -228,6 +251,8 @@ pub struct Atlas {
     edges: BTreeMap<NodeKey, Result<NodeEdges, String>>,
     lo: f64,
     hi: f64,
+    /// An open lattice's ([`Atlas::open`]).
+    open: Option<Open>,
 }
 
 impl NodeFamily {
@@ -306,6 +331,7 @@ impl Atlas {
             edges: BTreeMap::new(),
             lo,
             hi,
+            open: None,
         }
     }
 
@@ -346,19 +372,20 @@ impl Atlas {
             .collect();
         keys.sort_unstable();
         keys.dedup();
-        keys.into_iter()
-            .map(|key| {
-                let g = &self.groups[key.1.index()][key.0];
-                let mut p = g.base.clone();
-                p.operating.depth_m = g.depth.value(key.2[0]);
-                p.operating.f_b_n = klbf_to_n(g.wob.value(key.2[1]));
-                if key.1 == NodeFamily::Rotation {
-                    p.formation.k_c_n_per_m = g.kc.value(key.2[2]);
-                }
-                p.operating.omega_mr_rad_s = rpm_to_rad_s(self.lo);
-                Node { key, params: p }
-            })
-            .collect()
+        keys.into_iter().map(|k| self.node(k)).collect()
+    }
+
+    /// The node of a lattice key.
+    fn node(&self, key: NodeKey) -> Node {
+        let g = &self.groups[key.1.index()][key.0];
+        let mut p = g.base.clone();
+        p.operating.depth_m = g.depth.value(key.2[0]);
+        p.operating.f_b_n = klbf_to_n(g.wob.value(key.2[1]));
+        if key.1 == NodeFamily::Rotation {
+            p.formation.k_c_n_per_m = g.kc.value(key.2[2]);
+        }
+        p.operating.omega_mr_rad_s = rpm_to_rad_s(self.lo);
+        Node { key, params: p }
     }
 
     /// Takes computed nodes' edges.
@@ -474,11 +501,11 @@ impl Atlas {
         )
     }
 
-    /// The node of one family at exactly sample `i`'s operating point (for
-    /// a sample the lattice cannot interpolate); its key's index is the
-    /// sample's.
-    pub fn at_sample(&self, i: usize, family: NodeFamily, samples: &[Params]) -> Node {
-        let mut p = samples[i].clone();
+    /// The node of one family at exactly sample `i`'s operating point
+    /// (`sample`: for a sample the lattice cannot interpolate); its key's
+    /// index is the sample's.
+    pub fn at_sample(&self, i: usize, family: NodeFamily, sample: &Params) -> Node {
+        let mut p = sample.clone();
         p.operating.omega_mr_rad_s = rpm_to_rad_s(self.lo);
         Node {
             key: self.sample_key(i, family),
@@ -506,7 +533,7 @@ impl Atlas {
         // The cycles' lattice spans at least the rotation's WOBs (it holds
         // every lithology of the well).
         let w = &self.groups[0][self.places[i].group[0]].wob;
-        (w.value(0), w.value(w.last))
+        (w.value(w.first), w.value(w.last))
     }
 
     /// The intervals at sample `i`'s depth and k_c with another WOB
@@ -517,6 +544,120 @@ impl Atlas {
             ..self.places[i]
         };
         Ok(self.intervals(self.rotation_of(&pl)?, self.cycles_of(&pl)?))
+    }
+
+    /// A lattice without samples yet, for a log followed as it is
+    /// written: each group's depth nodes span `bounds[0]` (m) as a batch
+    /// run's span its samples' depths; its WOB and k_c axes are laid
+    /// through its first sample ([`Atlas::push`]) with the settings'
+    /// steps, their nodes within `bounds[1]` (klbf) and `bounds[2]` (N/m);
+    /// nodes are computed as samples need them ([`Atlas::missing`]).
+    /// With `kc_in_steps`, k_c is taken to change in steps (a well's
+    /// lithology intervals, each with its k_c): each k_c of steady
+    /// rotation is then a group of its own, its samples on its k_c node
+    /// (as a batch run's span the k_c values its samples have).
+    pub fn open(
+        settings: &AtlasSettings,
+        bounds: [(f64, f64); 3],
+        kc_in_steps: bool,
+        lo: f64,
+        hi: f64,
+    ) -> Self {
+        Self {
+            groups: [vec![], vec![]],
+            places: vec![],
+            edges: BTreeMap::new(),
+            lo,
+            hi,
+            open: Some((*settings, bounds, kc_in_steps)),
+        }
+    }
+
+    /// The group key of `p` for `family` in this atlas.
+    fn key_of(&self, p: &Params, family: NodeFamily) -> String {
+        let mut k = group_key(p, family);
+        if family == NodeFamily::Rotation && self.open.is_some_and(|o| o.2) {
+            k.push_str(&format!(" k_c {}", p.formation.k_c_n_per_m));
+        }
+        k
+    }
+
+    /// Adds a sample after the plan (a log's new row), returning its index,
+    /// or why the lattice cannot hold it: parameters of no planned group
+    /// (a lithology it was not planned for, say; an open lattice lays a new
+    /// group through it instead), or an operating point outside the
+    /// group's nodes (interpolation would extrapolate).
+    pub fn push(&mut self, p: &Params) -> Result<usize, String> {
+        let mut group = [0, 0];
+        let wob = n_to_klbf(p.operating.f_b_n);
+        let (depth, k_c) = (p.operating.depth_m, p.formation.k_c_n_per_m);
+        for family in [NodeFamily::Rotation, NodeFamily::Cycles] {
+            let key = self.key_of(p, family);
+            let found = self.groups[family.index()]
+                .iter()
+                .position(|g| self.key_of(&g.base, family) == key);
+            let gi = match (found, &self.open) {
+                (Some(g), _) => g,
+                (None, Some((st, b, _))) => {
+                    let gs = &mut self.groups[family.index()];
+                    gs.push(Group {
+                        base: p.clone(),
+                        // The depths are known in advance (a well's
+                        // plan): nodes at both ends, as a batch run's.
+                        depth: Axis::new([b[0].0, b[0].1].into_iter(), st.depth_step_m, false),
+                        wob: Axis::through(wob, st.wob_step_klbf, b[1].0, b[1].1, false),
+                        kc: Axis::through(k_c, st.kc_step_rel.ln_1p(), b[2].0, b[2].1, true),
+                    });
+                    gs.len() - 1
+                }
+                (None, None) => {
+                    return Err(format!(
+                        "{} ({}): parameters the lattice was not planned for",
+                        p.formation.lithology,
+                        match family {
+                            NodeFamily::Rotation => "steady rotation",
+                            NodeFamily::Cycles => "the stick-slip cycles",
+                        }
+                    ));
+                }
+            };
+            let g = &self.groups[family.index()][gi];
+            let mut axes = vec![("depth", depth, g.depth, "m"), ("WOB", wob, g.wob, "klbf")];
+            if family == NodeFamily::Rotation {
+                axes.push(("k_c", k_c, g.kc, "N/m"));
+            }
+            for (name, v, ax, unit) in axes {
+                let (lo, hi) = (ax.value(ax.first), ax.value(ax.last));
+                let slack = 1e-9 * lo.abs().max(hi.abs()).max(1.0);
+                if !(v >= lo - slack && v <= hi + slack) {
+                    return Err(format!(
+                        "{name} {v:.6} {unit} is outside the lattice's {lo:.6} to {hi:.6} {unit}"
+                    ));
+                }
+            }
+            group[family.index()] = gi;
+        }
+        self.places.push(Place {
+            group,
+            depth_m: depth,
+            wob_klbf: wob,
+            k_c,
+        });
+        Ok(self.places.len() - 1)
+    }
+
+    /// The nodes sample `i`'s stencils need (of non-zero weight) that
+    /// have not been computed.
+    pub fn missing(&self, i: usize) -> Vec<Node> {
+        let mut keys: Vec<NodeKey> = [NodeFamily::Rotation, NodeFamily::Cycles]
+            .into_iter()
+            .flat_map(|f| self.stencil(&self.places[i], f, CUBIC))
+            .filter(|(k, w)| w.abs() >= 1e-12 && !self.edges.contains_key(k))
+            .map(|(k, _)| k)
+            .collect();
+        keys.sort_unstable();
+        keys.dedup();
+        keys.into_iter().map(|k| self.node(k)).collect()
     }
 
     /// How many samples.

@@ -104,6 +104,16 @@ pub(crate) struct EnvelopeArgs {
     /// or JOB_COMPLETION_INDEX (K) with DRILLSWEEP_SHARD_COUNT (N).
     #[arg(long, value_name = "K/N")]
     shard: Option<String>,
+    /// With --well: follow the well's CSV log as it is written, one JSON
+    /// line on stdout for each new sample (its class at the rig's speed,
+    /// safe windows, margin and advice), until Ctrl-C, which writes the
+    /// tables of every sample seen and exits 130.
+    #[arg(long, requires = "well", conflicts_with_all = ["per_stretch", "every_m", "at_depth_m", "resume"])]
+    follow: bool,
+    /// With --follow: how long to wait, ms, before looking again at a log
+    /// that has nothing new.
+    #[arg(long, requires = "follow", default_value_t = 5)]
+    follow_poll_ms: u64,
     /// Do not draw the picture.
     #[arg(long)]
     no_plot: bool,
@@ -153,6 +163,16 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
         .with_context(|| format!("--rpm {rpm:?}: expected A:B in rpm"))?;
     let samples =
         a.well.is_some() && a.at_depth_m.is_none() && !a.per_stretch && a.every_m.is_none();
+    if a.follow && a.method == MethodFlag::Full {
+        anyhow::bail!(
+            "--method full with --follow: a followed log is interpolated on its nodes (a sample they cannot hold is computed in full)"
+        );
+    }
+    if a.follow && a.verify_samples > 0 {
+        anyhow::bail!(
+            "--verify-samples with --follow: verify a batch run of the same log (`envelope --well SPEC --verify-samples N`)"
+        );
+    }
     let given = |f: bool, flag: &str| -> Result<()> {
         if f {
             anyhow::bail!(
@@ -199,6 +219,13 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
             depths_m = vec![z];
             None
         }
+        (Some(_), None) if a.follow => {
+            if a.wob_klbf.is_some() {
+                anyhow::bail!("--wob-klbf with --follow: the log gives its own WOB");
+            }
+            // Read as it is written (crate::envelope::follow).
+            Some(vec![])
+        }
         (Some(w), None) => {
             if a.wob_klbf.is_some() {
                 anyhow::bail!(
@@ -213,8 +240,8 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
             let s = crate::envelope::Stretch::of_well(w, &over, along)?;
             // The rig's fastest speed inside the range unless --rpm says.
             let fastest = s.iter().map(|s| s.rig_rpm()).fold(0.0, f64::max);
-            if a.rpm.is_none() && 1.1 * fastest > to {
-                to = 10.0 * (1.1 * fastest / 10.0).ceil();
+            if a.rpm.is_none() {
+                to = crate::envelope::well::rpm_top(fastest, to);
             }
             Some(s)
         }
@@ -238,7 +265,11 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
         tracked,
         verify_samples: a.verify_samples,
     };
-    job.check()?;
+    if a.follow {
+        job.check_settings()?;
+    } else {
+        job.check()?;
+    }
     let resolved = json!({
         "depth_m": a.depth_m, "wob_klbf": a.wob_klbf, "rpm": a.rpm, "well": a.well,
         "at_depth_m": a.at_depth_m,
@@ -247,6 +278,7 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
         "per_stretch": a.per_stretch, "every_m": a.every_m,
         "method": samples.then_some(if tracked.is_some() { "tracked" } else { "full" }),
         "atlas": tracked, "verify_samples": a.verify_samples, "rpm_searched": [from, to],
+        "follow": a.follow,
     });
     Ok((job, resolved))
 }
@@ -259,11 +291,19 @@ pub(crate) fn envelope_cmd(a: EnvelopeArgs) -> Result<ExitCode> {
         .as_ref()
         .map_or(job.depths_m.len() * job.wobs_klbf.len(), Vec::len);
     let shard = super::flags::shard_of(&a.shard)?;
+    if a.follow && shard.count > 1 {
+        anyhow::bail!(
+            "--shard with --follow: a followed log runs in one piece (shard a batch envelope of it)"
+        );
+    }
     let out = a
         .folder
         .out
         .clone()
         .unwrap_or_else(|| super::flags::default_out(&job.name, shard));
+    if a.follow {
+        return follow_cmd(&a, &job, &out, &resolved);
+    }
     let o = crate::envelope::run(
         &job,
         &out,
@@ -292,4 +332,47 @@ pub(crate) fn envelope_cmd(a: EnvelopeArgs) -> Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// `envelope --well SPEC --follow`.
+fn follow_cmd(
+    a: &EnvelopeArgs,
+    job: &Job,
+    out: &std::path::Path,
+    resolved: &serde_json::Value,
+) -> Result<ExitCode> {
+    let spec = a.well.as_ref().context("--follow needs --well")?;
+    let over = Overrides {
+        file: a.params.clone(),
+        table: toml::Table::new(),
+        sets: a.sets.clone(),
+    };
+    let follow = crate::envelope::follow::Follow {
+        poll_ms: a.follow_poll_ms,
+        rpm_given: a.rpm.is_some(),
+    };
+    let stdout = std::io::stdout();
+    let mut lines = stdout.lock();
+    let f = crate::envelope::follow::run(
+        job,
+        spec,
+        &over,
+        &follow,
+        out,
+        a.folder.threads,
+        a.folder.force,
+        resolved,
+        &mut lines,
+    )?;
+    eprintln!(
+        "{}: followed {} samples ({} rows skipped); tables in {}",
+        job.name,
+        f.samples,
+        f.skipped,
+        out.display()
+    );
+    if !a.no_plot && f.samples > 0 {
+        report_plots(plot::plot_dir(out, plot::Units::Si));
+    }
+    Ok(ExitCode::from(130))
 }

@@ -24,6 +24,7 @@ use drillsweep_model::Params;
 use polars::prelude::*;
 use serde_json::json;
 
+pub mod follow;
 pub mod pairs;
 mod resume;
 pub mod spec;

@@ -43,6 +43,13 @@ pub struct Job {
 impl Job {
     /// Checks the job; messages name the flag.
     pub fn check(&self) -> Result<()> {
+        self.check_settings()?;
+        self.check_places()
+    }
+
+    /// Checks all but its places (those of a followed log are not known
+    /// yet); messages name the flag.
+    pub fn check_settings(&self) -> Result<()> {
         crate::input::spec::check_name(&self.name)?;
         if !(self.rpm_from.is_finite()
             && self.rpm_to.is_finite()
@@ -66,6 +73,11 @@ impl Job {
             a.check()
                 .map_err(|e| anyhow::anyhow!("the envelope's lattice: {e}"))?;
         }
+        Ok(())
+    }
+
+    /// Checks the places the envelope is taken at.
+    fn check_places(&self) -> Result<()> {
         if let Some(w) = &self.well {
             if w.is_empty() {
                 bail!("--well: no stretch of the well to take an envelope of");

@@ -134,10 +134,10 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
         .flat_map(|i| {
             let r = rot[i]
                 .is_err()
-                .then(|| map.at_sample(i, NodeFamily::Rotation, &samples));
+                .then(|| map.at_sample(i, NodeFamily::Rotation, &samples[i]));
             let c = cyc[i]
                 .is_err()
-                .then(|| map.at_sample(i, NodeFamily::Cycles, &samples));
+                .then(|| map.at_sample(i, NodeFamily::Cycles, &samples[i]));
             r.into_iter().chain(c)
         })
         .collect();
@@ -157,7 +157,6 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
         .iter()
         .enumerate()
         .map(|(i, s)| {
-            let o = &s.params.operating;
             let fam = |f: NodeFamily| at_sample.get(&map.sample_key(i, f));
             let mut why = Vec::new();
             let rotation = own_or(
@@ -172,33 +171,7 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
                 &mut why,
                 NodeEdges::cycles,
             );
-            let method = match why.len() {
-                0 => Method::Tracked,
-                1 => Method::Mixed,
-                _ => Method::Full,
-            };
-            let row = |iv: Option<Interval>, error: Option<String>| Row {
-                pair: i as u32,
-                depth_m: o.depth_m,
-                wob_klbf: n_to_klbf(o.f_b_n),
-                k_c_n_per_m: s.params.formation.k_c_n_per_m,
-                lithology: s.params.formation.lithology.clone(),
-                interval: iv,
-                check_rpm: None,
-                check_regimes: None,
-                check_agrees: None,
-                error,
-                method,
-                method_reason: (!why.is_empty()).then(|| why.join("; ")),
-            };
-            match (rotation, cycles) {
-                (Ok(r), Ok(c)) => map
-                    .intervals(r, c)
-                    .into_iter()
-                    .map(|iv| row(Some(iv), None))
-                    .collect(),
-                (Err(e), _) | (_, Err(e)) => vec![row(None, Some(e))],
-            }
+            sample_rows(i as u32, &s.params, &map, rotation, cycles, &why)
         })
         .collect();
     let full = per_sample
@@ -237,9 +210,49 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
     })
 }
 
+/// A sample's rows from its families' edges (`why`: the reasons a family
+/// was computed at the sample).
+pub(crate) fn sample_rows(
+    pair: u32,
+    p: &drillsweep_model::Params,
+    map: &Atlas,
+    rotation: Result<Edges<drillsweep_model::envelope::edges::RotationState>, String>,
+    cycles: Result<Edges<bool>, String>,
+    why: &[String],
+) -> Vec<Row> {
+    let o = &p.operating;
+    let method = match why.len() {
+        0 => Method::Tracked,
+        1 => Method::Mixed,
+        _ => Method::Full,
+    };
+    let row = |iv: Option<Interval>, error: Option<String>| Row {
+        pair,
+        depth_m: o.depth_m,
+        wob_klbf: n_to_klbf(o.f_b_n),
+        k_c_n_per_m: p.formation.k_c_n_per_m,
+        lithology: p.formation.lithology.clone(),
+        interval: iv,
+        check_rpm: None,
+        check_regimes: None,
+        check_agrees: None,
+        error,
+        method,
+        method_reason: (!why.is_empty()).then(|| why.join("; ")),
+    };
+    match (rotation, cycles) {
+        (Ok(r), Ok(c)) => map
+            .intervals(r, c)
+            .into_iter()
+            .map(|iv| row(Some(iv), None))
+            .collect(),
+        (Err(e), _) | (_, Err(e)) => vec![row(None, Some(e))],
+    }
+}
+
 /// A family's edges at a sample: interpolated where the atlas could, else
 /// computed at the sample (`own`), the reason kept in `why`.
-fn own_or<S: Clone>(
+pub(crate) fn own_or<S: Clone>(
     interpolated: &Result<Edges<S>, String>,
     own: Option<&Result<NodeEdges, String>>,
     why: &mut Vec<String>,

@@ -18,6 +18,17 @@ pub const MAX_PAIRS: usize = 10_000;
 /// interpolated, not each computed).
 pub const MAX_SAMPLES: usize = 1_000_000;
 
+/// The top of the rotary-speed range along a well whose rig turns at up
+/// to `fastest` rpm: `to`, or 10 % above `fastest` (up to a multiple of
+/// 10 rpm) where that is higher, so that every sample's speed is inside.
+pub fn rpm_top(fastest: f64, to: f64) -> f64 {
+    if 1.1 * fastest > to {
+        10.0 * (1.1 * fastest / 10.0).ceil()
+    } else {
+        to
+    }
+}
+
 /// A stretch of a well with one operating point: its envelope is computed
 /// at its middle depth and its WOB, and the rig's logged speed is placed in
 /// it.
@@ -63,8 +74,13 @@ impl Stretch {
                 pts.len()
             );
         }
-        Ok(pts
-            .iter()
+        Ok(Self::around(pts))
+    }
+
+    /// Depths in order, each with its parameters, as stretches each
+    /// standing for the metres half way to its neighbours.
+    pub fn around(pts: &[(f64, Params)]) -> Vec<Self> {
+        pts.iter()
             .enumerate()
             .map(|(i, (z, p))| {
                 let before = if i > 0 { pts[i - 1].0 } else { *z };
@@ -75,7 +91,7 @@ impl Stretch {
                     params: p.clone(),
                 }
             })
-            .collect())
+            .collect()
     }
 
     /// Samples of a well every `step_m` (each standing for `step_m` of

@@ -10,7 +10,7 @@ use drillsweep_model::units::{kkgf_to_n, klbf_to_n, kn_to_n, rpm_to_rad_s};
 use serde::{Deserialize, Serialize};
 
 use crate::input::csv::CsvTable;
-use crate::input::log::{LogData, LogSpec};
+use crate::input::log::{LogData, LogSample, LogSpec};
 
 /// The well of a depth sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -177,6 +177,20 @@ impl WellSpec {
 
     /// Reads the files and checks the intervals.
     pub fn load(&self) -> Result<Well> {
+        self.load_as(true)
+    }
+
+    /// The same without reading the log (it must be given): its rows are
+    /// then given one depth at a time ([`Well::set_log_samples`]), as a
+    /// log followed while it is written.
+    pub fn load_without_log(&self) -> Result<Well> {
+        if self.log.is_none() {
+            bail!("well: no `log` to follow");
+        }
+        self.load_as(false)
+    }
+
+    fn load_as(&self, read_log: bool) -> Result<Well> {
         let mut intervals = self.intervals.clone();
         if let Some(f) = &self.intervals_file {
             intervals.extend(read_interval_csv(f)?);
@@ -214,7 +228,13 @@ impl WellSpec {
             labels.push((l.from_m, l.to_m, r));
         }
         let log = match &self.log {
-            Some(spec) => Some(LogData::load(spec)?),
+            Some(spec) if read_log => Some(LogData::load(spec)?),
+            Some(spec) => Some(LogData {
+                path: spec.path.clone(),
+                samples: Vec::new(),
+                report: Default::default(),
+                decoding: crate::input::csv::Decoding::Utf8,
+            }),
             None => None,
         };
         if log.is_none() && intervals.is_empty() {
@@ -252,6 +272,22 @@ impl Well {
     /// The log import report, if the well has a log.
     pub fn log(&self) -> Option<&LogData> {
         self.log.as_ref()
+    }
+
+    /// Replaces the log's rows (of a well with a log), for [`Well::at`]
+    /// to take its medians from: a followed log's rows at one depth.
+    pub fn set_log_samples(&mut self, samples: Vec<LogSample>) {
+        if let Some(l) = &mut self.log {
+            l.samples = samples;
+        }
+    }
+
+    /// The depths where a lithology interval starts or ends, m.
+    pub fn interval_bounds(&self) -> Vec<f64> {
+        self.intervals
+            .iter()
+            .flat_map(|i| [i.from_m, i.to_m])
+            .collect()
     }
 
     /// Label intervals.

@@ -161,8 +161,7 @@ impl Plan {
         let (depths, mut points) = depths_and_points(d, &well)?;
         if well.estimates_k_c() {
             for p in &mut points {
-                p.k_c_n_per_m =
-                    estimate_k_c(&self.base, p.f_b_n, p.omega_rad_s).map(|e| e.k_c_n_per_m);
+                estimate_point_k_c(&self.base, p);
             }
         }
         let n = depths.len();
@@ -300,18 +299,10 @@ impl Plan {
                 let dir = dirs[(id / n) as usize];
                 let i = (id % n) as usize;
                 let pt = &points[i];
-                let mut p = self.base.clone();
-                p.operating.depth_m = depths[i];
-                p.operating.f_b_n = pt.f_b_n;
-                p.operating.omega_mr_rad_s = pt.omega_rad_s;
-                if let Some(k) = pt.k_c_n_per_m {
-                    p.formation.k_c_n_per_m = k;
-                }
-                p.formation.lithology = pt.lithology.clone();
                 CaseInput {
                     id,
                     direction: dir,
-                    params: p,
+                    params: depth_params(&self.base, depths[i], pt),
                     extra: Vec::new(),
                     well: Some(pt.clone()),
                     problem: pt.problem.clone(),
@@ -319,6 +310,26 @@ impl Plan {
             }
         }
     }
+}
+
+/// A well's estimated k_c at a point (a well with `k_c_source =
+/// "estimate"`), from its operating point and the base parameters.
+pub fn estimate_point_k_c(base: &Params, pt: &mut WellPoint) {
+    pt.k_c_n_per_m = estimate_k_c(base, pt.f_b_n, pt.omega_rad_s).map(|e| e.k_c_n_per_m);
+}
+
+/// The parameters of a depth sweep's case at `depth_m`: the base with
+/// what the well says there.
+pub fn depth_params(base: &Params, depth_m: f64, pt: &WellPoint) -> Params {
+    let mut p = base.clone();
+    p.operating.depth_m = depth_m;
+    p.operating.f_b_n = pt.f_b_n;
+    p.operating.omega_mr_rad_s = pt.omega_rad_s;
+    if let Some(k) = pt.k_c_n_per_m {
+        p.formation.k_c_n_per_m = k;
+    }
+    p.formation.lithology = pt.lithology.clone();
+    p
 }
 
 /// Sets what a typed axis sweeps (named parameters go through the table).

@@ -6,6 +6,7 @@
 
 mod csv;
 mod las;
+pub mod live;
 mod parquet;
 mod raw;
 
@@ -224,7 +225,7 @@ fn to_si(path: &Path, field: &str, unit: &str) -> Result<fn(f64) -> f64> {
 
 impl LogFormat {
     /// The format the spec gives, or the one the file extension says.
-    fn of(spec: &LogSpec) -> Result<Self> {
+    pub(crate) fn of(spec: &LogSpec) -> Result<Self> {
         if let Some(f) = spec.format {
             return Ok(f);
         }
@@ -310,50 +311,107 @@ impl Mapped {
         null: Option<f64>,
         off_bottom_below_n: f64,
     ) -> (Vec<LogSample>, ImportReport) {
-        let clean = |v: Option<f64>| v.filter(|x| x.is_finite() && Some(*x) != null);
-        let si = |(v, f): &Converted, i: usize| clean(v[i]).map(f);
         let mut report = ImportReport {
             rows,
             ..ImportReport::default()
         };
         let mut samples = Vec::new();
-        let mut deepest = f64::NEG_INFINITY;
+        let mut cleaner = Cleaner::new(null, off_bottom_below_n);
         for i in 0..rows {
-            let (Some(d), Some(w), Some(r)) = (
-                si(&self.depth, i),
-                si(&self.wob, i),
-                si(&self.rotary_speed, i),
-            ) else {
-                report.null_rows += 1;
-                continue;
-            };
-            if w < off_bottom_below_n {
-                report.off_bottom_rows += 1;
-                continue;
+            match cleaner.take(self, i) {
+                Kept::Used(s, duplicated) => {
+                    report.duplicated_depth_rows += usize::from(duplicated);
+                    samples.push(s);
+                }
+                Kept::Null => report.null_rows += 1,
+                Kept::OffBottom(_) => report.off_bottom_rows += 1,
+                Kept::DepthBack(..) => report.depth_not_increasing_rows += 1,
             }
-            if d < deepest {
-                report.depth_not_increasing_rows += 1;
-                continue;
-            }
-            if d == deepest {
-                report.duplicated_depth_rows += 1;
-            }
-            deepest = d;
-            samples.push(LogSample {
+        }
+        report.used_rows = samples.len();
+        (samples, report)
+    }
+}
+
+/// What became of one row.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Kept {
+    /// Used; and whether it repeats the previous depth.
+    Used(LogSample, bool),
+    /// A null, NaN or empty depth, WOB or rotary speed.
+    Null,
+    /// WOB below the off-bottom threshold (the row's WOB, N).
+    OffBottom(f64),
+    /// Depth below the deepest seen before (the row's, the deepest, m).
+    DepthBack(f64, f64),
+}
+
+impl Kept {
+    /// Why a row was dropped, in words (None: used).
+    pub fn reason(&self, off_bottom_below_n: f64) -> Option<String> {
+        match self {
+            Self::Used(..) => None,
+            Self::Null => Some("null, NaN or empty depth, WOB or rotary speed".into()),
+            Self::OffBottom(w) => Some(format!(
+                "off bottom: WOB {w:.0} N below the log's off_bottom_below_n {off_bottom_below_n} N"
+            )),
+            Self::DepthBack(d, deepest) => Some(format!(
+                "depth {d} m goes back (the deepest row so far is at {deepest} m)"
+            )),
+        }
+    }
+}
+
+/// The rules that drop a log's rows, row by row in file order (the whole
+/// file at once, or a live log as it is written): one meaning for both.
+#[derive(Debug, Clone)]
+pub struct Cleaner {
+    null: Option<f64>,
+    off_bottom_below_n: f64,
+    deepest: f64,
+}
+
+impl Cleaner {
+    /// No row seen yet.
+    pub fn new(null: Option<f64>, off_bottom_below_n: f64) -> Self {
+        Self {
+            null,
+            off_bottom_below_n,
+            deepest: f64::NEG_INFINITY,
+        }
+    }
+
+    /// Row `i` of `m`, converted to SI, or why it is dropped.
+    fn take(&mut self, m: &Mapped, i: usize) -> Kept {
+        let null = self.null;
+        let clean = |v: Option<f64>| v.filter(|x| x.is_finite() && Some(*x) != null);
+        let si = |(v, f): &Converted| clean(v[i]).map(f);
+        let (Some(d), Some(w), Some(r)) = (si(&m.depth), si(&m.wob), si(&m.rotary_speed)) else {
+            return Kept::Null;
+        };
+        if w < self.off_bottom_below_n {
+            return Kept::OffBottom(w);
+        }
+        if d < self.deepest {
+            return Kept::DepthBack(d, self.deepest);
+        }
+        let duplicated = d == self.deepest;
+        self.deepest = d;
+        Kept::Used(
+            LogSample {
                 depth_m: d,
                 wob_n: w,
                 omega_rad_s: r,
-                rop_m_per_h: self.rop.as_ref().and_then(|c| si(c, i)),
-                torque_n_m: self.torque.as_ref().and_then(|c| si(c, i)),
-                lithology: self
+                rop_m_per_h: m.rop.as_ref().and_then(si),
+                torque_n_m: m.torque.as_ref().and_then(si),
+                lithology: m
                     .lithology
                     .as_ref()
                     .and_then(|v| v[i].clone())
                     .filter(|s| !s.is_empty()),
-            });
-        }
-        report.used_rows = samples.len();
-        (samples, report)
+            },
+            duplicated,
+        )
     }
 }
 
