@@ -131,14 +131,29 @@ fn a_followed_log_gives_its_batch_envelope_through_a_live_feeds_faults() {
         }
     });
     let last_line = 2 + 540 + 60 + 2; // comment, header, rows, the two bad rows
-    let got = until(&rx, |v| v["line"] == last_line as u64);
+    let got = until(&rx, |v| {
+        v["line"] == last_line as u64 && v["method"] != "provisional"
+    });
     writer.join().unwrap();
-    let samples: Vec<&serde_json::Value> = start
+    let all: Vec<&serde_json::Value> = start
         .iter()
         .chain(&got)
         .filter(|v| event(v) == "sample")
         .collect();
+    // A row whose nodes were not in had a provisional line first (the last
+    // sample's envelope), then its own.
+    let provisional = |v: &&&serde_json::Value| v["method"] == "provisional";
+    let samples: Vec<&serde_json::Value> =
+        all.iter().filter(|v| !provisional(v)).copied().collect();
     assert_eq!(samples.len(), 600, "one line per row (no repeated depths)");
+    for p in all.iter().filter(provisional) {
+        let own = samples.iter().position(|v| v["line"] == p["line"]);
+        let at = all.iter().position(|v| std::ptr::eq(*v, *p)).unwrap();
+        let own_at = all
+            .iter()
+            .position(|v| v["line"] == p["line"] && !provisional(&v));
+        assert!(own.is_some() && own_at > Some(at), "{p}");
+    }
     // The half-written row was read once, whole.
     let half = &lines[62 + 200];
     let wob: f64 = half.split(',').nth(1).unwrap().parse().unwrap();
@@ -205,10 +220,13 @@ fn a_followed_log_gives_its_batch_envelope_through_a_live_feeds_faults() {
     fresh.push('\n');
     std::fs::write(d.join("wells/new.csv"), fresh).unwrap();
     std::fs::rename(d.join("wells/new.csv"), &log).unwrap();
-    let after = until(&rx, |v| event(v) == "sample" && v["line"] == 7);
+    let after = until(&rx, |v| {
+        event(v) == "sample" && v["line"] == 7 && v["method"] != "provisional"
+    });
     let replaced: Vec<_> = after.iter().filter(|v| event(v) == "replaced").collect();
     assert_eq!(replaced.len(), 1, "{after:?}");
     assert_eq!(replaced[0]["samples_dropped"], 600);
+    // Its rows' nodes were computed for the first file: no provisional line.
     assert_eq!(after.iter().filter(|v| event(v) == "sample").count(), 5);
 
     // Ctrl-C: exit 130, the tables of the samples seen since.

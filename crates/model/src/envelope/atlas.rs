@@ -660,6 +660,36 @@ impl Atlas {
         keys.into_iter().map(|k| self.node(k)).collect()
     }
 
+    /// The nodes not computed yet that samples near sample `i` would
+    /// need: its stencils' nodes of any weight (a sample a little off it
+    /// in WOB or k_c), and those of the same sample a cell deeper (the
+    /// well drilled on). For computing ahead while a followed log is idle.
+    pub fn ahead(&self, i: usize) -> Vec<Node> {
+        let here = self.places[i];
+        let mut places = vec![here];
+        let g = &self.groups[0][here.group[0]];
+        let deeper = here.depth_m + g.depth.step;
+        if deeper <= g.depth.value(g.depth.last) {
+            places.push(Place {
+                depth_m: deeper,
+                ..here
+            });
+        }
+        let mut keys: Vec<NodeKey> = places
+            .iter()
+            .flat_map(|pl| {
+                [NodeFamily::Rotation, NodeFamily::Cycles]
+                    .into_iter()
+                    .flat_map(move |f| self.stencil(pl, f, CUBIC))
+            })
+            .map(|(k, _)| k)
+            .filter(|k| !self.edges.contains_key(k))
+            .collect();
+        keys.sort_unstable();
+        keys.dedup();
+        keys.into_iter().map(|k| self.node(k)).collect()
+    }
+
     /// How many samples.
     pub fn len(&self) -> usize {
         self.places.len()
@@ -704,5 +734,63 @@ mod tests {
         assert!(r <= 1.1 && r > 1.05, "{r}");
         assert!((lg.value(2) / lg.value(1) - r).abs() < 1e-12);
         assert!((lg.value(0) - 1e7).abs() < 1e-3 && (lg.value(lg.last) - 2e7).abs() < 1e-3);
+    }
+
+    #[test]
+    fn an_open_lattice_lays_its_nodes_through_the_first_sample_inside_its_bounds() {
+        // WOB nodes through 4.4 klbf every 3 klbf, none below 0.5 klbf.
+        let ax = Axis::through(4.4, 3.0, 0.5, 1e4, false);
+        assert!((ax.value(0) - 4.4).abs() < 1e-12);
+        assert!(
+            (ax.value(ax.first) - 1.4).abs() < 1e-12,
+            "{}",
+            ax.value(ax.first)
+        );
+        assert!(ax.value(ax.last) <= 1e4 && ax.value(ax.last) + 3.0 > 1e4);
+        // A stencil near the bottom shifts up rather than below the bound.
+        let st = ax.stencil(2.0, CUBIC);
+        assert_eq!(
+            st.iter().map(|s| s.0).collect::<Vec<_>>(),
+            vec![-1, 0, 1, 2]
+        );
+        // A sample's place: on the lattice inside the bounds, refused
+        // outside them, a new group for a new k_c when k_c changes in
+        // steps.
+        let st = AtlasSettings::default();
+        let mut a = Atlas::open(
+            &st,
+            [(1000.0, 2000.0), (0.5, 1e4), (1e3, 1e12)],
+            true,
+            20.0,
+            200.0,
+        );
+        let mut p = Params::default();
+        p.operating.depth_m = 1500.0;
+        p.operating.f_b_n = klbf_to_n(4.4);
+        assert_eq!(a.push(&p), Ok(0));
+        p.operating.f_b_n = klbf_to_n(0.3);
+        let e = a.push(&p).unwrap_err();
+        assert!(e.contains("WOB") && e.contains("outside"), "{e}");
+        p.operating.f_b_n = klbf_to_n(5.0);
+        p.formation.k_c_n_per_m *= 3.0;
+        assert_eq!(a.push(&p), Ok(1));
+        assert_eq!(a.groups[0].len(), 2, "steady rotation: a group per k_c");
+        assert_eq!(a.groups[1].len(), 1, "the cycles do not see k_c");
+        // The nodes it needs (of non-zero weight): on the depth node of
+        // 1,500 m (nodes at 1,000, 1,500 and 2,000 m); steady rotation's
+        // group laid through it (one node); the cycles' four WOB nodes
+        // about 5 klbf (1.4 to 10.4 klbf).
+        let m = a.missing(1);
+        let keys: Vec<NodeKey> = m.iter().map(|n| n.key).collect();
+        assert_eq!(keys.len(), 1 + 4, "{keys:?}");
+        assert!(keys.contains(&(1, NodeFamily::Rotation, [1, 0, 0])));
+        let wobs: Vec<f64> = m
+            .iter()
+            .filter(|n| n.key.1 == NodeFamily::Cycles)
+            .map(|n| n_to_klbf(n.params.operating.f_b_n))
+            .collect();
+        for (w, x) in wobs.iter().zip([1.4, 4.4, 7.4, 10.4]) {
+            assert!((w - x).abs() < 1e-9, "{wobs:?}");
+        }
     }
 }

@@ -365,10 +365,11 @@ fn follow_cmd(
         &mut lines,
     )?;
     eprintln!(
-        "{}: followed {} samples ({} rows skipped); tables in {}",
+        "{}: followed {} samples ({} rows skipped, {} provisional lines); tables in {}",
         job.name,
         f.samples,
         f.skipped,
+        f.provisional,
         out.display()
     );
     if !a.no_plot && f.samples > 0 {

@@ -1,15 +1,19 @@
 //! `drillsweep envelope --well SPEC --follow`: the envelope of each sample
 //! of a log as the rig writes it, one JSON line on stdout a sample.
 //!
-//! The lattice of [`drillsweep_model::envelope::atlas`] cannot wait for the
-//! samples: it is planned at start-up over what the well is expected to
-//! span ([`Expected`]: the spec's depths, the WOBs of the rows written so
-//! far widened by a margin or `--follow-wob-klbf`, each lithology's k_c)
-//! and all its nodes are computed then. A sample is then interpolated in
-//! microseconds; one the lattice cannot hold (outside it, a lithology it
-//! was not planned for) or where a family changes shape between its nodes
-//! is computed at the sample, as in a batch run, and says so (`method`,
-//! `method_reason`) and how long it took (`latency_ms`).
+//! The samples are not known in advance, so the lattice of
+//! [`drillsweep_model::envelope::atlas`] is open ([`Atlas::open`]): its
+//! depth nodes span the spec's depths, its WOB and k_c axes are laid
+//! through each group's first sample, and its nodes are computed as
+//! samples need them, by threads of their own ([`super::workers`]), and
+//! ahead of them while the log is idle. At start-up the nodes of the rows
+//! already written are computed. A sample whose nodes are in is
+//! interpolated in microseconds and gets its line at once; one whose nodes
+//! are not gets a provisional line at once (`method` "provisional": the
+//! envelope of the last sample computed, at this sample's rig speed) and
+//! its own line once they are in. One the lattice cannot interpolate (a
+//! family changes shape between its nodes) is computed at the sample, as
+//! in a batch run, and says so (`method`, `method_reason`).
 //!
 //! Rows are read by [`LiveCsv`] (a half-written line waits, a replaced
 //! file is read again from its head); a depth's sample is the median of
@@ -19,6 +23,7 @@
 //! a batch run's (`envelope.parquet`, `operating.parquet`,
 //! `manifest.json`), and the exit code is 130.
 
+use std::collections::VecDeque;
 use std::io::Write;
 use std::path::Path;
 use std::sync::Arc;
@@ -27,10 +32,10 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
 use drillsweep_model::Params;
+use drillsweep_model::bifurcation::ContinuationSettings;
 use drillsweep_model::envelope::atlas::{Atlas, Node, NodeEdges, NodeFamily, node_edges};
-use drillsweep_model::envelope::{EnvelopeClass, Interval};
+use drillsweep_model::envelope::{Bound, EnvelopeClass, Interval};
 use drillsweep_model::units::{n_to_klbf, rad_s_to_rpm, rpm_to_rad_s};
-use rayon::prelude::*;
 use serde_json::json;
 
 use super::pairs::{Method, Row, settings_of};
@@ -38,12 +43,12 @@ use super::spec::Job;
 use super::tables::{Standing, assemble};
 use super::tracked::{TrackedInfo, own_or, sample_rows, smooth_wob_down};
 use super::well::Stretch;
+use super::workers::Workers;
 use crate::input::log::LogSample;
 use crate::input::log::live::{LiveCsv, LiveRow};
 use crate::input::params_io::Overrides;
 use crate::input::spec::SweepSpec;
 use crate::input::well::Well;
-use crate::run::exec::progress_bar;
 use crate::run::plan::{depth_params, estimate_point_k_c};
 
 /// How a log is followed.
@@ -121,15 +126,21 @@ impl LiveWell {
     }
 }
 
-/// One sample seen: its rows and what was computed.
+/// One sample seen: its rows and, once computed, its envelope.
 struct Seen {
     line: u64,
     depth_m: f64,
     rows: Vec<LogSample>,
     params: Params,
-    computed: Vec<Row>,
-    wob_down: Option<(f64, drillsweep_model::envelope::Bound)>,
+    /// Its place in the atlas, or why it has none.
+    place: Result<usize, String>,
+    read_at: Instant,
+    /// None while its nodes are being computed.
+    computed: Option<Computed>,
 }
+
+/// A sample's rows and its WOB advice ([`smooth_wob_down`]).
+type Computed = (Vec<Row>, Option<(f64, Bound)>);
 
 /// What a followed run saw.
 #[derive(Debug, Clone, Copy)]
@@ -138,13 +149,13 @@ pub struct Followed {
     pub samples: usize,
     /// Rows skipped.
     pub skipped: usize,
-    /// Whether it ended on a signal (Ctrl-C).
-    pub interrupted: bool,
+    /// Lines that were provisional.
+    pub provisional: usize,
 }
 
-/// Follows the job's well's log (`spec`), writing one JSON line a sample
-/// to `lines`, until `stop` is set (the signal handler); then writes the
-/// tables of what was seen into `out`.
+/// Follows the job's well's log (`spec`), writing JSON lines to `lines`,
+/// until SIGINT or SIGTERM; then writes the tables of what was seen into
+/// `out`.
 pub fn run(
     job: &Job,
     spec: &Path,
@@ -165,7 +176,7 @@ pub fn run(
     )
 }
 
-/// [`run`] with its stop flag given.
+/// [`run`] until `stop` is set.
 pub fn run_until(
     job: &Job,
     spec: &Path,
@@ -182,18 +193,14 @@ pub fn run_until(
     let t0 = Instant::now();
     let atlas_settings = job.tracked.unwrap_or_default();
     super::resume::refuse_finished(out, force)?;
-    let (mut well, mut live) = LiveWell::open(spec, over)?;
+    let threads_n = match crate::run::exec::check_threads(threads)? {
+        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        n => n,
+    };
+    let (well, mut live) = LiveWell::open(spec, over)?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let pool = crate::run::exec::worker_pool(threads)?;
-    // What is written so far, read before the lattice is planned.
+    // What is written so far, read before the nodes are laid.
     let first = live.poll()?;
-    let written: Vec<f64> = first
-        .iter()
-        .filter_map(|r| match r {
-            LiveRow::Sample { sample, .. } => Some(n_to_klbf(sample.wob_n)),
-            _ => None,
-        })
-        .collect();
     let fastest = first
         .iter()
         .filter_map(|r| match r {
@@ -208,64 +215,59 @@ pub fn run_until(
     let job = &job;
     let settings = settings_of(job);
     // Depth nodes over the spec's depths, WOB nodes down to the log's
-    // off-bottom WOB, k_c nodes at any k_c.
+    // off-bottom WOB, k_c nodes at any k_c; k_c from lithology intervals
+    // changes in steps, an estimated one continuously.
     let bounds = [
         well.depth_m,
         (n_to_klbf(live.off_bottom_below_n()).max(1e-3), 1e4),
         (1e3, 1e12),
     ];
-    // k_c from lithology intervals changes in steps, an estimated one
-    // continuously.
     let kc_in_steps = !well.well.estimates_k_c();
-    let mut map = Atlas::open(
+    let map = Atlas::open(
         &atlas_settings,
         bounds,
         kc_in_steps,
         job.rpm_from,
         job.rpm_to,
     );
-    let mut ctx = Ctx {
-        map: &mut map,
-        well: &mut well,
+    let mut f = Follower {
+        map,
+        well,
         settings: &settings,
         job,
-        pool: &pool,
-        nodes: 0,
-        nodes_failed: 0,
+        workers: Workers::start(&settings, threads_n),
+        seen: Vec::new(),
+        pending: VecDeque::new(),
+        last: None,
+        skipped: 0,
+        provisional: 0,
     };
-    // The nodes the rows written so far need, all at once.
-    let mut want = Vec::new();
+    // Start-up: the nodes of the rows already written.
     for r in &first {
         if let LiveRow::Sample { sample, .. } = r {
-            if let Ok(p) = ctx
+            if let Ok(p) = f
                 .well
                 .params_at(sample.depth_m, std::slice::from_ref(sample))
             {
-                if let Ok(i) = ctx.map.push(&p) {
-                    want.extend(ctx.map.missing(i));
+                if let Ok(i) = f.map.push(&p) {
+                    let need = f.map.missing(i);
+                    f.workers.urgent(need);
                 }
             }
         }
     }
-    want.sort_by_key(|n| n.key);
-    want.dedup_by_key(|n| n.key);
-    ctx.compute(want, stop, true);
+    while !f.workers.is_idle() && !stop.load(Ordering::Relaxed) {
+        f.workers.wait_one(&mut f.map);
+    }
     let startup_s = t0.elapsed().as_secs_f64();
     eprintln!(
         "{}: following {}: {} nodes ({} failed) for the {} rows written, in {startup_s:.1} s",
         job.name,
         live.path().display(),
-        ctx.nodes,
-        ctx.nodes_failed,
-        written.len(),
+        f.workers.computed,
+        f.workers.failed,
+        first.len(),
     );
-    let mut seen: Vec<Seen> = Vec::new();
-    let mut skipped = 0;
-    let emit = |lines: &mut dyn Write, v: serde_json::Value| -> Result<()> {
-        writeln!(lines, "{v}")?;
-        lines.flush()?;
-        Ok(())
-    };
     let mut batch = first;
     let mut read_at = Instant::now();
     let mut ready = false;
@@ -274,40 +276,16 @@ pub fn run_until(
             if stop.load(Ordering::Relaxed) {
                 break;
             }
-            match r {
-                LiveRow::Sample {
-                    line,
-                    sample,
-                    duplicated,
-                } => match ctx.take(&mut seen, line, sample, duplicated, read_at) {
-                    Ok(v) => emit(lines, v)?,
-                    Err(v) => {
-                        skipped += 1;
-                        emit(lines, v)?;
-                    }
-                },
-                LiveRow::Skipped { line, reason } => {
-                    skipped += 1;
-                    emit(
-                        lines,
-                        json!({"event": "skipped", "line": line, "reason": reason}),
-                    )?;
-                }
-                LiveRow::Replaced { reason } => {
-                    emit(
-                        lines,
-                        json!({"event": "replaced", "reason": reason, "samples_dropped": seen.len()}),
-                    )?;
-                    seen.clear();
-                }
-            }
+            f.row(r, read_at, lines)?;
         }
+        f.workers.drain(&mut f.map);
+        f.finish_ready(lines)?;
         if !ready {
             ready = true;
             emit(
                 lines,
-                json!({"event": "ready", "startup_s": startup_s, "nodes": ctx.nodes,
-                       "nodes_failed": ctx.nodes_failed, "samples": seen.len(),
+                json!({"event": "ready", "startup_s": startup_s, "nodes": f.workers.computed,
+                       "nodes_failed": f.workers.failed, "samples": f.seen.len(),
                        "rpm": [job.rpm_from, job.rpm_to]}),
             )?;
         }
@@ -317,44 +295,46 @@ pub fn run_until(
         read_at = Instant::now();
         batch = live.poll()?;
         if batch.is_empty() {
+            f.idle();
             std::thread::sleep(Duration::from_millis(follow.poll_ms));
         }
     }
-    // The tables of what was seen, as a batch run's.
-    let stretches = stretches_of(&seen);
+    // The samples still waiting for their nodes are finished first: the
+    // tables hold every sample seen.
+    f.workers.forget_ahead();
+    while !f.pending.is_empty() {
+        f.workers.wait_one(&mut f.map);
+        f.finish_ready(lines)?;
+    }
+    let samples = f.seen.len();
+    let (skipped, provisional) = (f.skipped, f.provisional);
+    let nodes = (f.workers.computed, f.workers.failed);
+    let stretches = stretches_of(&f.seen);
+    let mut rows: Vec<Row> = Vec::new();
+    let mut wob_down = Vec::new();
+    let mut full = 0;
+    for (i, s) in f.seen.iter().enumerate() {
+        let (r, w) = s.computed.clone().unwrap_or_default();
+        full += usize::from(r.first().is_some_and(|r| r.method != Method::Tracked));
+        rows.extend(r.into_iter().map(|mut r| {
+            r.pair = i as u32;
+            r
+        }));
+        wob_down.push(w);
+    }
     let mut j = job.clone();
     j.well = Some(stretches);
-    let rows: Vec<Row> = seen
-        .iter()
-        .enumerate()
-        .flat_map(|(i, s)| {
-            s.computed.iter().cloned().map(move |mut r| {
-                r.pair = i as u32;
-                r
-            })
-        })
-        .collect();
     let info = TrackedInfo {
         atlas: atlas_settings,
-        nodes: ctx.nodes,
-        nodes_failed: ctx.nodes_failed,
-        full: seen
-            .iter()
-            .filter(|s| {
-                s.computed
-                    .first()
-                    .is_some_and(|r| r.method != Method::Tracked)
-            })
-            .count(),
+        nodes: nodes.0,
+        nodes_failed: nodes.1,
+        full,
         verified: vec![],
-        wob_down: seen.iter().map(|s| s.wob_down).collect(),
+        wob_down,
         cost_s: [startup_s, t0.elapsed().as_secs_f64() - startup_s, 0.0],
     };
     let mut resolved = resolved.clone();
-    resolved["follow"] = json!({
-        "log": live.path(), "poll_ms": follow.poll_ms, "skipped_rows": skipped,
-        "lines": seen.iter().map(|s| s.line).max(),
-    });
+    resolved["follow"] = json!({ "log": live.path(), "poll_ms": follow.poll_ms });
     let mut c = assemble(
         &j,
         rows,
@@ -364,147 +344,166 @@ pub fn run_until(
         t0.elapsed().as_secs_f64(),
         Some(&info),
     )?;
-    c.account["follow"] = json!({ "ended_by": "signal", "startup_s": startup_s });
+    c.account["follow"] = json!({
+        "ended_by": "signal", "startup_s": startup_s, "samples": samples,
+        "skipped_rows": skipped, "provisional_lines": provisional,
+    });
     c.write(out, "manifest.json")?;
     Ok(Followed {
-        samples: seen.len(),
+        samples,
         skipped,
-        interrupted: true,
+        provisional,
     })
 }
 
-/// What [`Ctx::take`] needs.
-struct Ctx<'a> {
-    map: &'a mut Atlas,
-    well: &'a mut LiveWell,
-    settings: &'a drillsweep_model::bifurcation::ContinuationSettings,
-    job: &'a Job,
-    pool: &'a rayon::ThreadPool,
-    /// Nodes computed, and of them failed.
-    nodes: usize,
-    nodes_failed: usize,
+fn emit(lines: &mut dyn Write, v: serde_json::Value) -> Result<()> {
+    writeln!(lines, "{v}")?;
+    lines.flush()?;
+    Ok(())
 }
 
-impl Ctx<'_> {
-    /// Computes nodes on the pool (skipped once `stop` is set).
-    fn compute(&mut self, nodes: Vec<Node>, stop: &AtomicBool, bar: bool) {
-        if nodes.is_empty() {
-            return;
+/// A followed log's state.
+struct Follower<'a> {
+    map: Atlas,
+    well: LiveWell,
+    settings: &'a ContinuationSettings,
+    job: &'a Job,
+    workers: Workers,
+    /// Every sample seen, in depth order.
+    seen: Vec<Seen>,
+    /// Samples (indices in `seen`) waiting for their nodes, in order.
+    pending: VecDeque<usize>,
+    /// The last sample's place in the atlas.
+    last: Option<usize>,
+    skipped: usize,
+    provisional: usize,
+}
+
+impl Follower<'_> {
+    /// One row of the log.
+    fn row(&mut self, r: LiveRow, read_at: Instant, lines: &mut dyn Write) -> Result<()> {
+        match r {
+            LiveRow::Sample {
+                line,
+                sample,
+                duplicated,
+            } => self.sample(line, sample, duplicated, read_at, lines),
+            LiveRow::Skipped { line, reason } => {
+                self.skipped += 1;
+                emit(
+                    lines,
+                    json!({"event": "skipped", "line": line, "reason": reason}),
+                )
+            }
+            LiveRow::Replaced { reason } => {
+                emit(
+                    lines,
+                    json!({"event": "replaced", "reason": reason, "samples_dropped": self.seen.len()}),
+                )?;
+                self.seen.clear();
+                self.pending.clear();
+                Ok(())
+            }
         }
-        let bar = progress_bar(!bar, nodes.len() as u64, 0, "nodes");
-        let settings = self.settings;
-        let computed: Vec<_> = self.pool.install(|| {
-            nodes
-                .par_iter()
-                .map(|n| {
-                    if stop.load(Ordering::Relaxed) {
-                        return (n.key, Err("interrupted".to_owned()));
-                    }
-                    let e = node_edges(n, settings);
-                    bar.inc(1);
-                    (n.key, e)
-                })
-                .collect()
-        });
-        bar.finish_and_clear();
-        self.nodes += computed.len();
-        self.nodes_failed += computed.iter().filter(|(_, r)| r.is_err()).count();
-        self.map.fill(computed);
     }
 
     /// A used row: its depth's sample (new, or revised for a repeated
-    /// depth), its envelope and the JSON line.
-    fn take(
+    /// depth), its line at once or, while its nodes are computed, a
+    /// provisional one.
+    fn sample(
         &mut self,
-        seen: &mut Vec<Seen>,
         line: u64,
         sample: LogSample,
         duplicated: bool,
         read_at: Instant,
-    ) -> Result<serde_json::Value, serde_json::Value> {
+        lines: &mut dyn Write,
+    ) -> Result<()> {
         let depth = sample.depth_m;
         // A repeated depth revises its sample: the median of its rows.
-        let revises = duplicated && seen.last().is_some_and(|s| s.depth_m == depth);
-        let mut rows = if revises {
-            seen.last().map(|s| s.rows.clone()).unwrap_or_default()
-        } else {
-            vec![]
+        let revises = duplicated && self.seen.last().is_some_and(|s| s.depth_m == depth);
+        let mut rows = match (revises, self.seen.last()) {
+            (true, Some(s)) => s.rows.clone(),
+            _ => vec![],
         };
         rows.push(sample);
-        let revision = rows.len() - 1;
         let params = match self.well.params_at(depth, &rows) {
             Ok(p) => p,
             Err(e) => {
-                return Err(
+                self.skipped += 1;
+                return emit(
+                    lines,
                     json!({"event": "skipped", "line": line, "depth_m": depth, "reason": e}),
                 );
             }
         };
         if revises {
-            seen.pop();
+            let k = self.seen.len() - 1;
+            self.pending.retain(|&i| i != k);
+            self.seen.pop();
         }
-        let (computed, wob_down) = self.envelope(&params);
-        let ivs: Vec<&Interval> = computed
-            .iter()
-            .filter_map(|r| r.interval.as_ref())
-            .collect();
-        let rig = rad_s_to_rpm(params.operating.omega_mr_rad_s);
-        let at = Standing::of(rig, &ivs);
-        let first = computed.first();
-        let windows: Vec<[f64; 2]> = ivs
-            .iter()
-            .filter(|i| i.class == EnvelopeClass::SmoothOnly)
-            .map(|i| [i.rpm_from, i.rpm_to])
-            .collect();
-        let bound = |b: Option<(f64, drillsweep_model::envelope::Bound)>| b.map(|x| x.1.as_str());
-        let v = json!({
-            "event": "sample",
-            "line": line,
-            "revision": revision,
-            "rows": rows.len(),
-            "depth_m": depth,
-            "f_b_klbf": n_to_klbf(params.operating.f_b_n),
-            "rig_rpm": rig,
-            "k_c_n_per_m": params.formation.k_c_n_per_m,
-            "lithology": params.formation.lithology,
-            "class": at.class.map(|c| c.as_str()),
-            "safe_edge_rpm": at.safe_edge_rpm,
-            "safe_margin_rpm": at.safe_margin_rpm,
-            "smooth_rpm_down": at.smooth_down.map(|d| d.0),
-            "smooth_edge_down": bound(at.smooth_down),
-            "smooth_rpm_up": at.smooth_up.map(|d| d.0),
-            "smooth_edge_up": bound(at.smooth_up),
-            "smooth_wob_down_klbf": wob_down.map(|w| w.0),
-            "smooth_wob_edge": bound(wob_down),
-            "smooth_windows_rpm": windows,
-            "method": first.map(|r| r.method.as_str()),
-            "method_reason": first.and_then(|r| r.method_reason.clone()),
-            "error": first.and_then(|r| r.error.clone()),
-            "latency_ms": read_at.elapsed().as_secs_f64() * 1e3,
-        });
-        seen.push(Seen {
+        let place = self.map.push(&params);
+        if let Ok(i) = place {
+            self.last = Some(i);
+        }
+        let need = place
+            .as_ref()
+            .map_or_else(|_| vec![], |&i| self.map.missing(i));
+        let waits = !need.is_empty();
+        self.seen.push(Seen {
             line,
             depth_m: depth,
             rows,
             params,
-            computed,
-            wob_down,
+            place,
+            read_at,
+            computed: None,
         });
-        Ok(v)
+        let k = self.seen.len() - 1;
+        if waits {
+            self.workers.urgent(need);
+            self.pending.push_back(k);
+            self.provisional += 1;
+            emit(lines, self.provisional_line(k))
+        } else {
+            self.finish(k);
+            emit(lines, self.line(k))
+        }
     }
 
-    /// A sample's rows and WOB advice: interpolated on the lattice where it
-    /// can be, each family computed at the sample where not.
-    fn envelope(
-        &mut self,
-        p: &Params,
-    ) -> (Vec<Row>, Option<(f64, drillsweep_model::envelope::Bound)>) {
-        let placed = self.map.push(p);
-        if let Ok(i) = placed {
-            let need = self.map.missing(i);
-            self.compute(need, &AtomicBool::new(false), false);
+    /// The pending samples whose nodes are all in, in order: computed and
+    /// their lines written.
+    fn finish_ready(&mut self, lines: &mut dyn Write) -> Result<()> {
+        while let Some(&k) = self.pending.front() {
+            let ready = match &self.seen[k].place {
+                Ok(i) => self.map.missing(*i).is_empty(),
+                Err(_) => true,
+            };
+            if !ready {
+                break;
+            }
+            self.pending.pop_front();
+            self.finish(k);
+            emit(lines, self.line(k))?;
         }
-        let (rot, cyc) = match &placed {
+        Ok(())
+    }
+
+    /// While the log is idle: the nodes near the last sample given to the
+    /// threads, once they have nothing else to do.
+    fn idle(&mut self) {
+        self.workers.drain(&mut self.map);
+        if let (true, Some(i)) = (self.workers.is_idle(), self.last) {
+            let ahead = self.map.ahead(i);
+            self.workers.ahead(ahead);
+        }
+    }
+
+    /// Sample `k`'s envelope, its nodes in: interpolated where the lattice
+    /// can, each family computed at the sample where not.
+    fn finish(&mut self, k: usize) {
+        let s = &self.seen[k];
+        let p = &s.params;
+        let (rot, cyc) = match &s.place {
             Ok(i) => (self.map.rotation_at(*i), self.map.cycles_at(*i)),
             Err(e) => (Err(e.clone()), Err(e.clone())),
         };
@@ -526,16 +525,86 @@ impl Ctx<'_> {
         let mut why = Vec::new();
         let rotation = own_or(&rot, own_rot.as_ref(), &mut why, NodeEdges::rotation);
         let cycles = own_or(&cyc, own_cyc.as_ref(), &mut why, NodeEdges::cycles);
-        let rows = sample_rows(0, p, self.map, rotation, cycles, &why);
-        let wob_down = placed.ok().and_then(|i| {
+        let rows = sample_rows(0, p, &self.map, rotation, cycles, &why);
+        let wob_down = s.place.as_ref().ok().and_then(|&i| {
             smooth_wob_down(
-                self.map,
+                &self.map,
                 i,
                 n_to_klbf(p.operating.f_b_n),
                 rad_s_to_rpm(p.operating.omega_mr_rad_s),
             )
         });
-        (rows, wob_down)
+        self.seen[k].computed = Some((rows, wob_down));
+    }
+
+    /// Sample `k`'s line, its envelope computed.
+    fn line(&self, k: usize) -> serde_json::Value {
+        let s = &self.seen[k];
+        let (rows, wob_down) = s.computed.as_ref().expect("computed before its line");
+        let first = rows.first();
+        let mut v = self.fields(s, rows);
+        v["smooth_wob_down_klbf"] = json!(wob_down.map(|w| w.0));
+        v["smooth_wob_edge"] = json!(wob_down.map(|w| w.1.as_str()));
+        v["method"] = json!(first.map(|r| r.method.as_str()));
+        v["method_reason"] = json!(first.and_then(|r| r.method_reason.clone()));
+        v["error"] = json!(first.and_then(|r| r.error.clone()));
+        v
+    }
+
+    /// Sample `k`'s provisional line: the envelope of the last sample
+    /// computed, at its own rig speed.
+    fn provisional_line(&self, k: usize) -> serde_json::Value {
+        let s = &self.seen[k];
+        let prior = self.seen[..k].iter().rev().find(|p| p.computed.is_some());
+        let rows = prior
+            .and_then(|p| p.computed.as_ref())
+            .map_or(&[][..], |c| &c.0);
+        let mut v = self.fields(s, rows);
+        v["method"] = json!("provisional");
+        v["method_reason"] = json!(match prior {
+            Some(p) => format!(
+                "its nodes are being computed: the envelope of line {} ({} m) until its own line",
+                p.line, p.depth_m
+            ),
+            None => "its nodes are being computed; no sample computed yet".to_owned(),
+        });
+        v
+    }
+
+    /// The fields of a sample's line with the envelope `rows`.
+    fn fields(&self, s: &Seen, rows: &[Row]) -> serde_json::Value {
+        let ivs: Vec<&Interval> = rows.iter().filter_map(|r| r.interval.as_ref()).collect();
+        let p = &s.params;
+        let rig = rad_s_to_rpm(p.operating.omega_mr_rad_s);
+        let at = Standing::of(rig, &ivs);
+        let windows: Vec<[f64; 2]> = ivs
+            .iter()
+            .filter(|i| i.class == EnvelopeClass::SmoothOnly)
+            .map(|i| [i.rpm_from, i.rpm_to])
+            .collect();
+        let bound = |b: Option<(f64, Bound)>| b.map(|x| x.1.as_str());
+        json!({
+            "event": "sample",
+            "line": s.line,
+            "revision": s.rows.len() - 1,
+            "rows": s.rows.len(),
+            "depth_m": s.depth_m,
+            "f_b_klbf": n_to_klbf(p.operating.f_b_n),
+            "rig_rpm": rig,
+            "k_c_n_per_m": p.formation.k_c_n_per_m,
+            "lithology": p.formation.lithology,
+            "class": at.class.map(|c| c.as_str()),
+            "safe_edge_rpm": at.safe_edge_rpm,
+            "safe_margin_rpm": at.safe_margin_rpm,
+            "smooth_rpm_down": at.smooth_down.map(|d| d.0),
+            "smooth_edge_down": bound(at.smooth_down),
+            "smooth_rpm_up": at.smooth_up.map(|d| d.0),
+            "smooth_edge_up": bound(at.smooth_up),
+            "smooth_wob_down_klbf": null,
+            "smooth_wob_edge": null,
+            "smooth_windows_rpm": windows,
+            "latency_ms": s.read_at.elapsed().as_secs_f64() * 1e3,
+        })
     }
 }
 

@@ -31,6 +31,7 @@ pub mod spec;
 pub mod tables;
 pub mod tracked;
 pub mod well;
+mod workers;
 
 pub use self::pairs::{ENVELOPE_NEWTON_TOL, ENVELOPE_RTOL, Method, Row, compute, pairs};
 pub use self::spec::{Job, job_beside};
