@@ -396,6 +396,11 @@ impl Atlas {
         self.edges.extend(computed);
     }
 
+    /// A computed node's edges (or its failure), if it has been computed.
+    pub fn computed(&self, key: &NodeKey) -> Option<&Result<NodeEdges, String>> {
+        self.edges.get(key)
+    }
+
     /// One family's interpolated edges at a sample: cubic, or linear where
     /// the cubic stencil's nodes differ in shape and the nearer ones do
     /// not (a node of zero weight, the sample on a node, does not count).

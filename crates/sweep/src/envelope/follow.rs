@@ -32,8 +32,8 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
 use drillsweep_model::Params;
-use drillsweep_model::bifurcation::ContinuationSettings;
-use drillsweep_model::envelope::atlas::{Atlas, Node, NodeEdges, NodeFamily, node_edges};
+use drillsweep_model::envelope::atlas::{Atlas, Node, NodeEdges, NodeFamily, NodeKey};
+use drillsweep_model::envelope::edges::{Edges, RotationState};
 use drillsweep_model::envelope::{Bound, EnvelopeClass, Interval};
 use drillsweep_model::units::{n_to_klbf, rad_s_to_rpm, rpm_to_rad_s};
 use serde_json::json;
@@ -134,6 +134,9 @@ struct Seen {
     params: Params,
     /// Its place in the atlas, or why it has none.
     place: Result<usize, String>,
+    /// Its number among the samples seen (the key of the families
+    /// computed at it: [`own_key`]).
+    serial: u64,
     read_at: Instant,
     /// None while its nodes are being computed.
     computed: Option<Computed>,
@@ -233,12 +236,12 @@ pub fn run_until(
     let mut f = Follower {
         map,
         well,
-        settings: &settings,
         job,
         workers: Workers::start(&settings, threads_n),
         seen: Vec::new(),
         pending: VecDeque::new(),
         last: None,
+        serial: 0,
         skipped: 0,
         provisional: 0,
     };
@@ -366,7 +369,6 @@ fn emit(lines: &mut dyn Write, v: serde_json::Value) -> Result<()> {
 struct Follower<'a> {
     map: Atlas,
     well: LiveWell,
-    settings: &'a ContinuationSettings,
     job: &'a Job,
     workers: Workers,
     /// Every sample seen, in depth order.
@@ -375,6 +377,8 @@ struct Follower<'a> {
     pending: VecDeque<usize>,
     /// The last sample's place in the atlas.
     last: Option<usize>,
+    /// Samples seen, counted.
+    serial: u64,
     skipped: usize,
     provisional: usize,
 }
@@ -445,40 +449,77 @@ impl Follower<'_> {
         if let Ok(i) = place {
             self.last = Some(i);
         }
-        let need = place
-            .as_ref()
-            .map_or_else(|_| vec![], |&i| self.map.missing(i));
-        let waits = !need.is_empty();
+        self.serial += 1;
         self.seen.push(Seen {
             line,
             depth_m: depth,
             rows,
             params,
             place,
+            serial: self.serial,
             read_at,
             computed: None,
         });
         let k = self.seen.len() - 1;
-        if waits {
+        let need = self.wants(k);
+        if need.is_empty() {
+            self.finish(k);
+            emit(lines, self.line(k))
+        } else {
             self.workers.urgent(need);
             self.pending.push_back(k);
             self.provisional += 1;
             emit(lines, self.provisional_line(k))
-        } else {
-            self.finish(k);
-            emit(lines, self.line(k))
         }
+    }
+
+    /// Sample `k`'s families interpolated, or why they cannot be.
+    fn interpolated(&self, k: usize) -> (Result<RotEdges, String>, Result<Edges<bool>, String>) {
+        match &self.seen[k].place {
+            Ok(i) => (self.map.rotation_at(*i), self.map.cycles_at(*i)),
+            Err(e) => (Err(e.clone()), Err(e.clone())),
+        }
+    }
+
+    /// The nodes sample `k` waits for that are not computed: its
+    /// stencils' nodes, then, where a family cannot be interpolated, that
+    /// family computed at the sample.
+    fn wants(&self, k: usize) -> Vec<Node> {
+        let s = &self.seen[k];
+        if let Ok(i) = &s.place {
+            let m = self.map.missing(*i);
+            if !m.is_empty() {
+                return m;
+            }
+        }
+        let (rot, cyc) = self.interpolated(k);
+        [
+            (NodeFamily::Rotation, rot.is_err()),
+            (NodeFamily::Cycles, cyc.is_err()),
+        ]
+        .into_iter()
+        .filter(|&(f, fails)| fails && self.map.computed(&own_key(s.serial, f)).is_none())
+        .map(|(f, _)| {
+            let mut q = s.params.clone();
+            q.operating.omega_mr_rad_s = rpm_to_rad_s(self.job.rpm_from);
+            Node {
+                key: own_key(s.serial, f),
+                params: q,
+            }
+        })
+        .collect()
     }
 
     /// The pending samples whose nodes are all in, in order: computed and
     /// their lines written.
     fn finish_ready(&mut self, lines: &mut dyn Write) -> Result<()> {
+        // What every waiting sample still needs, given at once: the
+        // families of those whose stencils are in but cannot be
+        // interpolated, computed at their samples, on every thread.
+        let need: Vec<Node> = self.pending.iter().flat_map(|&k| self.wants(k)).collect();
+        self.workers.urgent(need);
         while let Some(&k) = self.pending.front() {
-            let ready = match &self.seen[k].place {
-                Ok(i) => self.map.missing(*i).is_empty(),
-                Err(_) => true,
-            };
-            if !ready {
+            if !self.wants(k).is_empty() {
                 break;
             }
             self.pending.pop_front();
@@ -498,33 +539,22 @@ impl Follower<'_> {
         }
     }
 
-    /// Sample `k`'s envelope, its nodes in: interpolated where the lattice
-    /// can, each family computed at the sample where not.
+    /// Sample `k`'s envelope, its nodes in ([`Follower::wants`]):
+    /// interpolated where the lattice can, each family computed at the
+    /// sample where not.
     fn finish(&mut self, k: usize) {
+        let (rot, cyc) = self.interpolated(k);
         let s = &self.seen[k];
         let p = &s.params;
-        let (rot, cyc) = match &s.place {
-            Ok(i) => (self.map.rotation_at(*i), self.map.cycles_at(*i)),
-            Err(e) => (Err(e.clone()), Err(e.clone())),
-        };
-        let own = |f: NodeFamily, needed: bool| {
-            needed.then(|| {
-                let mut q = p.clone();
-                q.operating.omega_mr_rad_s = rpm_to_rad_s(self.job.rpm_from);
-                node_edges(
-                    &Node {
-                        key: (0, f, [-1, -1, -1]),
-                        params: q,
-                    },
-                    self.settings,
-                )
-            })
-        };
-        let own_rot = own(NodeFamily::Rotation, rot.is_err());
-        let own_cyc = own(NodeFamily::Cycles, cyc.is_err());
+        let own = |f| self.map.computed(&own_key(s.serial, f));
         let mut why = Vec::new();
-        let rotation = own_or(&rot, own_rot.as_ref(), &mut why, NodeEdges::rotation);
-        let cycles = own_or(&cyc, own_cyc.as_ref(), &mut why, NodeEdges::cycles);
+        let rotation = own_or(
+            &rot,
+            own(NodeFamily::Rotation),
+            &mut why,
+            NodeEdges::rotation,
+        );
+        let cycles = own_or(&cyc, own(NodeFamily::Cycles), &mut why, NodeEdges::cycles);
         let rows = sample_rows(0, p, &self.map, rotation, cycles, &why);
         let wob_down = s.place.as_ref().ok().and_then(|&i| {
             smooth_wob_down(
@@ -606,6 +636,15 @@ impl Follower<'_> {
             "latency_ms": s.read_at.elapsed().as_secs_f64() * 1e3,
         })
     }
+}
+
+/// Steady rotation's edges.
+type RotEdges = Edges<RotationState>;
+
+/// The key of a family computed at the sample numbered `serial` (apart
+/// from every lattice node's: their group is an index).
+fn own_key(serial: u64, family: NodeFamily) -> NodeKey {
+    (usize::MAX, family, [serial as i64, -1, -1])
 }
 
 /// The samples seen as stretches ([`Stretch::around`]).
