@@ -46,7 +46,7 @@ fn follow(d: &Path, out: &str) -> (Child, Receiver<serde_json::Value>) {
         ])
         .current_dir(d)
         .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
+        .stderr(Stdio::null())
         .spawn()
         .unwrap();
     let (tx, rx) = channel();
@@ -68,7 +68,7 @@ fn follow(d: &Path, out: &str) -> (Child, Receiver<serde_json::Value>) {
 /// condition waited for; the minute is only a guard against a hang).
 fn until(
     rx: &Receiver<serde_json::Value>,
-    stop: impl Fn(&serde_json::Value) -> bool,
+    mut stop: impl FnMut(&serde_json::Value) -> bool,
 ) -> Vec<serde_json::Value> {
     let mut got = Vec::new();
     loop {
@@ -130,9 +130,25 @@ fn a_followed_log_gives_its_batch_envelope_through_a_live_feeds_faults() {
             std::thread::sleep(Duration::from_millis(10));
         }
     });
-    let last_line = 2 + 540 + 60 + 2; // comment, header, rows, the two bad rows
+    // A sample's own line comes as soon as its nodes are in, so a later
+    // sample's may come before an earlier one's: wait until every row of
+    // the log has its own (comment, header, 600 rows, the two bad rows).
+    let last_line = 2 + 540 + 60 + 2;
+    let own = |v: &serde_json::Value| event(v) == "sample" && v["method"] != "provisional";
+    let mut owned: std::collections::BTreeSet<u64> = start
+        .iter()
+        .filter(|v| own(v))
+        .map(|v| v["line"].as_u64().unwrap())
+        .collect();
+    let mut missing = 600 - owned.len();
     let got = until(&rx, |v| {
-        v["line"] == last_line as u64 && v["method"] != "provisional"
+        if own(v) {
+            let line = v["line"].as_u64().unwrap();
+            if line <= last_line as u64 && owned.insert(line) {
+                missing -= 1;
+            }
+        }
+        missing == 0
     });
     writer.join().unwrap();
     let all: Vec<&serde_json::Value> = start
@@ -143,8 +159,9 @@ fn a_followed_log_gives_its_batch_envelope_through_a_live_feeds_faults() {
     // A row whose nodes were not in had a provisional line first (the last
     // sample's envelope), then its own.
     let provisional = |v: &&&serde_json::Value| v["method"] == "provisional";
-    let samples: Vec<&serde_json::Value> =
+    let mut samples: Vec<&serde_json::Value> =
         all.iter().filter(|v| !provisional(v)).copied().collect();
+    samples.sort_by_key(|v| v["line"].as_u64());
     assert_eq!(samples.len(), 600, "one line per row (no repeated depths)");
     for p in all.iter().filter(provisional) {
         let own = samples.iter().position(|v| v["line"] == p["line"]);

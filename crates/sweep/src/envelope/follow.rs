@@ -259,6 +259,13 @@ pub fn run_until(
             }
         }
     }
+    if !f.workers.is_idle() {
+        eprintln!(
+            "{}: computing the nodes of the {} rows written (Ctrl-C to stop)",
+            job.name,
+            first.len()
+        );
+    }
     while !f.workers.is_idle() && !stop.load(Ordering::Relaxed) {
         f.workers.wait_one(&mut f.map);
     }
@@ -302,13 +309,11 @@ pub fn run_until(
             std::thread::sleep(Duration::from_millis(follow.poll_ms));
         }
     }
-    // The samples still waiting for their nodes are finished first: the
-    // tables hold every sample seen.
-    f.workers.forget_ahead();
-    while !f.pending.is_empty() {
-        f.workers.wait_one(&mut f.map);
-        f.finish_ready(lines)?;
-    }
+    // The samples whose nodes are in are finished; those still waiting
+    // are rows with their error (the tables hold every sample seen).
+    f.workers.drain(&mut f.map);
+    f.finish_ready(lines)?;
+    f.interrupt_pending(lines)?;
     let samples = f.seen.len();
     let (skipped, provisional) = (f.skipped, f.provisional);
     let nodes = (f.workers.computed, f.workers.failed);
@@ -524,6 +529,19 @@ impl Follower<'_> {
             }
             self.pending.pop_front();
             self.finish(k);
+            emit(lines, self.line(k))?;
+        }
+        Ok(())
+    }
+
+    /// The samples still waiting for their nodes at the end: a row each
+    /// with the error, and their lines.
+    fn interrupt_pending(&mut self, lines: &mut dyn Write) -> Result<()> {
+        while let Some(k) = self.pending.pop_front() {
+            let why = "interrupted before its nodes were computed".to_owned();
+            let p = &self.seen[k].params;
+            let rows = sample_rows(0, p, &self.map, Err(why.clone()), Err(why), &[]);
+            self.seen[k].computed = Some((rows, None));
             emit(lines, self.line(k))?;
         }
         Ok(())

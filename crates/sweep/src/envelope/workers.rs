@@ -134,16 +134,6 @@ impl Workers {
             self.take(c, map);
         }
     }
-
-    /// Drops the nodes queued ahead (not those being computed).
-    pub fn forget_ahead(&mut self) {
-        let (lock, _) = &*self.queue;
-        if let Ok(mut q) = lock.lock() {
-            for n in q.ahead.drain(..) {
-                self.in_flight.remove(&n.key);
-            }
-        }
-    }
 }
 
 impl Drop for Workers {
