@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::flow::FlowTol;
 use super::palc::{End, Event, PalcSettings, RawBranch, RawPoint};
 use super::problems::{EQUILIBRIUM_TESTS, ORBIT_TESTS, OrbitInfo, ParamAxis, Setup};
+use super::torus::TORUS_TESTS;
 use crate::params::Params;
 use crate::system::State;
 
@@ -25,6 +26,10 @@ pub enum Family {
     /// The orbit of twice the surface period born at a period doubling of
     /// steady rotation (`s0 > 0`).
     Period2,
+    /// The lobed model's stick-slip (`s0 > 0`): an invariant torus,
+    /// continued as an invariant circle of the return map to `w =
+    /// omega_mr` ([`super::torus::Torus`]).
+    Torus,
 }
 
 impl Family {
@@ -34,6 +39,7 @@ impl Family {
             Self::SteadyRotation => "steady_rotation",
             Self::Cycle => "cycle",
             Self::Period2 => "period_2",
+            Self::Torus => "torus",
         }
     }
 }
@@ -57,6 +63,8 @@ pub enum SpecialKind {
     Grazing,
     /// The smallest bit speed reaches the stick speed: onset of sticking.
     StickOnset,
+    /// A torus's largest normal modulus crosses 1 away from a fold.
+    NormalStability,
 }
 
 impl SpecialKind {
@@ -70,6 +78,7 @@ impl SpecialKind {
             Self::BranchPoint => "branch_point",
             Self::Grazing => "grazing",
             Self::StickOnset => "stick_onset",
+            Self::NormalStability => "normal_stability",
         }
     }
 }
@@ -113,6 +122,23 @@ pub struct BranchPoint {
     pub flagged: bool,
     /// Newton iterations of its correction.
     pub newton_iterations: u32,
+    /// A torus: the mean return time to the section `w = omega_mr` in
+    /// surface periods `2 pi / (n_b omega_mr)`; the rotation number is its
+    /// fractional part (`None` for the other families).
+    #[serde(default)]
+    pub surface_periods_per_return: Option<f64>,
+    /// A torus: the RMS size of its invariant circle, natural scales.
+    #[serde(default)]
+    pub circle_size: Option<f64>,
+    /// A torus: its circle's Fourier tail, natural scales.
+    #[serde(default)]
+    pub fourier_tail: Option<f64>,
+    /// A torus: its invariant circle on the section `w = omega_mr`,
+    /// points `(x [m], v [m/s], theta [rad], vartheta [rad])`, `vartheta =
+    /// 2 pi t / T_s` the surface's phase (a state on the torus at time `t =
+    /// vartheta T_s / 2 pi`); [`super::torus::circle_at`] interpolates it.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub circle: Vec<[f64; 4]>,
 }
 
 /// A special point of a branch.
@@ -185,6 +211,16 @@ pub struct ContinuationSettings {
     /// Default yes: an envelope pair costs 2.5 to 3 times less, its edges
     /// move by less than 1e-7 rpm (docs/continuation.md).
     pub implicit_stiff_steps: bool,
+    /// Points on a torus's invariant circle (odd: a trigonometric
+    /// polynomial of degree `(n - 1) / 2` in the surface's phase). The
+    /// lobes force the first harmonic; 15 holds the circles of the
+    /// default parameters with a Fourier tail below 1e-6
+    /// (docs/continuation.md, "Tori").
+    pub torus_points: usize,
+    /// Largest Fourier tail of a torus's circle (its modes above two
+    /// thirds of the degree, summed, in the case's natural scales): past
+    /// it the branch ends (resonance, breakdown, loss of smoothness).
+    pub torus_tail_tol: f64,
 }
 
 impl Default for ContinuationSettings {
@@ -203,6 +239,8 @@ impl Default for ContinuationSettings {
             segments: 4,
             stop_at_fold: false,
             implicit_stiff_steps: true,
+            torus_points: 15,
+            torus_tail_tol: 1e-3,
         }
     }
 }
@@ -236,6 +274,18 @@ impl ContinuationSettings {
         }
         if !(1..=64).contains(&self.segments) {
             return Err(format!("segments {}: expected 1 to 64", self.segments));
+        }
+        if !(self.torus_points % 2 == 1 && (3..=101).contains(&self.torus_points)) {
+            return Err(format!(
+                "torus_points {}: expected an odd number from 3 to 101",
+                self.torus_points
+            ));
+        }
+        if !(self.torus_tail_tol > 0.0 && self.torus_tail_tol < 1.0) {
+            return Err(format!(
+                "torus_tail_tol {}: expected a number in (0, 1)",
+                self.torus_tail_tol
+            ));
         }
         if !(2..=100).contains(&self.max_newton) {
             return Err(format!("max_newton {}: expected 2 to 100", self.max_newton));
@@ -317,6 +367,11 @@ pub enum ContinuationError {
     /// The parameter set at a value is invalid.
     #[error("{0}")]
     Param(String),
+    /// A torus needs the lobed surface.
+    #[error(
+        "a torus is continued for s0_m > 0 only (with a flat surface stick-slip is a cycle): set formation.s0_m, e.g. 1e-5"
+    )]
+    NotLobed,
     /// Cycles need the autonomous system.
     #[error(
         "cycles are continued for s0_m = 0 only (with the lobed surface the stick-slip motion is a torus, not a cycle): set formation.s0_m = 0"
@@ -349,6 +404,13 @@ pub(crate) fn to_point(pt: &RawPoint<OrbitInfo>) -> BranchPoint {
         trivial_multiplier_error: trivial_err,
         flagged: trivial_err.is_some_and(|e| e > 1e-6),
         newton_iterations: pt.iterations as u32,
+        surface_periods_per_return: info.torus.as_ref().map(|t| t.surface_periods_per_return),
+        circle_size: info.torus.as_ref().map(|t| t.size),
+        fourier_tail: info.torus.as_ref().map(|t| t.fourier_tail),
+        circle: info
+            .torus
+            .as_ref()
+            .map_or_else(Vec::new, |t| t.circle.clone()),
     }
 }
 
@@ -393,6 +455,8 @@ pub(crate) fn finish(
             Event::Test(k) => {
                 let name = if equilibrium {
                     EQUILIBRIUM_TESTS[k]
+                } else if family == Family::Torus {
+                    TORUS_TESTS[k]
                 } else {
                     ORBIT_TESTS[k]
                 };
@@ -408,6 +472,9 @@ pub(crate) fn finish(
                     }
                     "grazing" => Some(SpecialKind::Grazing),
                     "stick_onset" => Some(SpecialKind::StickOnset),
+                    "normal_stability" => {
+                        (!folds.contains(&e.after)).then_some(SpecialKind::NormalStability)
+                    }
                     _ => None,
                 }
             }

@@ -12,8 +12,9 @@ use super::branch::{
     SpecialPoint, finish, to_point,
 };
 use super::flow;
-use super::palc::{continuation, continuation_with_tangent};
+use super::palc::{End, continuation, continuation_with_tangent};
 use super::problems::{Cycle, Equilibrium, Forced, ParamAxis};
+use super::torus::Torus;
 use crate::params::Params;
 use crate::start::{InitialState, initial_state};
 use crate::system::{DrillString, State};
@@ -328,4 +329,79 @@ pub fn steady_rotation_at(p: &Params, rtol: f64, stick_speed_rad_s: f64) -> Opti
         continuation(&Forced::new(setup), &u0, 0.0, 1.0, &pal)
     };
     raw.points.first().map(to_point)
+}
+
+/// The lobed model's stick-slip as a torus, from the stick-slip cycle of
+/// the flat model (`s0 = 0`) through `state` on the section `w =
+/// omega_mr` with period `period_s`, at `settings.from` on the axis: the
+/// circle of that cycle continued in `s0` from 0 to the base's `s0_m`
+/// there (the first branch, parameter `s0_m`), then along the axis from
+/// `settings.from` towards `settings.to` (the second); both of family
+/// [`Family::Torus`]. Where the first does not reach the base's `s0_m`,
+/// the second is a branch that could not start, saying so.
+pub fn tori_from_cycle(
+    base: &Params,
+    axis: &ParamAxis,
+    settings: &ContinuationSettings,
+    state: [f64; 3],
+    period_s: f64,
+) -> Result<[Branch; 2], ContinuationError> {
+    settings.check().map_err(ContinuationError::Settings)?;
+    let target = base.formation.s0_m;
+    if target.is_nan() || target <= 0.0 {
+        return Err(ContinuationError::NotLobed);
+    }
+    let at = axis
+        .params_at(base, settings.from)
+        .map_err(ContinuationError::Param)?;
+    let s0_axis = ParamAxis::field("s0_m", |p, v| p.formation.s0_m = v);
+    let flat = s0_axis
+        .params_at(&at, 0.0)
+        .map_err(ContinuationError::Param)?;
+    // In s0 the branch has nothing to find but its end: larger steps.
+    let in_s0 = ContinuationSettings {
+        from: 0.0,
+        to: target,
+        ds: 0.05,
+        ds_max: 0.25,
+        stop_at_fold: false,
+        ..settings.clone()
+    };
+    let torus = |setup| Torus {
+        setup,
+        points: settings.torus_points,
+        segments: settings.segments,
+        tail_tol: settings.torus_tail_tol,
+    };
+    let first = torus(in_s0.setup(&at, &s0_axis, 0.0));
+    let sys = DrillString::new(&flat, 0.0);
+    let y0 = State::new(state[0], state[1], state[2], sys.omega_rad_s);
+    let not_started = |why: &str| failed(Family::Torus, axis, why);
+    if !(period_s.is_finite() && period_s > 0.0) {
+        let why = format!("period {period_s} s");
+        return Ok([failed(Family::Torus, &s0_axis, &why), not_started(&why)]);
+    }
+    let u0 = match first.from_cycle(&sys, y0, period_s) {
+        Ok(u) => u,
+        Err(e) => return Ok([failed(Family::Torus, &s0_axis, &e), not_started(&e)]),
+    };
+    let raw = continuation(&first, &u0, 0.0, 1.0, &in_s0.palc());
+    let reached = raw.end == End::Range
+        && raw
+            .points
+            .last()
+            .is_some_and(|pt| (pt.p - target).abs() <= 1e-9 * target);
+    let last = raw.points.last().map(|pt| pt.u.clone());
+    let in_s0_branch = finish(Family::Torus, &s0_axis, raw, false);
+    let (true, Some(u1)) = (reached, last) else {
+        let why = format!(
+            "the torus did not reach s0_m = {target} from the flat model's cycle ({})",
+            in_s0_branch.end
+        );
+        return Ok([in_s0_branch, not_started(&why)]);
+    };
+    let second = torus(settings.setup(base, axis, settings.from));
+    let dir = (settings.to - settings.from).signum();
+    let raw = continuation(&second, &u1, settings.from, dir, &settings.palc());
+    Ok([in_s0_branch, finish(Family::Torus, axis, raw, false)])
 }

@@ -28,12 +28,13 @@ pub mod flow;
 pub mod palc;
 pub mod problems;
 mod stiff_step;
+pub mod torus;
 
 pub use self::branch::{
     Branch, BranchPoint, ContinuationError, ContinuationSettings, Family, SpecialKind, SpecialPoint,
 };
 pub use self::families::{
     continue_families, cycle_from_run, cycle_from_state, cycles_from_hopf, steady_rotation,
-    steady_rotation_at,
+    steady_rotation_at, tori_from_cycle,
 };
 pub use self::problems::ParamAxis;

@@ -123,17 +123,17 @@ pub struct Setup {
 }
 
 impl Setup {
-    fn sys(&self, p: f64) -> Result<DrillString, String> {
+    pub(super) fn sys(&self, p: f64) -> Result<DrillString, String> {
         Ok(DrillString::new(&self.axis.params_at(&self.base, p)?, 0.0))
     }
 
-    fn dp(&self) -> f64 {
+    pub(super) fn dp(&self) -> f64 {
         1e-7 * self.p_scale
     }
 
     /// The state scale at the run's start (the unknowns' scales) and the
     /// case's natural scales.
-    fn state_scale(&self) -> (State, crate::system::Scales) {
+    pub(super) fn state_scale(&self) -> (State, crate::system::Scales) {
         let sys = self.sys(self.p_start).expect("the start is validated");
         let sc = sys.scales();
         (sc.state(sys.omega_rad_s.abs().max(1e-3)), sc)
@@ -161,6 +161,27 @@ pub struct OrbitInfo {
     pub state: State,
     /// Eigenvalues of the Jacobian (equilibria only), 1/s.
     pub eigenvalues: Vec<Complex<f64>>,
+    /// What only a torus has (`None` for the other families).
+    pub torus: Option<TorusInfo>,
+}
+
+/// What a point of a torus branch has beside its normal "multipliers"
+/// ([`super::torus::Torus`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TorusInfo {
+    /// `rho / 2 pi`: the mean return time to the section in surface
+    /// periods (the rotation number is its fractional part).
+    pub surface_periods_per_return: f64,
+    /// RMS distance of the circle's points from their mean, natural
+    /// scales (`P` in rad).
+    pub size: f64,
+    /// Summed moduli of the circle's upper third of Fourier modes,
+    /// natural scales (the largest over its components).
+    pub fourier_tail: f64,
+    /// The circle's points `(x, v, theta, vartheta)` on the section `w =
+    /// omega_mr`, `vartheta` the surface's phase `2 pi t / T_s` (rad,
+    /// lifted: `s_j + P_j`); [`super::torus::circle_at`] interpolates it.
+    pub circle: Vec<[f64; 4]>,
 }
 
 impl OrbitInfo {
@@ -289,6 +310,7 @@ impl Problem for Equilibrium {
             },
             state: y,
             eigenvalues: eig,
+            torus: None,
         })
     }
 
@@ -391,6 +413,7 @@ impl Problem for Forced {
             stats: fl.stats,
             state: to_state(u),
             eigenvalues: vec![],
+            torus: None,
         })
     }
 
@@ -604,6 +627,7 @@ impl Problem for Cycle {
             stats: stats.expect("one segment at least"),
             state: nodes[0],
             eigenvalues: vec![],
+            torus: None,
         })
     }
 
