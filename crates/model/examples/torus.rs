@@ -54,7 +54,7 @@ fn main() {
         t.elapsed().as_secs_f64()
     );
     let t = std::time::Instant::now();
-    let [a, b] = tori_from_cycle(
+    let all = tori_from_cycle(
         &lobed,
         &axis,
         &settings,
@@ -62,7 +62,7 @@ fn main() {
         c.period_s,
     )
     .expect("starts");
-    for br in [&a, &b] {
+    for br in &all {
         println!(
             "{} in {}: {} points, end: {} ({:.1} s)",
             br.family.as_str(),

@@ -6,7 +6,8 @@
 
 use drillsweep_model::bifurcation::torus::circle_at;
 use drillsweep_model::bifurcation::{
-    Branch, BranchPoint, ContinuationSettings, Family, ParamAxis, cycle_from_run, tori_from_cycle,
+    Branch, BranchPoint, ContinuationSettings, Family, ParamAxis, SpecialKind, cycle_from_run,
+    tori_from_cycle,
 };
 use drillsweep_model::integrate::{Step, StepObserver, integrate};
 use drillsweep_model::reference::with_operating_point;
@@ -47,7 +48,7 @@ fn flat_cycle(rpm: f64) -> ([f64; 3], f64) {
     ([p.state[0], p.state[1], p.state[2]], p.period_s)
 }
 
-fn tori(rpm: f64, to: f64) -> [Branch; 2] {
+fn tori(rpm: f64, to: f64) -> Vec<Branch> {
     let (y, t) = flat_cycle(rpm);
     let settings = ContinuationSettings {
         from: rpm,
@@ -133,7 +134,7 @@ fn run_on(p: &Params, pt: &BranchPoint, duration: f64) -> (f64, f64, usize) {
 #[test]
 fn the_flat_models_stick_slip_cycle_becomes_a_stable_torus_of_the_lobed_surface() {
     for rpm in [60.0, 100.0] {
-        let [in_s0, _] = tori(rpm, rpm + 1.0);
+        let in_s0 = tori(rpm, rpm + 1.0).swap_remove(0);
         assert_eq!(in_s0.family, Family::Torus);
         assert!(in_s0.ended_normally, "{rpm} rpm: {}", in_s0.end);
         let (first, last) = (&in_s0.points[0], in_s0.points.last().unwrap());
@@ -158,36 +159,72 @@ fn the_flat_models_stick_slip_cycle_becomes_a_stable_torus_of_the_lobed_surface(
 }
 
 #[test]
-fn runs_started_on_the_circle_return_to_it_and_turn_at_its_rotation_number() {
-    // 40 rpm up to where the branch ends (the 5:1 resonance near 66 rpm:
-    // the mean return nears five surface periods and the circle's Fourier
-    // tail grows past its tolerance).
-    let [_, up] = tori(40.0, 200.0);
+fn the_torus_from_40_rpm_passes_its_resonances_to_its_fold_and_runs_from_its_circles_stay_on_them()
+{
+    let all = tori(40.0, 200.0);
+    let pieces = &all[1..];
+    assert!(pieces.len() >= 4, "{} pieces", pieces.len());
+    // Every piece but the last ends at a resonance: its mean return within
+    // 0.05 of a whole number of surface periods, the circle's Fourier tail
+    // past its tolerance; the next starts past it.
+    for (a, b) in pieces.iter().zip(&pieces[1..]) {
+        assert!(a.end.contains("Fourier tail"), "{}", a.end);
+        let r = a.points.last().unwrap().surface_periods_per_return.unwrap();
+        assert!(
+            (r - r.round()).abs() < 0.05,
+            "ends at {r} surface periods per return"
+        );
+        let r_next = b.points[0].surface_periods_per_return.unwrap();
+        assert!(r_next > r.round(), "{r} to {r_next}");
+    }
+    // The fold of tori: the stable torus meets an unstable one below the
+    // flat model's fold of cycles (136.2367 rpm, docs/continuation.md).
+    let last = pieces.last().unwrap();
+    let fold = last
+        .specials
+        .iter()
+        .find(|s| s.kind == SpecialKind::Fold)
+        .expect("a fold");
+    let at = fold.point.param_value;
+    assert!(at > 120.0 && at < 136.2367, "fold at {at} rpm");
+    // Stable up to it, within the 0.01 rpm by which the normal modulus's
+    // crossing of 1 is located apart from the fold (the circle's own
+    // direction and the normal one nearing 1 are told apart by modulus).
+    let upto = &last.points[..=fold.after_index];
     assert!(
-        !up.ended_normally && up.end.contains("Fourier tail"),
-        "{}",
-        up.end
+        upto.iter()
+            .filter(|p| p.param_value < at - 0.01)
+            .all(|p| p.stable)
     );
-    let last = up.points.last().unwrap();
-    let r = last.surface_periods_per_return.unwrap();
     assert!(
-        (r - 5.0).abs() < 0.05,
-        "ends at {r} surface periods per return"
+        last.points
+            .iter()
+            .skip(fold.after_index + 1)
+            .any(|p| !p.stable)
     );
-    // Three points: the start, one near the middle, one near the end with
-    // a circle ten times larger.
-    let picks = [0, up.points.len() / 2, up.points.len() - 8];
-    for &k in &picks {
-        let pt = &up.points[k];
+    // Runs of 1,000 s from three circles (the start, a middle piece, 1 to
+    // 3 rpm below the fold) return to the section on them within 1e-5 of
+    // the natural scales and turn at their rotation to 1e-4.
+    let mid = &pieces[pieces.len() / 2];
+    let near = last
+        .points
+        .iter()
+        .filter(|p| p.stable && p.param_value < at - 1.0 && p.param_value > at - 3.0)
+        .last()
+        .expect("a point 1 to 3 rpm below the fold");
+    for pt in [
+        &pieces[0].points[0],
+        &mid.points[mid.points.len() / 2],
+        near,
+    ] {
         let rpm = pt.param_value;
         let (dist, ratio, n) = run_on(&lobed(rpm), pt, 1000.0);
         let want = pt.surface_periods_per_return.unwrap();
         eprintln!(
-            "{rpm:.3} rpm: {n} returns, worst {dist:.2e}, ratio {ratio:.9} vs {want:.9} (rel {:.1e}), size {:.2e}",
-            (ratio - want).abs() / want,
+            "{rpm:.3} rpm: {n} returns, worst {dist:.2e}, mean return {ratio:.9} against {want:.9} surface periods, size {:.2e}",
             pt.circle_size.unwrap()
         );
-        assert!(n > 150, "{n} returns");
+        assert!(n > 100, "{n} returns");
         assert!(dist < 1e-5, "{rpm} rpm: a return {dist:.2e} off the circle");
         assert!(
             (ratio - want).abs() < 1e-4 * want,

@@ -339,13 +339,23 @@ pub fn steady_rotation_at(p: &Params, rtol: f64, stick_speed_rad_s: f64) -> Opti
 /// `settings.from` towards `settings.to` (the second); both of family
 /// [`Family::Torus`]. Where the first does not reach the base's `s0_m`,
 /// the second is a branch that could not start, saying so.
+///
+/// A branch along the axis that ends at a resonance (its circle's Fourier
+/// tail past the tolerance: the mean return nears a whole number of
+/// surface periods, or a ratio of small ones, and the motion locks to the
+/// lobes) is taken up again past it: the circle collapsed onto its mean
+/// (what the torus is, away from resonance, to first order in `s0`) is
+/// corrected at 0.25 %, 0.5 %, ... 8 % of the range further on, and the
+/// branch goes on from the first that converges; each piece is a branch
+/// of its own, so the gap between one's end and the next one's start is
+/// the resonance, unresolved. At most [`MAX_TORUS_PIECES`] pieces.
 pub fn tori_from_cycle(
     base: &Params,
     axis: &ParamAxis,
     settings: &ContinuationSettings,
     state: [f64; 3],
     period_s: f64,
-) -> Result<[Branch; 2], ContinuationError> {
+) -> Result<Vec<Branch>, ContinuationError> {
     settings.check().map_err(ContinuationError::Settings)?;
     let target = base.formation.s0_m;
     if target.is_nan() || target <= 0.0 {
@@ -379,11 +389,14 @@ pub fn tori_from_cycle(
     let not_started = |why: &str| failed(Family::Torus, axis, why);
     if !(period_s.is_finite() && period_s > 0.0) {
         let why = format!("period {period_s} s");
-        return Ok([failed(Family::Torus, &s0_axis, &why), not_started(&why)]);
+        return Ok(vec![
+            failed(Family::Torus, &s0_axis, &why),
+            not_started(&why),
+        ]);
     }
     let u0 = match first.from_cycle(&sys, y0, period_s) {
         Ok(u) => u,
-        Err(e) => return Ok([failed(Family::Torus, &s0_axis, &e), not_started(&e)]),
+        Err(e) => return Ok(vec![failed(Family::Torus, &s0_axis, &e), not_started(&e)]),
     };
     let raw = continuation(&first, &u0, 0.0, 1.0, &in_s0.palc());
     let reached = raw.end == End::Range
@@ -398,10 +411,40 @@ pub fn tori_from_cycle(
             "the torus did not reach s0_m = {target} from the flat model's cycle ({})",
             in_s0_branch.end
         );
-        return Ok([in_s0_branch, not_started(&why)]);
+        return Ok(vec![in_s0_branch, not_started(&why)]);
     };
     let second = torus(settings.setup(base, axis, settings.from));
     let dir = (settings.to - settings.from).signum();
-    let raw = continuation(&second, &u1, settings.from, dir, &settings.palc());
-    Ok([in_s0_branch, finish(Family::Torus, axis, raw, false)])
+    let pal = settings.palc();
+    let mut out = vec![in_s0_branch];
+    let (mut u, mut p) = (u1, settings.from);
+    while out.len() <= MAX_TORUS_PIECES {
+        let raw = continuation(&second, &u, p, dir, &pal);
+        let at_resonance =
+            matches!(&raw.end, End::StepTooSmall(why) if why.contains("Fourier tail"));
+        let last = raw.points.last().map(|pt| (pt.u.clone(), pt.p));
+        out.push(finish(Family::Torus, axis, raw, false));
+        let (true, Some((u_end, p_end))) = (at_resonance, last) else {
+            break;
+        };
+        let mut one = pal.clone();
+        one.max_points = 1;
+        let past = (0..6).find_map(|k| {
+            let q = p_end + dir * 0.0025 * f64::from(1u32 << k) * settings.span();
+            if q < pal.p_min || q > pal.p_max {
+                return None;
+            }
+            let guess = second.collapsed(&u_end, q).ok()?;
+            let raw = continuation(&second, &guess, q, dir, &one);
+            raw.points.first().map(|pt| (pt.u.clone(), pt.p))
+        });
+        let Some((u_past, p_past)) = past else {
+            break;
+        };
+        (u, p) = (u_past, p_past);
+    }
+    Ok(out)
 }
+
+/// Most pieces of a torus branch along its axis ([`tori_from_cycle`]).
+pub const MAX_TORUS_PIECES: usize = 8;

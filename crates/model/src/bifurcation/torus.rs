@@ -209,6 +209,23 @@ impl Torus {
         Ok(u)
     }
 
+    /// The circle `u` collapsed onto its mean (every point its mean
+    /// state, return time and nodes, `P = 0`), with the rotation its mean
+    /// return time gives at `p`: a guess past a resonance.
+    pub fn collapsed(&self, u: &DVector<f64>, p: f64) -> Result<DVector<f64>, String> {
+        let (m, b, n) = (self.points, self.block(), self.dim());
+        let mut g = DVector::zeros(n);
+        for i in 0..b {
+            let mean = (0..m).map(|j| u[j * b + i]).sum::<f64>() / m as f64;
+            for j in 0..m {
+                g[j * b + i] = if i == 3 { 0.0 } else { mean };
+            }
+        }
+        let ts = self.setup.sys(p)?.surface_period_s();
+        g[n - 1] = 2.0 * PI * g[4] / ts;
+        Ok(g)
+    }
+
     /// Point `j`'s shooting (with the parameter's derivative when `sys_p`
     /// is given, at the shift `dp`).
     fn local(
