@@ -209,8 +209,8 @@ fn the_torus_from_40_rpm_passes_its_resonances_to_its_fold_and_runs_from_its_cir
     let near = last
         .points
         .iter()
-        .filter(|p| p.stable && p.param_value < at - 1.0 && p.param_value > at - 3.0)
-        .last()
+        .rev()
+        .find(|p| p.stable && p.param_value < at - 1.0 && p.param_value > at - 3.0)
         .expect("a point 1 to 3 rpm below the fold");
     for pt in [
         &pieces[0].points[0],
