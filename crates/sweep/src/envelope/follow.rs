@@ -158,7 +158,7 @@ pub struct Followed {
 
 /// Follows the job's well's log (`spec`), writing JSON lines to `lines`,
 /// until SIGINT or SIGTERM; then writes the tables of what was seen into
-/// `out`.
+/// `out`. The signals set a flag the loop reads between rows.
 pub fn run(
     job: &Job,
     spec: &Path,
@@ -174,24 +174,6 @@ pub fn run(
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
         signal_hook::flag::register(sig, Arc::clone(&stop))?;
     }
-    run_until(
-        job, spec, over, follow, out, threads, force, resolved, lines, &stop,
-    )
-}
-
-/// [`run`] until `stop` is set.
-pub fn run_until(
-    job: &Job,
-    spec: &Path,
-    over: &Overrides,
-    follow: &Follow,
-    out: &Path,
-    threads: Option<usize>,
-    force: bool,
-    resolved: &serde_json::Value,
-    lines: &mut dyn Write,
-    stop: &AtomicBool,
-) -> Result<Followed> {
     let started = std::time::SystemTime::now();
     let t0 = Instant::now();
     let atlas_settings = job.tracked.unwrap_or_default();
