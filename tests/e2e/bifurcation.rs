@@ -282,3 +282,92 @@ fn continuation_along_the_sample_well_follows_each_stretch_of_its_operating_poin
         &["continue.from = 1000", "outside the well"],
     );
 }
+
+#[test]
+fn continue_start_torus_gives_the_lobed_stick_slip_branches_and_refuses_a_flat_surface() {
+    let d = tmp("continue-torus");
+    let point = [
+        "continue",
+        "--depth-m",
+        "1800",
+        "--wob-klbf",
+        "10",
+        "--kc-n-per-m",
+        "1.09e7",
+        "--param",
+        "rpm",
+        "--from",
+        "60",
+        "--to",
+        "62",
+        "--start",
+        "torus",
+    ];
+    let args: Vec<&str> = point.iter().copied().chain(["--out", "t"]).collect();
+    ok(&args, &d);
+    let b = read(&d.join("t/branches.parquet"));
+    let (fam, param, id) = (strs(&b, "family"), strs(&b, "param"), u64s(&b, "branch_id"));
+    let (pv, s0, rpm) = (
+        f64s(&b, "param_value"),
+        f64s(&b, "s0_m"),
+        f64s(&b, "omega_mr_rpm"),
+    );
+    let rot = b.column("rotation_number").unwrap().f64().unwrap();
+    // Steady rotation, the torus in s0 at 60 rpm (0 to the default 1e-5 m),
+    // the torus in rpm at 1e-5 m; the rotation columns on torus rows only.
+    let rows = |k: u64| -> Vec<usize> { (0..id.len()).filter(|&i| id[i] == k).collect() };
+    assert!(
+        rows(0)
+            .into_iter()
+            .all(|i| fam[i] == "steady_rotation" && rot.get(i).is_none())
+    );
+    assert!(
+        rows(1)
+            .into_iter()
+            .all(|i| fam[i] == "torus" && param[i] == "s0_m" && (rpm[i] - 60.0).abs() < 1e-9)
+    );
+    assert!(rows(1).into_iter().all(|i| (s0[i] - pv[i]).abs() < 1e-18));
+    let last_s0 = *rows(1).last().unwrap();
+    assert!((s0[last_s0] - 1e-5).abs() < 1e-15);
+    assert!(
+        rows(2)
+            .into_iter()
+            .all(|i| param[i] == "omega_mr_rpm" && (s0[i] - 1e-5).abs() < 1e-15)
+    );
+    assert!(rows(2).into_iter().all(|i| {
+        let r = rot.get(i).unwrap();
+        (0.0..1.0).contains(&r)
+    }));
+    // At s0 = 0 the torus is the flat model's cycle (`--start cycle`, s0
+    // = 0): its mean return is the cycle's period.
+    let period = f64s(&b, "period_s");
+    let first_s0 = rows(1)[0];
+    let flat_cycle: Vec<&str> = point
+        .iter()
+        .map(|a| if *a == "torus" { "cycle" } else { a })
+        .chain(["--set", "s0_m=0", "--max-points", "2", "--out", "c"])
+        .collect();
+    ok(&flat_cycle, &d);
+    let c = read(&d.join("c/branches.parquet"));
+    let cyc = (0..c.height())
+        .find(|&i| strs(&c, "family")[i] == "cycle")
+        .expect("a cycle row");
+    let t_c = f64s(&c, "period_s")[cyc];
+    assert!(
+        (period[first_s0] - t_c).abs() < 1e-8 * t_c,
+        "{} against {t_c}",
+        period[first_s0]
+    );
+    check_png(&d.join("t/continuation.png"));
+    // A flat surface has no torus; it says which start it wants.
+    let flat: Vec<&str> = point
+        .iter()
+        .copied()
+        .chain(["--set", "s0_m=0", "--out", "f"])
+        .collect();
+    refused(
+        &d,
+        &flat,
+        &["torus", "formation.s0_m > 0", "start = \"cycle\""],
+    );
+}

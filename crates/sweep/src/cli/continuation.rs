@@ -50,8 +50,9 @@ pub(crate) struct ContinueArgs {
     #[arg(long, value_name = "SPEC.toml")]
     well: Option<PathBuf>,
     /// The family to start from: `steady-rotation` (and the cycle family
-    /// from each Hopf point) or `cycle` (the attractor a run from rest
-    /// settles on at --from).
+    /// from each Hopf point), `cycle` (the attractor a run from rest
+    /// settles on at --from, `s0 = 0`) or `torus` (the lobed model's
+    /// stick-slip, `s0 > 0`).
     #[arg(long, value_enum, default_value_t = StartFamily::SteadyRotation)]
     start: StartFamily,
     /// Most points per branch.

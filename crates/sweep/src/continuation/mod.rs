@@ -20,6 +20,7 @@ use std::time::Instant;
 use anyhow::{Result, bail};
 use drillsweep_model::bifurcation::{
     Branch, ContinuationSettings, ParamAxis, continue_families, cycle_from_run, steady_rotation,
+    tori_from_cycle,
 };
 use drillsweep_model::{Case, InitialState, Params, simulate};
 use polars::prelude::DataFrame;
@@ -43,6 +44,9 @@ pub struct Slice {
     pub second_value: Option<f64>,
     /// Its parameters (the second parameter set).
     pub params: Params,
+    /// The continued parameter's first value in this slice (where a
+    /// torus's branch in `s0` is computed).
+    pub from: f64,
     /// Its branches, or why none could start.
     pub branches: Result<Vec<Branch>, String>,
     /// Wall time of this slice, s.
@@ -95,31 +99,63 @@ fn slice_branches(
             continue_families(params, &axis, settings).map_err(|e| e.to_string())
         }
         StartFamily::Cycle => {
-            // The attractor a run from rest settles on at `from`.
-            let p0 = axis.params_at(params, settings.from)?;
-            let s = simulate(&Case::new(p0.clone(), InitialState::Rest), None)
-                .map_err(|e| format!("the run from rest at the start: {e}"))?;
-            let Some(period) = s.settling.period_s else {
-                return Err(format!(
-                    "the run from rest at {} = {} settled on no periodic attractor ({}): no cycle to continue",
-                    axis.name,
-                    settings.from,
-                    s.settling.kind.name()
-                ));
-            };
-            let y = s.final_state;
-            let cycle = cycle_from_run(
-                params,
-                &axis,
-                settings,
-                [y.x_m, y.v_m_s, y.twist_rad, y.phi_dot_rad_s],
-                period,
-            )
-            .map_err(|e| e.to_string())?;
+            let (y, period) = settled_cycle(params, &axis, settings)?;
+            let cycle =
+                cycle_from_run(params, &axis, settings, y, period).map_err(|e| e.to_string())?;
             let rot = steady_rotation(params, &axis, settings).map_err(|e| e.to_string())?;
             Ok(vec![rot, cycle])
         }
+        StartFamily::Torus => {
+            // The flat model's cycle, converged on its section, then its
+            // circle on the lobed surface.
+            let mut flat = params.clone();
+            flat.formation.s0_m = 0.0;
+            let (y, period) = settled_cycle(&flat, &axis, settings)?;
+            let one = ContinuationSettings {
+                max_points: 2,
+                ..settings.clone()
+            };
+            let cycle = cycle_from_run(&flat, &axis, &one, y, period).map_err(|e| e.to_string())?;
+            let Some(c) = cycle.points.first() else {
+                return Err(format!(
+                    "the flat model's cycle at the start: {}",
+                    cycle.end
+                ));
+            };
+            let tori = tori_from_cycle(
+                params,
+                &axis,
+                settings,
+                [c.state[0], c.state[1], c.state[2]],
+                c.period_s,
+            )
+            .map_err(|e| e.to_string())?;
+            let rot = steady_rotation(params, &axis, settings).map_err(|e| e.to_string())?;
+            Ok(std::iter::once(rot).chain(tori).collect())
+        }
     }
+}
+
+/// The periodic attractor a run from rest settles on at `settings.from`
+/// (`params` there): a state on it and its period.
+fn settled_cycle(
+    params: &Params,
+    axis: &ParamAxis,
+    settings: &ContinuationSettings,
+) -> Result<([f64; 4], f64), String> {
+    let p0 = axis.params_at(params, settings.from)?;
+    let s = simulate(&Case::new(p0, InitialState::Rest), None)
+        .map_err(|e| format!("the run from rest at the start: {e}"))?;
+    let Some(period) = s.settling.period_s else {
+        return Err(format!(
+            "the run from rest at {} = {} settled on no periodic attractor ({}): no cycle to continue",
+            axis.name,
+            settings.from,
+            s.settling.kind.name()
+        ));
+    };
+    let y = s.final_state;
+    Ok(([y.x_m, y.v_m_s, y.twist_rad, y.phi_dot_rad_s], period))
 }
 
 /// An error when no slice's branches could start (a `cycle` start where
@@ -202,6 +238,7 @@ pub fn compute(job: &Job, threads: Option<usize>) -> Result<Vec<Slice>> {
                 Slice {
                     second_value: v,
                     params,
+                    from,
                     branches,
                     wall_s: t.elapsed().as_secs_f64(),
                 }

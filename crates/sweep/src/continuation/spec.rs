@@ -44,6 +44,12 @@ pub enum StartFamily {
     /// The cycle a run from rest settles on at `from` (stick-slip, say),
     /// continued towards `to`; steady rotation beside it.
     Cycle,
+    /// The lobed model's stick-slip torus (`s0 > 0`): the stick-slip cycle
+    /// a run from rest settles on at `from` with the surface flat (`s0 =
+    /// 0`), continued in `s0` to the case's value (a branch in `s0_m`),
+    /// then towards `to` (past resonances, in pieces); steady rotation
+    /// beside it.
+    Torus,
 }
 
 /// A continuation spec file.
@@ -209,7 +215,12 @@ impl ContinueSpec {
         };
         if self.cont.start == StartFamily::Cycle && params.formation.s0_m != 0.0 {
             bail!(
-                "continue.start = \"cycle\" needs formation.s0_m = 0 (with the lobed surface stick-slip is a torus, not a cycle)"
+                "continue.start = \"cycle\" needs formation.s0_m = 0 (with the lobed surface stick-slip is a torus, not a cycle: start = \"torus\")"
+            );
+        }
+        if self.cont.start == StartFamily::Torus && params.formation.s0_m <= 0.0 {
+            bail!(
+                "continue.start = \"torus\" needs formation.s0_m > 0 (with a flat surface stick-slip is a cycle: start = \"cycle\")"
             );
         }
         Ok(Job {

@@ -42,6 +42,14 @@ impl<'a> Tables<'a> {
         for s in slices {
             if let Ok(bs) = &s.branches {
                 for b in bs {
+                    // A torus's first branch runs in s0 at the slice's
+                    // first value of the continued parameter.
+                    let (axis, base) = if b.param == "s0_m" && b.param != axis.name {
+                        let s0 = ParamAxis::field("s0_m", |p, v| p.formation.s0_m = v);
+                        (s0, at(&axis, &s.params, s.from))
+                    } else {
+                        (axis.clone(), s.params.clone())
+                    };
                     branches.push(Numbered {
                         id: branches.len() as u64,
                         second_value: s.second_value,
@@ -49,12 +57,12 @@ impl<'a> Tables<'a> {
                         params: b
                             .points
                             .iter()
-                            .map(|p| at(&axis, &s.params, p.param_value))
+                            .map(|p| at(&axis, &base, p.param_value))
                             .collect(),
                         special_params: b
                             .specials
                             .iter()
-                            .map(|p| at(&axis, &s.params, p.point.param_value))
+                            .map(|p| at(&axis, &base, p.point.param_value))
                             .collect(),
                     });
                 }
@@ -131,6 +139,14 @@ impl<'a> Tables<'a> {
                 p.trivial_multiplier_error
             }),
             column_of("flagged", rows, |(_, p, _)| p.flagged),
+            column_of("surface_periods_per_return", rows, |(_, p, _)| {
+                p.surface_periods_per_return
+            }),
+            column_of("rotation_number", rows, |(_, p, _)| {
+                p.surface_periods_per_return.map(f64::fract)
+            }),
+            column_of("circle_size", rows, |(_, p, _)| p.circle_size),
+            column_of("fourier_tail", rows, |(_, p, _)| p.fourier_tail),
             column_of("x_m", rows, |(_, p, _)| p.state[0]),
             column_of("v_m_s", rows, |(_, p, _)| p.state[1]),
             column_of("twist_rad", rows, |(_, p, _)| p.state[2]),

@@ -70,6 +70,7 @@ fn kind_style(kind: &str) -> (RGBColor, &'static str) {
         "branch_point" => (RGBColor(120, 120, 0), "branch point"),
         "grazing" => (RGBColor(30, 90, 220), "grazing"),
         "stick_onset" => (RGBColor(240, 150, 0), "stick onset"),
+        "normal_stability" => (RGBColor(120, 120, 0), "normal stability lost"),
         _ => (RGBColor(100, 100, 100), "special"),
     }
 }
@@ -94,6 +95,7 @@ fn family_color(f: &str) -> RGBColor {
     match f {
         "cycle" => RGBColor(0, 150, 60),
         "period_2" => RGBColor(150, 60, 170),
+        "torus" => RGBColor(200, 110, 0),
         _ => RGBColor(60, 60, 60),
     }
 }
@@ -103,10 +105,11 @@ fn load(dir: &Path, overlay: Option<&Path>, units: Units) -> Result<Data> {
     let ids: Vec<u64> = b.column("branch_id")?.u64()?.into_no_null_iter().collect();
     let fam = strings_or_empty(&b, "family")?;
     let x = f64s(&b, "param_value")?;
-    let param = strings_or_empty(&b, "param")?
-        .first()
-        .cloned()
-        .unwrap_or_default();
+    let params = strings_or_empty(&b, "param")?;
+    let param = params.first().cloned().unwrap_or_default();
+    // Only the branches in the run's own parameter are drawn (a torus's
+    // first branch runs in s0).
+    let own = |ps: &[String], i: usize| ps.get(i).is_none_or(|q| *q == param);
     let depth = param == "depth_m";
     let (lo_col, hi_col) = if depth {
         ("x_min_m", "x_max_m")
@@ -129,6 +132,7 @@ fn load(dir: &Path, overlay: Option<&Path>, units: Units) -> Result<Data> {
         .map(|v| v.unwrap_or(false))
         .collect();
     let points = (0..ids.len())
+        .filter(|&i| own(&params, i))
         .map(|i| Pt {
             branch: ids[i],
             family: fam[i].clone(),
@@ -145,7 +149,9 @@ fn load(dir: &Path, overlay: Option<&Path>, units: Units) -> Result<Data> {
         mm(f64s(&p, lo_col)?),
         mm(f64s(&p, hi_col)?),
     );
+    let special_params = strings_or_empty(&p, "param")?;
     let specials = (0..kinds.len())
+        .filter(|&i| own(&special_params, i))
         .map(|i| Sp {
             kind: kinds[i].clone(),
             x: px[i],
@@ -445,6 +451,7 @@ where
         ("steady_rotation", "steady rotation"),
         ("cycle", "cycle"),
         ("period_2", "period-2 orbit"),
+        ("torus", "torus (lobed stick-slip)"),
     ] {
         if d.points.iter().any(|p| p.family == fam) {
             line(
