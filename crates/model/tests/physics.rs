@@ -488,13 +488,17 @@ fn solver_work_of_the_reference_cases_is_pinned() {
     assert_eq!(got, want, "solver work changed");
 }
 
-/// See [`solver_work_of_the_reference_cases_is_pinned`].
+/// See [`solver_work_of_the_reference_cases_is_pinned`]. The stick-slip
+/// reference moved on 2026-12-22 (from 4383, 1112, 50045, 2827), when
+/// `Auto` began to look ahead for a stick within the step: RODAS4 takes
+/// the approaches to a stick, 0.2 % more right-hand sides, 8 % fewer
+/// rejected steps.
 const PINNED_WORK: [(&str, [u64; 4]); 6] = [
     ("normal_1500m", [1934, 247, 27648, 25]),
     ("stick_slip_1800m", [2255, 496, 34665, 25]),
     ("bit_bounce_1600m", [2602, 424, 38034, 25]),
     ("both_1580m", [6360, 151, 82869, 25]),
-    ("stick_slip_reference", [4383, 1112, 50045, 2827]),
+    ("stick_slip_reference", [4632, 1030, 50125, 3132]),
     ("bit_bounce_reference", [5218, 3640, 110174, 27]),
 ];
 

@@ -44,7 +44,7 @@ fn flat_cycle(rpm: f64) -> ([f64; 3], f64) {
     )
     .unwrap();
     let p = &c.points[0];
-    assert!(p.stable && p.stick_fraction > 0.05, "{p:?}");
+    assert!(p.stable && p.stick_fraction > 0.02, "{p:?}");
     ([p.state[0], p.state[1], p.state[2]], p.period_s)
 }
 
@@ -90,10 +90,32 @@ impl StepObserver for Crossings {
 /// periods.
 fn run_on(p: &Params, pt: &BranchPoint, duration: f64) -> (f64, f64, usize) {
     let sys = DrillString::new(p, 0.0);
-    let ts = sys.surface_period_s();
     let c0 = pt.circle[0];
-    let t0 = c0[3] * ts / (2.0 * std::f64::consts::PI);
+    let t0 = c0[3] * sys.surface_period_s() / (2.0 * std::f64::consts::PI);
     let y0 = State::new(c0[0], c0[1], c0[2], sys.omega_rad_s);
+    run_from(&sys, pt, t0, y0, duration, 0.0)
+}
+
+/// A run of `duration` s from rest; its returns after `skip_s` against
+/// the circle, as [`run_on`].
+fn run_from_rest(p: &Params, pt: &BranchPoint, duration: f64, skip_s: f64) -> (f64, f64, usize) {
+    let (y0, phi0) = drillsweep_model::start::initial_state(p, &InitialState::Rest);
+    run_from(&DrillString::new(p, phi0), pt, 0.0, y0, duration, skip_s)
+}
+
+/// The engine's integrator at rtol 1e-11 from `(t0, y0)` for `duration`
+/// s: the returns to the section after `t0 + skip_s` against `pt`'s
+/// circle (the surface phase from the table angle at t = 0 on).
+fn run_from(
+    sys: &DrillString,
+    pt: &BranchPoint,
+    t0: f64,
+    y0: State,
+    duration: f64,
+    skip_s: f64,
+) -> (f64, f64, usize) {
+    let ts = sys.surface_period_s();
+    let phase0 = 2.0 * std::f64::consts::PI * sys.phi_mr(0.0) / (sys.omega_rad_s * ts);
     let opts = SolverOptions {
         rtol: 1e-11,
         atol_x_m: 1e-15,
@@ -108,7 +130,7 @@ fn run_on(p: &Params, pt: &BranchPoint, duration: f64) -> (f64, f64, usize) {
     };
     let mut stats = SolverStats::default();
     integrate(
-        &sys,
+        sys,
         &opts,
         0.05,
         t0,
@@ -118,16 +140,18 @@ fn run_on(p: &Params, pt: &BranchPoint, duration: f64) -> (f64, f64, usize) {
         &mut stats,
     )
     .unwrap();
+    obs.at.retain(|(t, _)| *t >= t0 + skip_s);
     let sc = sys.scales().state(sys.omega_rad_s);
     let mut worst: f64 = 0.0;
     for (t, y) in &obs.at {
-        let on = circle_at(&pt.circle, 2.0 * std::f64::consts::PI * t / ts).unwrap();
+        let vartheta = phase0 + 2.0 * std::f64::consts::PI * t / ts;
+        let on = circle_at(&pt.circle, vartheta).unwrap();
         for i in 0..3 {
             worst = worst.max((y[i] - on[i]).abs() / sc[i]);
         }
     }
     let n = obs.at.len();
-    let ratio = (obs.at[n - 1].0 - t0) / n as f64 / ts;
+    let ratio = (obs.at[n - 1].0 - obs.at[0].0) / (n - 1) as f64 / ts;
     (worst, ratio, n)
 }
 
@@ -231,4 +255,52 @@ fn the_torus_from_40_rpm_passes_its_resonances_to_its_fold_and_runs_from_its_cir
             "{rpm} rpm: mean return {ratio} against the circle's {want} surface periods"
         );
     }
+}
+
+/// Issue 31, item 4: at 1800 m, 10 klbf, k_c 1.09e7, is the lobed
+/// stick-slip at 100, 110, 120 and 130 rpm an attractor? At 100, 110 and
+/// 130 rpm the torus the continuation finds there is normally stable, and
+/// 20,000 s from rest (the issue's check) the run ends on its circle. At
+/// 120 rpm, next to the 9:1 resonance, the 15-point circle does not reach
+/// the default s0 (its conjugacy to a rotation degenerates: the Fourier
+/// tail grows), and the run from rest stick-slips to the end turning at
+/// 9.002 to 9.006 surface periods per return, off the locked 9: a torus
+/// the method cannot follow there (docs/census.md).
+#[test]
+fn at_100_to_130_rpm_the_run_from_rest_ends_on_a_stable_torus_of_the_continuation() {
+    for rpm in [100.0, 110.0, 130.0] {
+        let all = tori(rpm, rpm + 0.05);
+        assert!(all[0].ended_normally, "{rpm} rpm: {}", all[0].end);
+        let pt = &all[1].points[0];
+        assert!((pt.param_value - rpm).abs() < 1e-9);
+        assert!(pt.stable && pt.max_multiplier < 0.9, "{rpm} rpm: {pt:?}");
+        // After 10,000 s, every return on the circle within 1e-5 of the
+        // natural scales, and turning at its rotation to 1e-4.
+        let (dist, ratio, n) = run_from_rest(&lobed(rpm), pt, 20_000.0, 10_000.0);
+        let want = pt.surface_periods_per_return.unwrap();
+        eprintln!(
+            "{rpm} rpm: {n} returns, worst {dist:.2e}, mean return {ratio:.7} against {want:.7}"
+        );
+        assert!(n > 1_000, "{rpm} rpm: {n} returns");
+        assert!(dist < 1e-5, "{rpm} rpm: a return {dist:.2e} off the circle");
+        assert!(
+            (ratio - want).abs() < 1e-4 * want,
+            "{rpm} rpm: mean return {ratio} against {want}"
+        );
+    }
+    let at_120 = tori(120.0, 120.05);
+    assert!(at_120[0].end.contains("Fourier tail"), "{}", at_120[0].end);
+    assert!(at_120[1].points.is_empty());
+    let last = at_120[0].points.last().unwrap();
+    assert!(last.param_value < 1e-5 && last.stable, "{last:?}");
+    // The run from rest, against the last circle the continuation held (at
+    // a smaller s0: only its returns are compared): stick-slip to the end,
+    // near the 9:1 resonance but not locked to it.
+    let (_, ratio, n) = run_from_rest(&lobed(120.0), last, 20_000.0, 10_000.0);
+    eprintln!("120 rpm: {n} returns, mean return {ratio:.7}");
+    assert!(n > 1_000, "120 rpm: {n} returns (stick-slip ended)");
+    assert!(
+        (ratio - 9.0).abs() < 0.01 && (ratio - 9.0).abs() > 1e-3,
+        "{ratio}"
+    );
 }

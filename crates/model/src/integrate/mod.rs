@@ -37,10 +37,11 @@ use crate::system::{DrillString, State};
 pub enum Method {
     /// Per step: the explicit method [`SolverOptions::auto_explicit`] where
     /// it is stable at the step the error control asks for, RODAS4 where the
-    /// stick phase makes the problem stiff (`h |df_w/dw|` above the explicit
-    /// method's stability limit on the negative real axis, with a margin: 3
-    /// for Dormand-Prince 5, 5.5 for DOP853). **Default** (see the crate docs
-    /// for the measurements).
+    /// stick phase makes the problem stiff (`h |df_w/dw|`, at the step's
+    /// start or at the bit speed nearest zero the step may reach, above the
+    /// explicit method's stability limit on the negative real axis, with a
+    /// margin: 3 for Dormand-Prince 5, 5.5 for DOP853). **Default** (see
+    /// the crate docs for the measurements).
     Auto,
     /// Rosenbrock RODAS4 with analytic Jacobian (stiff) on every step.
     Rodas4,
@@ -462,7 +463,9 @@ pub fn integrate(
         }
         ctl.guard(t, h, stats)?;
         let stepper = match opts.method {
-            Method::Auto if h * sys.stiff_rate(t, &y) > stiff_limit => Stepper::Rodas4,
+            Method::Auto if h * stiffness_ahead(sys, t, &y, &f0, h) > stiff_limit => {
+                Stepper::Rodas4
+            }
             _ => explicit,
         };
         let t1 = if last { t_end } else { t + h };
@@ -556,6 +559,32 @@ pub fn integrate(
         }
     }
     Ok((t, y))
+}
+
+/// The stiffness a step of `h` from `(t, y)` (slope `f`) may meet: the
+/// larger of [`DrillString::stiff_rate`] at its start and at the bit speed
+/// nearest zero on the Euler predictor's way `w + s h f_w`, `s` in [0, 1]
+/// (zero itself where the predictor crosses it). The steep friction of the
+/// stick phase lies at `w = 0`: a step that starts slipping at a bit speed
+/// where the problem is not stiff, and would reach `w = 0` within it, is
+/// stiff, and an explicit method taken across it is unstable there while
+/// its error estimate can still pass (measured: at 1800 m, 130 rpm, 10 klbf,
+/// rtol 3e-5, one DOP853 step of 15 ms from 0.02 rad/s jumped over a stick
+/// to 0.12 rad/s and threw the run off its stick-slip torus after 10,500 s;
+/// `docs/census.md`, "100 to 130 rpm").
+fn stiffness_ahead(sys: &DrillString, t: f64, y: &State, f: &State, h: f64) -> f64 {
+    let here = sys.stiff_rate(t, y);
+    let (w0, w1) = (y[3], y[3] + h * f[3]);
+    let nearest = if w0 * w1 <= 0.0 {
+        0.0
+    } else if w1.abs() < w0.abs() {
+        w1
+    } else {
+        return here;
+    };
+    let mut ahead = *y;
+    ahead[3] = nearest;
+    here.max(sys.stiff_rate(t, &ahead))
 }
 
 /// ln(1e-4): the smallest previous error the PI control remembers (Hairer's
