@@ -110,6 +110,67 @@ fn envelope_classes_are_checked_by_censuses_and_bad_input_is_refused() {
 }
 
 #[test]
+fn envelope_stick_slip_edge_from_the_tori_lies_below_the_flat_fold_and_says_so() {
+    // 1800 m, 10 klbf, k_c 1.09e7: the flat cycles fold at 136.24 rpm, the
+    // lobed model's tori at 132.21 (docs/continuation.md, "Tori").
+    let d = tmp("envelope-torus");
+    let at = |edge: &str, out: &str| -> Vec<String> {
+        [
+            "envelope",
+            "--depth-m",
+            "1800",
+            "--wob-klbf",
+            "10",
+            "--kc-n-per-m",
+            "1.09e7",
+            "--rpm",
+            "125:140",
+            "--check-starts",
+            "0",
+            "--stick-slip-edge",
+            edge,
+            "--out",
+            out,
+            "--no-plot",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
+    };
+    let edge = |out: &str| {
+        let e = read(&d.join(out).join("envelope.parquet"));
+        assert_eq!(strs(&e, "class"), ["bistable", "smooth_only"], "{e:?}");
+        (f64s(&e, "rpm_to")[0], strs(&e, "bound_to")[0].to_owned())
+    };
+    for (flag, out) in [("flat-cycles", "f"), ("torus", "t")] {
+        let args = at(flag, out);
+        ok(&args.iter().map(String::as_str).collect::<Vec<_>>(), &d);
+    }
+    let (flat, flat_bound) = edge("f");
+    let (torus, torus_bound) = edge("t");
+    assert_eq!(flat_bound, "fold_of_cycles");
+    assert_eq!(torus_bound, "fold_of_tori");
+    assert!((flat - 136.2367).abs() < 0.01, "{flat}");
+    assert!((torus - 132.21).abs() < 0.02, "{torus}");
+    // The tracked envelope interpolates the flat fold: refused with the ways
+    // to have the tori.
+    let well = sample_well();
+    refused(
+        &d,
+        &[
+            "envelope",
+            "--well",
+            well.to_str().unwrap(),
+            "--stick-slip-edge",
+            "torus",
+            "--out",
+            "w",
+        ],
+        &["--stick-slip-edge torus", "tracked", "--method full"],
+    );
+}
+
+#[test]
 fn envelope_along_the_sample_well_places_the_rigs_speed_in_it() {
     let d = tmp("envelope-well");
     let well = sample_well();

@@ -263,3 +263,26 @@ fn a_rotating_start_on_unstable_steady_rotation_is_not_reported_as_smooth() {
     assert_eq!(s.regime, Regime::Normal);
     assert!(s.settling.kicked_at_s.is_none());
 }
+
+#[test]
+fn a_branch_started_on_an_end_of_its_range_runs_across_it() {
+    // From 100 to 160 rpm the first point's speed, scaled and back, came
+    // out an ulp below 100 and the branch ended at its first point ("the
+    // parameter left the range"): the envelope there was `unsettled`.
+    use drillsweep_model::bifurcation::steady_rotation;
+    for (from, to) in [(100.0, 160.0), (160.0, 100.0), (101.0, 160.0)] {
+        let s = ContinuationSettings {
+            from,
+            to,
+            ..settings()
+        };
+        let b = steady_rotation(&case(from), &ParamAxis::rpm(), &s).unwrap();
+        let last = b.points.last().unwrap().param_value;
+        assert!(
+            b.points.len() > 10,
+            "{from} to {to}: {} points",
+            b.points.len()
+        );
+        assert!((last - to).abs() < 1e-6, "{from} to {to}: ends at {last}");
+    }
+}

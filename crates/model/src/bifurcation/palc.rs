@@ -513,7 +513,11 @@ fn continue_from<P: Problem>(core: &Core<'_, P>, first: Corrected, ds0: f64) -> 
             break End::MaxPoints;
         }
         let prev = points.last().expect("one point at least");
-        if prev.p < s.p_min || prev.p > s.p_max {
+        // A point on an end of the range is in it: the first point's
+        // parameter, scaled and back, can come out an ulp outside (from
+        // 100 to 160 rpm it did, and the branch ended at its first point).
+        let slack = 1e-12 * (s.p_max - s.p_min).abs();
+        if prev.p < s.p_min - slack || prev.p > s.p_max + slack {
             break End::Range;
         }
         let z_pred = &cur.z + ds * &cur.tau;

@@ -235,6 +235,50 @@ pub fn cycle_edges(cycles: Option<&Branch>, lo: f64, hi: f64) -> Edges<bool> {
     }
 }
 
+/// The stable stick-slip edges with the lobed model's tori: `flat` (the
+/// flat cycles' [`cycle_edges`]) with its fold of cycles moved to the
+/// tori's fold (the first fold of the last piece along the speed axis,
+/// where the stable tori meet the unstable ones), of kind
+/// [`Bound::TorusFold`]. Between the tori's pieces (the resonances, where
+/// the motion locks to the lobes) stick-slip is taken to go on, as the
+/// flat cycles say (at 1800 m, 120 rpm, 10 klbf, in the 9:1 gap, a
+/// 20,000 s run stays on a stable stick-slip torus: docs/census.md). Where
+/// the tori show no fold, or the flat cycles none to move, `flat` as it
+/// is.
+pub fn torus_edges(flat: Edges<bool>, tori: &[Branch]) -> Edges<bool> {
+    let along: Vec<&Branch> = tori.iter().filter(|b| b.param != "s0_m").collect();
+    let fold = along.last().and_then(|b| {
+        b.specials
+            .iter()
+            .find(|s| s.kind == SpecialKind::Fold)
+            .map(|s| s.point.param_value)
+    });
+    let Some(fold) = fold else {
+        return flat;
+    };
+    // The flat fold the tori's stands for: the nearest one.
+    let Some(k) = flat
+        .cuts
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.1 == Bound::CycleFold)
+        .min_by(|a, b| (a.1.0 - fold).abs().total_cmp(&(b.1.0 - fold).abs()))
+        .map(|(k, _)| k)
+    else {
+        return flat;
+    };
+    let mut out = flat;
+    let neighbours_ok =
+        (k == 0 || out.cuts[k - 1].0 < fold) && out.cuts.get(k + 1).is_none_or(|c| fold < c.0);
+    if !neighbours_ok {
+        // The tori's fold passes another edge of the cycles: the shape is
+        // not the flat one's, and the flat fold stays.
+        return out;
+    }
+    out.cuts[k] = (fold, Bound::TorusFold);
+    out
+}
+
 /// The class where steady rotation is in `rotation` and a stable cycle
 /// exists or not.
 pub fn classify(rotation: RotationState, cycle: bool) -> EnvelopeClass {

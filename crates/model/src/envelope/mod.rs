@@ -11,7 +11,10 @@
 //!   bounds the interval). With the lobed surface stick-slip is a thin torus
 //!   about that cycle, so the autonomous fold stands for it (on the 170-cell
 //!   census grid at 1800 m it bounds the stick-slip cells to within one
-//!   cell, docs/continuation.md).
+//!   cell, docs/continuation.md). With [`StickSlipEdge::Torus`] the edge
+//!   comes from the lobed model itself: the fold of its stick-slip tori
+//!   ([`crate::bifurcation::tori_from_cycle`]), the flat fold only where
+//!   the tori show none.
 //!
 //! Classes: `smooth_only` (steady rotation stable, on the rock, and no
 //! stable cycle), `bistable` (steady rotation stable and a stable cycle: one
@@ -26,13 +29,13 @@ use serde::{Deserialize, Serialize};
 
 use crate::bifurcation::{
     Branch, ContinuationError, ContinuationSettings, Family, ParamAxis, SpecialKind,
-    cycle_from_run, cycles_from_hopf, steady_rotation,
+    cycle_from_run, cycles_from_hopf, steady_rotation, tori_from_cycle,
 };
 
 pub mod atlas;
 pub mod edges;
 
-pub use self::edges::{FamilyEdges, classify, cycle_edges, intervals, rotation_edges};
+pub use self::edges::{FamilyEdges, classify, cycle_edges, intervals, rotation_edges, torus_edges};
 use crate::params::Params;
 use crate::simulate::{Case, InitialState, simulate};
 
@@ -96,6 +99,37 @@ pub enum Bound {
     /// Where the computed stable cycles end (the branch left the range or
     /// ended).
     CycleEnd,
+    /// The fold of the lobed model's stick-slip tori
+    /// ([`StickSlipEdge::Torus`]).
+    TorusFold,
+}
+
+/// Where the envelope's stick-slip edge comes from with a lobed surface
+/// (`s0 > 0`; with a flat one both are the fold of cycles).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StickSlipEdge {
+    /// The fold of the stick-slip cycles of the same case without its
+    /// lobes. **Default**: 3.5 s of one core a sample, and what the tracked
+    /// envelope along a log interpolates; at 1800 m, 10 klbf, k_c 1.09e7
+    /// it lies 4.0 rpm above the torus's fold (docs/envelope.md).
+    #[default]
+    FlatCycles,
+    /// The fold of the lobed model's stick-slip tori, continued from the
+    /// flat cycle (40 to 90 s a sample); the flat fold where the tori show
+    /// none (they end at a breakdown, or at the most pieces), and the
+    /// table's `bound` says which.
+    Torus,
+}
+
+impl StickSlipEdge {
+    /// The name in specs and tables.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::FlatCycles => "flat_cycles",
+            Self::Torus => "torus",
+        }
+    }
 }
 
 impl Bound {
@@ -106,6 +140,7 @@ impl Bound {
             Self::Rotation(k) => k.as_str(),
             Self::CycleFold => "fold_of_cycles",
             Self::CycleEnd => "cycle_end",
+            Self::TorusFold => "fold_of_tori",
         }
     }
 }
@@ -138,6 +173,10 @@ pub struct Envelope {
     /// What each family says along the speed axis (the intervals are
     /// assembled from them, [`edges::intervals`]).
     pub edges: FamilyEdges,
+    /// With [`StickSlipEdge::Torus`]: the tori (in `s0`, then each piece
+    /// along the speed axis); empty otherwise.
+    #[serde(default)]
+    pub tori: Vec<Branch>,
 }
 
 /// The settings' range, low end first.
@@ -239,22 +278,71 @@ pub fn cycle_family(
 }
 
 /// The envelope of `base` (its depth, WOB and rock; its rotary speed is
-/// the continued parameter) over `settings.from..settings.to` rpm.
+/// the continued parameter) over `settings.from..settings.to` rpm, its
+/// stick-slip edge from the flat cycles ([`StickSlipEdge::FlatCycles`]).
 pub fn envelope(
     base: &Params,
     settings: &ContinuationSettings,
 ) -> Result<Envelope, ContinuationError> {
+    envelope_with(base, settings, StickSlipEdge::FlatCycles)
+}
+
+/// [`envelope`] with its stick-slip edge from `edge`.
+pub fn envelope_with(
+    base: &Params,
+    settings: &ContinuationSettings,
+    edge: StickSlipEdge,
+) -> Result<Envelope, ContinuationError> {
     let (lo, hi) = range_of(settings);
     let rotation = rotation_family(base, settings)?;
     let cycles = cycle_family(base, settings, Some(&rotation))?;
+    let flat = cycle_edges(cycles.as_ref(), lo, hi);
+    let tori = match (edge, &cycles) {
+        (StickSlipEdge::Torus, Some(c)) if base.formation.s0_m > 0.0 => {
+            torus_family(base, settings, c)?
+        }
+        _ => vec![],
+    };
     let edges = FamilyEdges {
         rotation: rotation_edges(&rotation),
-        cycles: cycle_edges(cycles.as_ref(), lo, hi),
+        cycles: torus_edges(flat, &tori),
     };
     Ok(Envelope {
         intervals: intervals(&edges, lo, hi),
         rotation,
         cycles,
         edges,
+        tori,
     })
+}
+
+/// The lobed model's stick-slip tori of `base`, from the first stable
+/// point of its flat cycles at or above the range's low end, up to twice
+/// the range's top (as the cycles) or their fold.
+pub fn torus_family(
+    base: &Params,
+    settings: &ContinuationSettings,
+    cycles: &Branch,
+) -> Result<Vec<Branch>, ContinuationError> {
+    let (lo, hi) = range_of(settings);
+    let Some(start) = cycles
+        .points
+        .iter()
+        .find(|p| p.stable && p.param_value >= lo)
+    else {
+        return Ok(vec![]);
+    };
+    let up = ContinuationSettings {
+        from: start.param_value,
+        to: 2.0 * hi,
+        stop_at_fold: true,
+        ..settings.clone()
+    };
+    tori_from_cycle(
+        base,
+        &ParamAxis::rpm(),
+        &up,
+        [start.state[0], start.state[1], start.state[2]],
+        start.period_s,
+    )
 }

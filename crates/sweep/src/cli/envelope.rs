@@ -14,6 +14,7 @@ use crate::envelope::Job;
 use crate::input::axis::AxisSpec;
 use crate::input::params_io::Overrides;
 use crate::output::plot;
+use drillsweep_model::envelope::StickSlipEdge;
 use drillsweep_model::envelope::atlas::AtlasSettings;
 
 /// `--method`.
@@ -23,6 +24,24 @@ pub(crate) enum MethodFlag {
     Tracked,
     /// Every sample in full.
     Full,
+}
+
+/// `--stick-slip-edge`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum EdgeFlag {
+    /// The fold of the same case's cycles without its lobes (s0 = 0).
+    FlatCycles,
+    /// The fold of the lobed model's stick-slip tori (40 to 90 s a pair).
+    Torus,
+}
+
+impl From<EdgeFlag> for StickSlipEdge {
+    fn from(f: EdgeFlag) -> Self {
+        match f {
+            EdgeFlag::FlatCycles => Self::FlatCycles,
+            EdgeFlag::Torus => Self::Torus,
+        }
+    }
 }
 
 /// The flags of `envelope`.
@@ -86,6 +105,13 @@ pub(crate) struct EnvelopeArgs {
     /// Override one parameter: `--set mu_e=0.8`. Repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
+    /// Where the stick-slip edge comes from with a lobed surface:
+    /// `flat-cycles` (the fold of the cycles without the lobes; fast) or
+    /// `torus` (the fold of the lobed model's own stick-slip tori, the
+    /// flat fold where they show none; `bound_to` says which). Not with a
+    /// tracked envelope.
+    #[arg(long, value_enum, default_value = "flat-cycles")]
+    stick_slip_edge: EdgeFlag,
     /// Random starts of the census at the middle of each interval (0: no
     /// check points).
     #[arg(long, default_value_t = 8, allow_negative_numbers = true, value_parser = parse_starts)]
@@ -264,6 +290,7 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
         well,
         tracked,
         verify_samples: a.verify_samples,
+        stick_slip_edge: a.stick_slip_edge.into(),
     };
     if a.follow {
         job.check_settings()?;
@@ -279,6 +306,7 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
         "method": samples.then_some(if tracked.is_some() { "tracked" } else { "full" }),
         "atlas": tracked, "verify_samples": a.verify_samples, "rpm_searched": [from, to],
         "follow": a.follow,
+        "stick_slip_edge": StickSlipEdge::from(a.stick_slip_edge).as_str(),
     });
     Ok((job, resolved))
 }

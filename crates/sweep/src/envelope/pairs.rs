@@ -7,7 +7,7 @@
 use anyhow::Result;
 use drillsweep_model::Params;
 use drillsweep_model::bifurcation::ContinuationSettings;
-use drillsweep_model::envelope::{EnvelopeClass, Interval, envelope};
+use drillsweep_model::envelope::{EnvelopeClass, Interval, envelope_with};
 use drillsweep_model::units::rpm_to_rad_s;
 use drillsweep_model::{Case, CensusOptions, InitialState, Regime, census};
 use rayon::prelude::*;
@@ -162,7 +162,7 @@ pub fn pair(
         },
     };
     let settings = settings_of(job);
-    let env = match envelope(&p, &settings) {
+    let env = match envelope_with(&p, &settings, job.stick_slip_edge) {
         Ok(e) => e,
         Err(e) => return fail(e.to_string()),
     };

@@ -6,6 +6,7 @@ use anyhow::{Context, Result, bail};
 use drillsweep_model::Params;
 use drillsweep_model::units::{klbf_to_n, rpm_to_rad_s};
 
+use drillsweep_model::envelope::StickSlipEdge;
 use drillsweep_model::envelope::atlas::AtlasSettings;
 
 use super::well::{MAX_PAIRS, Stretch};
@@ -38,6 +39,8 @@ pub struct Job {
     /// With `tracked`: how many samples, picked at random (seed 1), to
     /// compute in full as well and compare (`verify.parquet`).
     pub verify_samples: u32,
+    /// Where the stick-slip edge of each pair computed in full comes from.
+    pub stick_slip_edge: StickSlipEdge,
 }
 
 impl Job {
@@ -72,6 +75,11 @@ impl Job {
         if let Some(a) = &self.tracked {
             a.check()
                 .map_err(|e| anyhow::anyhow!("the envelope's lattice: {e}"))?;
+            if self.stick_slip_edge == StickSlipEdge::Torus {
+                bail!(
+                    "--stick-slip-edge torus with a tracked envelope: the tracked envelope interpolates the flat cycles' fold; give --method full, --every-m M or --per-stretch (the tori take 40 to 90 s a sample)"
+                );
+            }
         }
         Ok(())
     }
@@ -140,6 +148,7 @@ pub fn job_beside(
         well: Some(Stretch::samples(&samples)?),
         tracked: Some(AtlasSettings::default()),
         verify_samples: e.verify_samples,
+        stick_slip_edge: StickSlipEdge::FlatCycles,
     };
     job.check().context("[envelope]")?;
     Ok(job)
