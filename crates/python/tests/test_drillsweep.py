@@ -213,6 +213,11 @@ def test_envelope_at_every_sample_of_a_well_equals_cli(tmp_path):
     assert r.verify["same_intervals"].all() and r.verify["max_edge_diff_rpm"].max() < 0.05
     with pytest.raises(ValueError, match="method"):
         drillsweep.envelope(well=spec, method="fast")
+    with pytest.raises(ValueError, match="stick_slip_edge"):
+        drillsweep.envelope(well=spec, stick_slip_edge="lobes")
+    # The tracked envelope interpolates the flat fold: the tori are refused.
+    with pytest.raises(ValueError, match="stick-slip-edge torus"):
+        drillsweep.envelope(well=spec, stick_slip_edge="torus")
 
 
 # One refusal of each class the command line's e2e tests check, with the

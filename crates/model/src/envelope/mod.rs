@@ -116,7 +116,7 @@ pub enum StickSlipEdge {
     #[default]
     FlatCycles,
     /// The fold of the lobed model's stick-slip tori, continued from the
-    /// flat cycle (40 to 90 s a sample); the flat fold where the tori show
+    /// flat cycle (25 to 90 s a sample); the flat fold where the tori show
     /// none (they end at a breakdown, or at the most pieces), and the
     /// table's `bound` says which.
     Torus,

@@ -408,6 +408,7 @@ def envelope(
     params: Optional[Union[str, os.PathLike]] = None,
     set: Sets = None,
     check_starts: Optional[int] = None,
+    stick_slip_edge: Optional[str] = None,
     name: str = "envelope",
     threads: Optional[int] = None,
 ) -> Result:
@@ -422,13 +423,18 @@ def envelope(
     intervals of ``smooth_only``, ``bistable``, ``stick_slip_only``,
     ``bit_bounce``..., each checked by a census of ``check_starts`` random
     starts (default 8; at every sample: at the ``verify_samples`` samples
-    computed in full as well). Returns a :class:`Result` with ``envelope``
+    computed in full as well). ``stick_slip_edge="torus"`` takes the
+    stick-slip edge from the lobed model's tori (``bound_to`` then says
+    ``fold_of_tori``) instead of the flat cycles (``"flat_cycles"``, the
+    default; not with a tracked envelope). Returns a :class:`Result` with ``envelope``
     (``operating`` along a well, ``verify`` with ``verify_samples``),
     docs/envelope.md."""
     if rpm is not None and not (isinstance(rpm, (tuple, list)) and len(rpm) == 2):
         raise ValueError(f"rpm={rpm!r}: expected (A, B), the range searched in rpm")
     if method is not None and method not in ("tracked", "full"):
         raise ValueError(f"method={method!r}: expected 'tracked' or 'full'")
+    if stick_slip_edge is not None and stick_slip_edge not in ("flat_cycles", "torus"):
+        raise ValueError(f"stick_slip_edge={stick_slip_edge!r}: expected 'flat_cycles' or 'torus'")
     args = _args(
         scalars=dict(well=well, every_m=every_m, at_depth_m=at_depth_m, kc_n_per_m=kc_n_per_m, params=params,
                      check_starts=check_starts, name=name, threads=threads, method=method,
@@ -440,4 +446,6 @@ def envelope(
     )
     if rpm is not None:
         args += ["--rpm", f"{_number('rpm', rpm[0])}:{_number('rpm', rpm[1])}"]
+    if stick_slip_edge is not None:
+        args += ["--stick-slip-edge", stick_slip_edge.replace("_", "-")]
     return Result(_drillsweep.envelope(args))

@@ -31,7 +31,7 @@ pub(crate) enum MethodFlag {
 pub(crate) enum EdgeFlag {
     /// The fold of the same case's cycles without its lobes (s0 = 0).
     FlatCycles,
-    /// The fold of the lobed model's stick-slip tori (40 to 90 s a pair).
+    /// The fold of the lobed model's stick-slip tori (25 to 90 s a pair).
     Torus,
 }
 
