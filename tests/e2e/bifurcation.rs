@@ -370,4 +370,19 @@ fn continue_start_torus_gives_the_lobed_stick_slip_branches_and_refuses_a_flat_s
         &flat,
         &["torus", "formation.s0_m > 0", "start = \"cycle\""],
     );
+    // No stick-slip from rest at 190 rpm: no cycle to start the torus from.
+    let smooth: Vec<&str> = point
+        .iter()
+        .map(|a| match *a {
+            "60" => "190",
+            "62" => "200",
+            a => a,
+        })
+        .chain(["--out", "s"])
+        .collect();
+    refused(
+        &d,
+        &smooth,
+        &["--start torus", "190", "no cycle to continue"],
+    );
 }
