@@ -7,26 +7,13 @@ use crate::common::*;
 fn continue_finds_the_hopf_point_and_the_fold_and_a_spec_run_gives_the_same_tables() {
     let d = tmp("continue");
     let o = ok(
-        &[
+        &at_1800m(
             "continue",
-            "--depth-m",
-            "1800",
-            "--wob-klbf",
-            "10",
-            "--kc-n-per-m",
-            "1.09e7",
-            "--set",
-            "s0_m=0",
-            "--param",
-            "rpm",
-            "--from",
-            "20",
-            "--to",
-            "200",
-            "--out",
-            "c",
-            "--json",
-        ],
+            &[
+                "--set", "s0_m=0", "--param", "rpm", "--from", "20", "--to", "200", "--out", "c",
+                "--json",
+            ],
+        ),
         &d,
     );
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -94,29 +81,25 @@ fn continue_finds_the_hopf_point_and_the_fold_and_a_spec_run_gives_the_same_tabl
     // From the stick-slip attractor a run from rest settles on at 100 rpm
     // (--start cycle), the same fold of cycles.
     let o = ok(
-        &[
+        &at_1800m(
             "continue",
-            "--depth-m",
-            "1800",
-            "--wob-klbf",
-            "10",
-            "--kc-n-per-m",
-            "1.09e7",
-            "--set",
-            "s0_m=0",
-            "--param",
-            "rpm",
-            "--from",
-            "100",
-            "--to",
-            "200",
-            "--start",
-            "cycle",
-            "--out",
-            "cyc",
-            "--json",
-            "--no-plot",
-        ],
+            &[
+                "--set",
+                "s0_m=0",
+                "--param",
+                "rpm",
+                "--from",
+                "100",
+                "--to",
+                "200",
+                "--start",
+                "cycle",
+                "--out",
+                "cyc",
+                "--json",
+                "--no-plot",
+            ],
+        ),
         &d,
     );
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -286,23 +269,12 @@ fn continuation_along_the_sample_well_follows_each_stretch_of_its_operating_poin
 #[test]
 fn continue_start_torus_gives_the_lobed_stick_slip_branches_and_refuses_a_flat_surface() {
     let d = tmp("continue-torus");
-    let point = [
+    let point = at_1800m(
         "continue",
-        "--depth-m",
-        "1800",
-        "--wob-klbf",
-        "10",
-        "--kc-n-per-m",
-        "1.09e7",
-        "--param",
-        "rpm",
-        "--from",
-        "60",
-        "--to",
-        "62",
-        "--start",
-        "torus",
-    ];
+        &[
+            "--param", "rpm", "--from", "60", "--to", "62", "--start", "torus",
+        ],
+    );
     let args: Vec<&str> = point.iter().copied().chain(["--out", "t"]).collect();
     ok(&args, &d);
     let b = read(&d.join("t/branches.parquet"));

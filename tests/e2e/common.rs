@@ -33,6 +33,25 @@ impl Drop for Tmp {
     }
 }
 
+/// The point most tests run at: 1800 m, 10 klbf, k_c 1.09e7 (the flags of
+/// `continue`, `envelope` and `simulate`).
+pub(crate) const AT_1800M_10KLBF: [&str; 6] = [
+    "--depth-m",
+    "1800",
+    "--wob-klbf",
+    "10",
+    "--kc-n-per-m",
+    "1.09e7",
+];
+
+/// `command` at [`AT_1800M_10KLBF`], then `more`.
+pub(crate) fn at_1800m<'a>(command: &'a str, more: &[&'a str]) -> Vec<&'a str> {
+    std::iter::once(command)
+        .chain(AT_1800M_10KLBF)
+        .chain(more.iter().copied())
+        .collect()
+}
+
 /// The shipped sample well's depth sweep (`sweeps/reservoir-section.toml`).
 pub(crate) fn sample_well() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/reservoir-section.toml")

@@ -11,21 +11,10 @@ use crate::common::*;
 fn envelope_classes_are_checked_by_censuses_and_bad_input_is_refused() {
     let d = tmp("envelope");
     ok(
-        &[
+        &at_1800m(
             "envelope",
-            "--depth-m",
-            "1800",
-            "--wob-klbf",
-            "10",
-            "--kc-n-per-m",
-            "1.09e7",
-            "--rpm",
-            "20:200",
-            "--check-starts",
-            "4",
-            "--out",
-            "e",
-        ],
+            &["--rpm", "20:200", "--check-starts", "4", "--out", "e"],
+        ),
         &d,
     );
     let e = read(&d.join("e/envelope.parquet"));
@@ -114,28 +103,21 @@ fn envelope_stick_slip_edge_from_the_tori_lies_below_the_flat_fold_and_says_so()
     // 1800 m, 10 klbf, k_c 1.09e7: the flat cycles fold at 136.24 rpm, the
     // lobed model's tori at 132.21 (docs/continuation.md, "Tori").
     let d = tmp("envelope-torus");
-    let at = |edge: &str, out: &str| -> Vec<String> {
-        [
+    let at = |edge: &'static str, out: &'static str| {
+        at_1800m(
             "envelope",
-            "--depth-m",
-            "1800",
-            "--wob-klbf",
-            "10",
-            "--kc-n-per-m",
-            "1.09e7",
-            "--rpm",
-            "125:140",
-            "--check-starts",
-            "0",
-            "--stick-slip-edge",
-            edge,
-            "--out",
-            out,
-            "--no-plot",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect()
+            &[
+                "--rpm",
+                "125:140",
+                "--check-starts",
+                "0",
+                "--stick-slip-edge",
+                edge,
+                "--out",
+                out,
+                "--no-plot",
+            ],
+        )
     };
     let edge = |out: &str| {
         let e = read(&d.join(out).join("envelope.parquet"));
@@ -143,8 +125,7 @@ fn envelope_stick_slip_edge_from_the_tori_lies_below_the_flat_fold_and_says_so()
         (f64s(&e, "rpm_to")[0], strs(&e, "bound_to")[0].to_owned())
     };
     for (flag, out) in [("flat-cycles", "f"), ("torus", "t")] {
-        let args = at(flag, out);
-        ok(&args.iter().map(String::as_str).collect::<Vec<_>>(), &d);
+        ok(&at(flag, out), &d);
     }
     let (flat, flat_bound) = edge("f");
     let (torus, torus_bound) = edge("t");

@@ -13,32 +13,28 @@ use crate::common::*;
 /// over `to_rpm` down to 60 rpm from the stick-slip cycle (a few seconds),
 /// into `out`.
 fn continuation_args(out: &str, to_rpm: &'static str) -> Vec<String> {
-    [
+    at_1800m(
         "continue",
-        "--depth-m",
-        "1800",
-        "--wob-klbf",
-        "10",
-        "--kc-n-per-m",
-        "1.09e7",
-        "--set",
-        "s0_m=0",
-        "--param",
-        "rpm",
-        "--from",
-        "60",
-        "--to",
-        to_rpm,
-        "--start",
-        "cycle",
-        "--threads",
-        "1",
-        "--no-plot",
-        "--out",
-        out,
-    ]
-    .iter()
-    .map(|s| s.to_string())
+        &[
+            "--set",
+            "s0_m=0",
+            "--param",
+            "rpm",
+            "--from",
+            "60",
+            "--to",
+            to_rpm,
+            "--start",
+            "cycle",
+            "--threads",
+            "1",
+            "--no-plot",
+            "--out",
+            out,
+        ],
+    )
+    .into_iter()
+    .map(String::from)
     .collect()
 }
 
@@ -530,22 +526,12 @@ fn a_full_disk_fails_naming_the_file_and_a_rerun_with_space_succeeds() {
     };
     short_continuation(&d, "whole", &[]);
     let env = |out: &str| -> Vec<String> {
-        [
+        at_1800m(
             "envelope",
-            "--depth-m",
-            "1800",
-            "--wob-klbf",
-            "10",
-            "--kc-n-per-m",
-            "1.09e7",
-            "--check-starts",
-            "0",
-            "--no-plot",
-            "--out",
-            out,
-        ]
-        .iter()
-        .map(|s| s.to_string())
+            &["--check-starts", "0", "--no-plot", "--out", out],
+        )
+        .into_iter()
+        .map(String::from)
         .collect()
     };
     ok(&args(&env("ewhole")), &d);
