@@ -358,3 +358,68 @@ fn continue_start_torus_gives_the_lobed_stick_slip_branches_and_refuses_a_flat_s
         &["--start torus", "190", "no cycle to continue"],
     );
 }
+
+#[test]
+fn continue_start_torus_from_ns_gives_the_unstable_torus_born_at_the_neimark_sacker_point() {
+    let d = tmp("continue-torus-ns");
+    let args = at_1800m(
+        "continue",
+        &[
+            "--param",
+            "rpm",
+            "--from",
+            "20",
+            "--to",
+            "40",
+            "--start",
+            "torus-from-ns",
+            "--out",
+            "n",
+            "--no-plot",
+        ],
+    );
+    ok(&args, &d);
+    let b = read(&d.join("n/branches.parquet"));
+    let (fam, param, id) = (strs(&b, "family"), strs(&b, "param"), u64s(&b, "branch_id"));
+    let (pv, stable) = (
+        f64s(&b, "param_value"),
+        b.column("stable").unwrap().bool().unwrap(),
+    );
+    let p = read(&d.join("n/points.parquet"));
+    // Steady rotation's Neimark-Sacker point (33.13 rpm, docs/envelope.md).
+    let ns = (0..p.height())
+        .find(|&i| strs(&p, "kind")[i] == "neimark_sacker")
+        .map(|i| f64s(&p, "param_value")[i])
+        .expect("a Neimark-Sacker point");
+    assert!((ns - 33.127).abs() < 0.01, "{ns}");
+    // The torus in s0 starts 0.5 % of the range (0.1 rpm) above it, and the
+    // torus along rpm from there to 40 rpm is unstable: it is the one
+    // that meets the stable stick-slip torus at their fold.
+    let along: Vec<usize> = (0..id.len())
+        .filter(|&i| fam[i] == "torus" && param[i] == "omega_mr_rpm")
+        .collect();
+    assert!(along.len() > 5, "{} torus points along rpm", along.len());
+    let first = pv[along[0]];
+    assert!(first > ns && first < ns + 0.2, "{first} against {ns}");
+    assert!((pv[*along.last().unwrap()] - 40.0).abs() < 1e-6);
+    assert!(along.iter().all(|&i| stable.get(i) == Some(false)));
+    // Where there is no Neimark-Sacker point, or no lobes, it says so.
+    let no_ns = at_1800m(
+        "continue",
+        &[
+            "--param",
+            "rpm",
+            "--from",
+            "40",
+            "--to",
+            "60",
+            "--start",
+            "torus-from-ns",
+            "--out",
+            "x",
+        ],
+    );
+    refused(&d, &no_ns, &["no Hopf point", "no Neimark-Sacker point"]);
+    let flat: Vec<&str> = args.iter().copied().chain(["--set", "s0_m=0"]).collect();
+    refused(&d, &flat, &["torus_from_ns", "formation.s0_m > 0"]);
+}

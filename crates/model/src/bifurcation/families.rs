@@ -446,5 +446,57 @@ pub fn tori_from_cycle(
     Ok(out)
 }
 
+/// The lobed model's torus born at the Neimark-Sacker point of its steady
+/// rotation (the unstable torus that meets the stable stick-slip torus at
+/// their fold), from the flat model (`s0 = 0`): its steady rotation over
+/// the settings' range, the cycles born at its first Hopf point (where the
+/// lobed model's steady rotation has its Neimark-Sacker point, to order
+/// `s0`), the first of those cycles at least 0.5 % of the range from the
+/// Hopf point, and from it [`tori_from_cycle`] towards `settings.to`.
+/// `Param` errors say where there is no Hopf point or no such cycle.
+pub fn tori_from_hopf(
+    base: &Params,
+    axis: &ParamAxis,
+    settings: &ContinuationSettings,
+) -> Result<Vec<Branch>, ContinuationError> {
+    settings.check().map_err(ContinuationError::Settings)?;
+    if base.formation.s0_m.is_nan() || base.formation.s0_m <= 0.0 {
+        return Err(ContinuationError::NotLobed);
+    }
+    let flat = ParamAxis::field("s0_m", |p, v| p.formation.s0_m = v)
+        .params_at(base, 0.0)
+        .map_err(ContinuationError::Param)?;
+    let rot = steady_rotation(&flat, axis, settings)?;
+    let Some(hopf) = rot.specials.iter().find(|s| s.kind == SpecialKind::Hopf) else {
+        return Err(ContinuationError::Param(format!(
+            "no Hopf point of the flat model's steady rotation from {} to {} {}: no Neimark-Sacker point to start a torus from",
+            settings.from, settings.to, axis.name
+        )));
+    };
+    let cycles = cycles_from_hopf(&flat, axis, settings, hopf)?;
+    let p_h = hopf.point.param_value;
+    let Some(c) = cycles
+        .points
+        .iter()
+        .find(|c| (c.param_value - p_h).abs() >= 0.005 * settings.span())
+    else {
+        return Err(ContinuationError::Param(format!(
+            "the cycles born at the Hopf point at {p_h} {} reach no cycle 0.5 % of the range from it ({})",
+            axis.name, cycles.end
+        )));
+    };
+    let from_there = ContinuationSettings {
+        from: c.param_value,
+        ..settings.clone()
+    };
+    tori_from_cycle(
+        base,
+        axis,
+        &from_there,
+        [c.state[0], c.state[1], c.state[2]],
+        c.period_s,
+    )
+}
+
 /// Most pieces of a torus branch along its axis ([`tori_from_cycle`]).
 pub const MAX_TORUS_PIECES: usize = 8;

@@ -35,6 +35,6 @@ pub use self::branch::{
 };
 pub use self::families::{
     continue_families, cycle_from_run, cycle_from_state, cycles_from_hopf, steady_rotation,
-    steady_rotation_at, tori_from_cycle,
+    steady_rotation_at, tori_from_cycle, tori_from_hopf,
 };
 pub use self::problems::ParamAxis;

@@ -51,8 +51,9 @@ pub(crate) struct ContinueArgs {
     well: Option<PathBuf>,
     /// The family to start from: `steady-rotation` (and the cycle family
     /// from each Hopf point), `cycle` (the attractor a run from rest
-    /// settles on at --from, `s0 = 0`) or `torus` (the lobed model's
-    /// stick-slip, `s0 > 0`).
+    /// settles on at --from, `s0 = 0`), `torus` (the lobed model's
+    /// stick-slip, `s0 > 0`) or `torus-from-ns` (the torus born at the
+    /// Neimark-Sacker point of steady rotation in the range, `s0 > 0`).
     #[arg(long, value_enum, default_value_t = StartFamily::SteadyRotation)]
     start: StartFamily,
     /// Most points per branch.

@@ -20,7 +20,7 @@ use std::time::Instant;
 use anyhow::{Result, bail};
 use drillsweep_model::bifurcation::{
     Branch, ContinuationSettings, ParamAxis, continue_families, cycle_from_run, steady_rotation,
-    tori_from_cycle,
+    tori_from_cycle, tori_from_hopf,
 };
 use drillsweep_model::{Case, InitialState, Params, simulate};
 use polars::prelude::DataFrame;
@@ -130,6 +130,11 @@ fn slice_branches(
                 c.period_s,
             )
             .map_err(|e| e.to_string())?;
+            let rot = steady_rotation(params, &axis, settings).map_err(|e| e.to_string())?;
+            Ok(std::iter::once(rot).chain(tori).collect())
+        }
+        StartFamily::TorusFromNs => {
+            let tori = tori_from_hopf(params, &axis, settings).map_err(|e| e.to_string())?;
             let rot = steady_rotation(params, &axis, settings).map_err(|e| e.to_string())?;
             Ok(std::iter::once(rot).chain(tori).collect())
         }

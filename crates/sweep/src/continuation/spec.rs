@@ -50,6 +50,12 @@ pub enum StartFamily {
     /// then towards `to` (past resonances, in pieces); steady rotation
     /// beside it.
     Torus,
+    /// The lobed model's torus born at the Neimark-Sacker point of steady
+    /// rotation (`s0 > 0`): the cycles born at the flat model's Hopf point
+    /// in the range, the first 0.5 % of the range from it continued in
+    /// `s0`, then towards `to` (an unstable torus that meets the stable one
+    /// at their fold); steady rotation beside it.
+    TorusFromNs,
 }
 
 /// A continuation spec file.
@@ -218,9 +224,17 @@ impl ContinueSpec {
                 "continue.start = \"cycle\" needs formation.s0_m = 0 (with the lobed surface stick-slip is a torus, not a cycle: start = \"torus\")"
             );
         }
-        if self.cont.start == StartFamily::Torus && params.formation.s0_m <= 0.0 {
+        if matches!(
+            self.cont.start,
+            StartFamily::Torus | StartFamily::TorusFromNs
+        ) && params.formation.s0_m <= 0.0
+        {
             bail!(
-                "continue.start = \"torus\" needs formation.s0_m > 0 (with a flat surface stick-slip is a cycle: start = \"cycle\")"
+                "continue.start = \"{}\" needs formation.s0_m > 0 (with a flat surface stick-slip is a cycle: start = \"cycle\")",
+                serde_json::to_value(self.cont.start)
+                    .ok()
+                    .and_then(|v| v.as_str().map(str::to_owned))
+                    .unwrap_or_default()
             );
         }
         Ok(Job {
