@@ -190,6 +190,29 @@ fn envelope(py: Python<'_>, args: Vec<String>) -> PyResult<Output> {
     Ok(Output { inner })
 }
 
+/// `merge DIRS --out OUT`: the shard folders merged, and the merged
+/// folder's tables.
+#[pyfunction]
+fn merge(
+    py: Python<'_>,
+    dirs: Vec<std::path::PathBuf>,
+    out: std::path::PathBuf,
+    partial: bool,
+    force: bool,
+) -> PyResult<Output> {
+    let inner = py
+        .detach(|| embed::merge(&dirs, &out, partial, force))
+        .map_err(py_err)?;
+    Ok(Output { inner })
+}
+
+/// A result folder's tables and documents.
+#[pyfunction]
+fn load(py: Python<'_>, dir: std::path::PathBuf) -> PyResult<Output> {
+    let inner = py.detach(|| embed::load(&dir)).map_err(py_err)?;
+    Ok(Output { inner })
+}
+
 /// The native module.
 #[pymodule]
 fn _drillsweep(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -199,6 +222,8 @@ fn _drillsweep(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(continuation, m)?)?;
     m.add_function(wrap_pyfunction!(envelope, m)?)?;
+    m.add_function(wrap_pyfunction!(merge, m)?)?;
+    m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_class::<Output>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -354,3 +354,46 @@ def test_progress_callback_counts_every_case():
     drillsweep._drillsweep.grid(["--rpm", "60,120", "--wob-klbf", "4,8,12", "--threads", "2"],
                                 lambda d, n, f: seen.append((d, n, f)))
     assert seen[-1] == (6, 6, True)
+
+
+def test_shards_written_and_merged_equal_one_run(tmp_path):
+    kw = dict(rpm=(60, 140, 5), wob_klbf=[6, 10], depth_m=1800, kc_n_per_m=1.09e7, window="fixed",
+              duration_s=20, transient_s=10, progress=False, name="sharded")
+    whole = drillsweep.grid(**kw)
+    folders = []
+    for k in range(3):
+        r = drillsweep.grid(shard=(k, 3), **kw)
+        assert r.manifest["shard"] == {"index": k, "count": 3}
+        assert r.manifest["cases"]["total_in_sweep"] == 10
+        folders.append(tmp_path / f"shard-{k}-of-3")
+        r.write(folders[-1])
+    assert sum(drillsweep.load(f).cases.height for f in folders) == 10
+    # Not all shards: refused unless partial.
+    with pytest.raises(ValueError, match="missing"):
+        drillsweep.merge(folders[:2], out=tmp_path / "part")
+    m = drillsweep.merge(folders, out=tmp_path / "merged")
+    assert m.manifest["status"] == "complete"
+    for t in ("cases", "maxima"):
+        assert_frame_equal(getattr(m, t).drop("wall_ms", strict=False),
+                           getattr(whole, t).drop("wall_ms", strict=False))
+    # The merged folder is the command line's: a CLI shard merges with them.
+    p = cli("merge", *map(str, folders), "--out", str(tmp_path / "cli"), "--no-plot")
+    assert p.returncode == 0, p.stderr
+    assert_frame_equal(pl.read_parquet(tmp_path / "cli" / "cases.parquet").drop("wall_ms"),
+                       whole.cases.drop("wall_ms"))
+    for bad in [(3, 3), (-1, 2), (0.5, 2), (1,), "0/2"]:
+        with pytest.raises(ValueError, match="shard"):
+            drillsweep.grid(shard=bad, **kw)
+
+
+def test_envelope_shards_merged_equal_one_run(tmp_path):
+    kw = dict(depth_m=1800, wob_klbf=[6, 10, 14], kc_n_per_m=1.09e7, rpm=(20, 200), check_starts=0)
+    whole = drillsweep.envelope(**kw)
+    folders = [tmp_path / f"e-{k}" for k in range(2)]
+    for k, f in enumerate(folders):
+        r = drillsweep.envelope(shard=(k, 2), out=f, **kw)
+        assert r.manifest["shard"] == {"index": k, "count": 2}
+    m = drillsweep.merge(folders, out=tmp_path / "merged")
+    assert_frame_equal(m.envelope, whole.envelope)
+    with pytest.raises(ValueError, match="out="):
+        drillsweep.envelope(shard=(0, 2), **kw)

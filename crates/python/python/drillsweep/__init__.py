@@ -29,7 +29,8 @@ from . import _drillsweep
 
 __version__ = _drillsweep.__version__
 
-__all__ = ["simulate", "trajectory", "grid", "run", "continuation", "envelope", "Result", "__version__"]
+__all__ = ["simulate", "trajectory", "grid", "run", "continuation", "envelope", "merge", "load", "Result",
+           "__version__"]
 
 Number = Union[int, float]
 #: An axis: one value, a list of values, or ``(start, stop, count)``.
@@ -86,6 +87,18 @@ def _set_value(v: Any) -> str:
     if isinstance(v, float):
         return repr(v)
     return str(v)
+
+
+def _shard(shard: Optional[Tuple[int, int]]) -> List[str]:
+    """``--shard K/N`` of ``shard=(k, n)``."""
+    if shard is None:
+        return []
+    ok = (isinstance(shard, (tuple, list)) and len(shard) == 2
+          and all(isinstance(x, int) and not isinstance(x, bool) for x in shard)
+          and 0 <= shard[0] < shard[1])
+    if not ok:
+        raise ValueError(f"shard={shard!r}: expected (k, n), whole numbers with 0 <= k < n")
+    return ["--shard", f"{shard[0]}/{shard[1]}"]
 
 
 def _args(
@@ -300,6 +313,7 @@ def grid(
     method: Optional[str] = None,
     rtol: Optional[float] = None,
     threads: Optional[int] = None,
+    shard: Optional[Tuple[int, int]] = None,
     progress: bool = True,
 ) -> Result:
     """A grid of cases, as ``drillsweep grid``: every combination of the
@@ -308,13 +322,15 @@ def grid(
     parameter, ``{"bit_rock.mu_e": (0.4, 0.9, 6)}``. ``refine``: split every
     cell of the first two axes whose corners disagree, that many times
     (rows of level L have ``refine_level == L``). ``threads``: workers
-    (None or 0: all cores). ``progress``: a progress bar (tqdm if installed).
-    The other arguments are those of :func:`simulate`."""
+    (None or 0: all cores). ``shard=(k, n)``: only shard k of n (0-based),
+    the cases ``grid --shard k/n`` runs; write each with :meth:`Result.write`
+    and join them with :func:`merge`. ``progress``: a progress bar (tqdm if
+    installed). The other arguments are those of :func:`simulate`."""
     kw = dict(locals())
     args = _args(
         scalars=dict(name=name, max_cases=max_cases, refine=refine, threads=threads),
         axes={k: kw[k] for k in _CASE_KEYS},
-    ) + _sim_flags(kw)
+    ) + _sim_flags(kw) + _shard(shard)
     for k, v in (axes or {}).items():
         args += ["--axis", f"{k}={_axis(k, v)}"]
     return Result(_drillsweep.grid(args, _progress_bar(progress)))
@@ -329,16 +345,18 @@ def run(
     step_m: Optional[float] = None,
     census: Optional[int] = None,
     threads: Optional[int] = None,
+    shard: Optional[Tuple[int, int]] = None,
     progress: bool = True,
 ) -> Result:
     """Runs a sweep spec (TOML), as ``drillsweep run SPEC``: its cases and,
     for a depth sweep with an ``[envelope]``, its envelope. ``from_m``,
     ``to_m``, ``step_m`` change a depth sweep's range; ``census`` its
-    census (0: none)."""
+    census (0: none); ``shard=(k, n)`` as in :func:`grid` (a shard takes no
+    ``[envelope]``)."""
     args = [os.fspath(spec)] + _args(
         scalars=dict(from_m=from_m, to_m=to_m, step_m=step_m, census=census, threads=threads),
         sets=set,
-    )
+    ) + _shard(shard)
     return Result(_drillsweep.run(args, _progress_bar(progress)))
 
 
@@ -411,6 +429,9 @@ def envelope(
     stick_slip_edge: Optional[str] = None,
     name: str = "envelope",
     threads: Optional[int] = None,
+    shard: Optional[Tuple[int, int]] = None,
+    out: Optional[Union[str, os.PathLike]] = None,
+    resume: bool = False,
 ) -> Result:
     """The safe operating envelope, as ``drillsweep envelope``: at each depth
     and WOB (``depth_m``, ``wob_klbf``: numbers, lists or ``(start, stop,
@@ -426,7 +447,10 @@ def envelope(
     computed in full as well). ``stick_slip_edge="torus"`` takes the
     stick-slip edge from the lobed model's tori (``bound_to`` then says
     ``fold_of_tori``) instead of the flat cycles (``"flat_cycles"``, the
-    default; not with a tracked envelope). Returns a :class:`Result` with ``envelope``
+    default; not with a tracked envelope). ``shard=(k, n)`` computes shard
+    k of n as ``envelope --shard k/n`` and writes it to the folder ``out``
+    (``resume=True`` continues a killed one there); :func:`merge` joins
+    them. Returns a :class:`Result` with ``envelope``
     (``operating`` along a well, ``verify`` with ``verify_samples``),
     docs/envelope.md."""
     if rpm is not None and not (isinstance(rpm, (tuple, list)) and len(rpm) == 2):
@@ -448,4 +472,34 @@ def envelope(
         args += ["--rpm", f"{_number('rpm', rpm[0])}:{_number('rpm', rpm[1])}"]
     if stick_slip_edge is not None:
         args += ["--stick-slip-edge", stick_slip_edge.replace("_", "-")]
-    return Result(_drillsweep.envelope(args))
+    if shard is not None and out is None:
+        raise ValueError("shard: an envelope's shard is written to its folder; give out=")
+    if out is not None:
+        args += ["--out", os.fspath(out)]
+    if resume:
+        args.append("--resume")
+    return Result(_drillsweep.envelope(args + _shard(shard)))
+
+
+def merge(
+    folders: Sequence[Union[str, os.PathLike]],
+    *,
+    out: Union[str, os.PathLike],
+    partial: bool = False,
+    force: bool = False,
+) -> Result:
+    """Merges shard folders (each a :meth:`Result.write` of a
+    ``shard=(k, n)`` run, or of ``drillsweep grid --shard``) into ``out``, as
+    ``drillsweep merge``: the same checks (one spec, no case twice, every
+    shard there unless ``partial``, ``out`` free unless ``force``), and the
+    merged folder's tables back."""
+    if isinstance(folders, (str, os.PathLike)):
+        raise ValueError("folders: expected a list of shard folders, not one path")
+    return Result(_drillsweep.merge([os.fspath(f) for f in folders], os.fspath(out), bool(partial),
+                                    bool(force)))
+
+
+def load(folder: Union[str, os.PathLike]) -> Result:
+    """The tables and documents of a result folder (a run's, a shard's, a
+    merge's)."""
+    return Result(_drillsweep.load(os.fspath(folder)))

@@ -23,8 +23,10 @@ use crate::output::manifest::{fresh_folder, iso_time, version_info, write_json};
 use crate::output::plot::{self, Units};
 use crate::output::table::write_parquet;
 pub use crate::run::exec::Progress;
+use crate::run::exec::batch_cases;
 use crate::run::memory::run_tables;
 pub use crate::run::memory::{Interrupted, Tables};
+use crate::run::shard::Shard;
 
 /// What went wrong, for the embedding's exception classes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -105,12 +107,30 @@ pub struct Output {
     pub documents: Vec<(&'static str, Value)>,
 }
 
-/// `grid`: the flags of the command line's `grid` (no folder is written).
+/// The shard `--shard K/N` asks for (the whole sweep without it: unlike
+/// the command line, a library call does not read a job array's
+/// environment, which a cluster's workers may carry for other work).
+fn shard_flag(flag: &Option<String>) -> Result<Shard> {
+    flag.as_deref()
+        .map(Shard::parse)
+        .transpose()
+        .map(|s| s.unwrap_or(Shard::ALL))
+}
+
+/// `grid`: the flags of the command line's `grid` (no folder is written;
+/// with `--shard K/N` the shard's cases, as `grid --shard K/N` writes them).
 pub fn grid(args: &[String], progress: &Progress) -> Result<Output> {
     let Command::Grid(a) = parse("grid", args)? else {
         unreachable!("parsed as grid")
     };
-    sweep(&grid_spec(&a)?, &a.sim.sets, a.exec.threads, progress)
+    let shard = shard_flag(&a.exec.shard)?;
+    sweep(
+        &grid_spec(&a)?,
+        &a.sim.sets,
+        a.exec.threads,
+        shard,
+        progress,
+    )
 }
 
 /// `run SPEC`: a sweep spec, or a continuation spec (`[continue]`).
@@ -121,6 +141,12 @@ pub fn run(args: &[String], progress: &Progress) -> Result<Output> {
     let text = std::fs::read_to_string(&a.spec)
         .with_context(|| format!("cannot read sweep spec {}", a.spec.display()))?;
     if ContinueSpec::is_continuation(&text) {
+        if a.exec.shard.is_some() {
+            bail!(
+                "{}: a continuation runs in one piece (seconds to minutes): no shard",
+                a.spec.display()
+            );
+        }
         if a.census.is_some() || a.from_m.is_some() || a.to_m.is_some() || a.step_m.is_some() {
             bail!(
                 "{}: a continuation spec takes no census, from_m, to_m or step_m",
@@ -131,23 +157,44 @@ pub fn run(args: &[String], progress: &Progress) -> Result<Output> {
         return continuation_output(&job, a.exec.threads, &resolved);
     }
     let spec = overridden(SweepSpec::load(&a.spec)?, &a)?;
-    sweep(&spec, &a.sets, a.exec.threads, progress)
+    let shard = shard_flag(&a.exec.shard)?;
+    sweep(&spec, &a.sets, a.exec.threads, shard, progress)
 }
 
 fn sweep(
     spec: &SweepSpec,
     sets: &[String],
     threads: Option<usize>,
+    shard: Shard,
     progress: &Progress,
 ) -> Result<Output> {
     let Prepared {
         params,
-        plan,
+        mut plan,
         resolved,
     } = prepare(spec, sets)?;
+    let total = plan.total_cases;
+    if shard.count > 1 {
+        if plan.refine.is_some() {
+            bail!(
+                "grid.refine: a refined grid runs in one piece (its levels need every case of the grid); run it without shard"
+            );
+        }
+        // The batches `grid --shard K/N` runs (`run::exec::run`).
+        let all = std::mem::take(&mut plan.batches);
+        plan.batches = all
+            .into_iter()
+            .enumerate()
+            .filter(|(i, _)| i % shard.count == shard.index)
+            .map(|(_, b)| b)
+            .collect();
+        plan.total_cases = plan.batches.iter().map(batch_cases).sum();
+    }
     let started = SystemTime::now();
     let tables = run_tables(&plan, threads, progress)?;
     let envelope = match &spec.envelope {
+        // As on the command line, a shard takes no [envelope].
+        Some(_) if shard.count > 1 => None,
         Some(e) => {
             let job = crate::envelope::job_beside(spec, e, &params)?;
             Some(crate::envelope::compute_all(
@@ -163,12 +210,12 @@ fn sweep(
         "status": "complete",
         "version": version_info(),
         "spec": resolved,
-        "shard": { "index": 0, "count": 1 },
+        "shard": { "index": shard.index, "count": shard.count },
         "started_at": iso_time(started),
         "finished_at": iso_time(SystemTime::now()),
         "wall_s": started.elapsed().map_or(0.0, |d| d.as_secs_f64()),
         "threads": tables.threads,
-        "cases": { "planned": done, "done": done, "failed": tables.failed, "total_in_sweep": done },
+        "cases": { "planned": plan.total_cases, "done": done, "failed": tables.failed, "total_in_sweep": total },
         "via": "python",
     });
     if let Some(log) = plan.well.as_ref().and_then(|w| w.log()) {
@@ -227,6 +274,24 @@ pub fn envelope(args: &[String]) -> Result<Output> {
         unreachable!("parsed as envelope")
     };
     let (job, resolved) = super::envelope::job_of(&a)?;
+    let shard = shard_flag(&a.shard)?;
+    if shard.count > 1 {
+        // A shard of an envelope is the command line's: written to its
+        // folder (resumable, for a retried task), then read back.
+        let Some(out) = &a.folder.out else {
+            bail!("--shard: an envelope's shard is written to its folder; give --out (out=)");
+        };
+        crate::envelope::run(
+            &job,
+            out,
+            a.folder.threads,
+            a.folder.force,
+            a.resume,
+            shard,
+            &resolved,
+        )?;
+        return load(out);
+    }
     let e = crate::envelope::compute_all(&job, a.folder.threads, &resolved)?;
     let mut out = Output {
         name: job.name.clone(),
@@ -241,6 +306,63 @@ pub fn envelope(args: &[String]) -> Result<Output> {
     }
     Ok(out)
 }
+
+/// `merge DIRS --out OUT` (`--partial`, `--force`): the shard folders
+/// merged into `out`, and what it then holds.
+pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool, force: bool) -> Result<Output> {
+    if dirs.is_empty() {
+        bail!("merge: no shard folders given");
+    }
+    crate::run::merge::merge(dirs, out, partial, force)?;
+    load(out)
+}
+
+/// The tables and documents a result folder holds (its name from the
+/// folder's).
+pub fn load(dir: &Path) -> Result<Output> {
+    let manifest = dir.join("manifest.json");
+    let text = std::fs::read_to_string(&manifest)
+        .with_context(|| format!("cannot read {}", manifest.display()))?;
+    let m: Value = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a manifest", manifest.display()))?;
+    let mut out = Output {
+        name: dir
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+        tables: vec![],
+        documents: vec![("manifest.json", m)],
+    };
+    for name in TABLES {
+        let f = dir.join(format!("{name}.parquet"));
+        if f.exists() {
+            out.tables
+                .push((name, crate::output::table::read_parquet(&f)?));
+        }
+    }
+    let e = dir.join("envelope.json");
+    if e.exists() {
+        let text =
+            std::fs::read_to_string(&e).with_context(|| format!("cannot read {}", e.display()))?;
+        out.documents.push((
+            "envelope.json",
+            serde_json::from_str(&text).with_context(|| format!("{}: not JSON", e.display()))?,
+        ));
+    }
+    Ok(out)
+}
+
+/// The tables a result folder can hold, by file stem.
+const TABLES: [&str; 9] = [
+    "cases",
+    "maxima",
+    "attractors",
+    "envelope",
+    "operating",
+    "verify",
+    "branches",
+    "points",
+    "curves",
+];
 
 impl Output {
     /// The table `name`, if the run has it.

@@ -124,12 +124,12 @@ pub(crate) struct EnvelopeArgs {
     /// Continue an interrupted run in the output folder (its finished
     /// batches of pairs are kept).
     #[arg(long)]
-    resume: bool,
+    pub(crate) resume: bool,
     /// Run shard K of N (0-based), for example `--shard 0/4`; `drillsweep
     /// merge` joins the shards' folders. Also read from SLURM_ARRAY_TASK_ID
     /// or JOB_COMPLETION_INDEX (K) with DRILLSWEEP_SHARD_COUNT (N).
     #[arg(long, value_name = "K/N")]
-    shard: Option<String>,
+    pub(crate) shard: Option<String>,
     /// With --well: follow the well's CSV log as it is written, one JSON
     /// line on stdout for each new sample (its class at the rig's speed,
     /// safe windows, margin and advice), until Ctrl-C, which writes the
