@@ -3,7 +3,8 @@
 #   scripts/.venv with polars, pyarrow-free reading, matplotlib, jupyter,
 #   nbconvert, numpy and scipy, pinned in scripts/requirements.txt.
 #   With --package, also builds and installs the Python package `drillsweep`
-#   (crates/python, by maturin; fast once its Rust build is warm) and pytest.
+#   (crates/python, by maturin; fast once its Rust build is warm), pytest and
+#   Dask's distributed (the package's optional `dask` extra, for its tests).
 # Usage: scripts/setup-python.sh [--package]   (prints the venv's python path)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -19,7 +20,7 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   echo "$want" > "$stamp"
 fi
 if [ "${1:-}" = "--package" ]; then
-  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check "pytest==9.2.0" >&2
+  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check "pytest==9.2.0" "distributed==2026.11.0" >&2
   "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps "$here/../crates/python" >&2
 fi
 echo "$venv/bin/python"
