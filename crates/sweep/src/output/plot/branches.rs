@@ -451,7 +451,7 @@ where
         ("steady_rotation", "steady rotation"),
         ("cycle", "cycle"),
         ("period_2", "period-2 orbit"),
-        ("torus", "torus (lobed stick-slip)"),
+        ("torus", "lobed torus"),
     ] {
         if d.points.iter().any(|p| p.family == fam) {
             line(
