@@ -323,6 +323,9 @@ def test_ctrl_c_interrupts_a_grid_and_leaves_no_thread(python_handles_sigint):
     # cells); SIGINT is sent once the first case is done, a point the run
     # creates (its progress report), not a guessed time.
     sent = []
+    # Threads other tests left (Dask's client keeps one): the call must add
+    # none.
+    before = threading.active_count()
 
     def progress(done, planned, finished):
         seen.extend(engine_threads())
@@ -346,7 +349,7 @@ def test_ctrl_c_interrupts_a_grid_and_leaves_no_thread(python_handles_sigint):
     while engine_threads() and time.monotonic() < deadline:
         time.sleep(0.01)
     assert engine_threads() == []
-    assert threading.active_count() == 1
+    assert threading.active_count() <= before
 
 
 def test_progress_callback_counts_every_case():
