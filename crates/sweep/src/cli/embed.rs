@@ -281,15 +281,7 @@ pub fn envelope(args: &[String]) -> Result<Output> {
         let Some(out) = &a.folder.out else {
             bail!("--shard: an envelope's shard is written to its folder; give --out (out=)");
         };
-        crate::envelope::run(
-            &job,
-            out,
-            a.folder.threads,
-            a.folder.force,
-            a.resume,
-            shard,
-            &resolved,
-        )?;
+        super::envelope::run_into(&a, &job, out, shard, &resolved)?;
         return load(out);
     }
     let e = crate::envelope::compute_all(&job, a.folder.threads, &resolved)?;

@@ -311,6 +311,26 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
     Ok((job, resolved))
 }
 
+/// The envelope of `job` (or its `shard`) written into `out` with the
+/// flags' threads, `--force` and `--resume`.
+pub(crate) fn run_into(
+    a: &EnvelopeArgs,
+    job: &Job,
+    out: &std::path::Path,
+    shard: crate::run::shard::Shard,
+    resolved: &serde_json::Value,
+) -> Result<crate::envelope::Outcome> {
+    crate::envelope::run(
+        job,
+        out,
+        a.folder.threads,
+        a.folder.force,
+        a.resume,
+        shard,
+        resolved,
+    )
+}
+
 /// Runs `envelope`.
 pub(crate) fn envelope_cmd(a: EnvelopeArgs) -> Result<ExitCode> {
     let (job, resolved) = job_of(&a)?;
@@ -332,15 +352,7 @@ pub(crate) fn envelope_cmd(a: EnvelopeArgs) -> Result<ExitCode> {
     if a.follow {
         return follow_cmd(&a, &job, &out, &resolved);
     }
-    let o = crate::envelope::run(
-        &job,
-        &out,
-        a.folder.threads,
-        a.folder.force,
-        a.resume,
-        shard,
-        &resolved,
-    )?;
+    let o = run_into(&a, &job, &out, shard, &resolved)?;
     let checked = o.rows.iter().filter(|r| r.check_agrees.is_some()).count();
     eprintln!(
         "{}: {} intervals over {} (depth, WOB) pairs ({} failed); {} check points, {} disagree; in {}",
