@@ -357,14 +357,11 @@ pub fn tori_from_cycle(
     period_s: f64,
 ) -> Result<Vec<Branch>, ContinuationError> {
     settings.check().map_err(ContinuationError::Settings)?;
-    let target = base.formation.s0_m;
-    if target.is_nan() || target <= 0.0 {
-        return Err(ContinuationError::NotLobed);
-    }
+    let target = lobes_m(base)?;
     let at = axis
         .params_at(base, settings.from)
         .map_err(ContinuationError::Param)?;
-    let s0_axis = ParamAxis::field("s0_m", |p, v| p.formation.s0_m = v);
+    let s0_axis = ParamAxis::s0_m();
     let flat = s0_axis
         .params_at(&at, 0.0)
         .map_err(ContinuationError::Param)?;
@@ -460,10 +457,8 @@ pub fn tori_from_hopf(
     settings: &ContinuationSettings,
 ) -> Result<Vec<Branch>, ContinuationError> {
     settings.check().map_err(ContinuationError::Settings)?;
-    if base.formation.s0_m.is_nan() || base.formation.s0_m <= 0.0 {
-        return Err(ContinuationError::NotLobed);
-    }
-    let flat = ParamAxis::field("s0_m", |p, v| p.formation.s0_m = v)
+    lobes_m(base)?;
+    let flat = ParamAxis::s0_m()
         .params_at(base, 0.0)
         .map_err(ContinuationError::Param)?;
     let rot = steady_rotation(&flat, axis, settings)?;
@@ -496,6 +491,16 @@ pub fn tori_from_hopf(
         [c.state[0], c.state[1], c.state[2]],
         c.period_s,
     )
+}
+
+/// The lobes' amplitude `s0_m` of `base`, m, which a torus needs above 0.
+fn lobes_m(base: &Params) -> Result<f64, ContinuationError> {
+    let s0 = base.formation.s0_m;
+    if s0 > 0.0 {
+        Ok(s0)
+    } else {
+        Err(ContinuationError::NotLobed)
+    }
 }
 
 /// Most pieces of a torus branch along its axis ([`tori_from_cycle`]).

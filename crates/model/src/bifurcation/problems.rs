@@ -96,6 +96,12 @@ impl ParamAxis {
         Self::field("k_c_n_per_m", |p, v| p.formation.k_c_n_per_m = v)
     }
 
+    /// Amplitude of the rock surface's lobes, m (`s0_m`; the first branch
+    /// of a torus, from the flat model's cycle at 0).
+    pub fn s0_m() -> Self {
+        Self::field("s0_m", |p, v| p.formation.s0_m = v)
+    }
+
     /// The base parameters with this one set to `v`, validated.
     pub fn params_at(&self, base: &Params, v: f64) -> Result<Params, String> {
         let mut p = base.clone();

@@ -246,8 +246,8 @@ pub fn cycle_edges(cycles: Option<&Branch>, lo: f64, hi: f64) -> Edges<bool> {
 /// the tori show no fold, or the flat cycles none to move, `flat` as it
 /// is.
 pub fn torus_edges(flat: Edges<bool>, tori: &[Branch]) -> Edges<bool> {
-    let along: Vec<&Branch> = tori.iter().filter(|b| b.param != "s0_m").collect();
-    let fold = along.last().and_then(|b| {
+    let last_piece = tori.iter().rev().find(|b| b.param != "s0_m");
+    let fold = last_piece.and_then(|b| {
         b.specials
             .iter()
             .find(|s| s.kind == SpecialKind::Fold)

@@ -23,7 +23,7 @@ use crate::output::manifest::{fresh_folder, iso_time, version_info, write_json};
 use crate::output::plot::{self, Units};
 use crate::output::table::write_parquet;
 pub use crate::run::exec::Progress;
-use crate::run::exec::batch_cases;
+use crate::run::exec::{batch_cases, check_shardable};
 use crate::run::memory::run_tables;
 pub use crate::run::memory::{Interrupted, Tables};
 use crate::run::shard::Shard;
@@ -174,18 +174,14 @@ fn sweep(
         resolved,
     } = prepare(spec, sets)?;
     let total = plan.total_cases;
+    check_shardable(&plan, shard)?;
     if shard.count > 1 {
-        if plan.refine.is_some() {
-            bail!(
-                "grid.refine: a refined grid runs in one piece (its levels need every case of the grid); run it without shard"
-            );
-        }
         // The batches `grid --shard K/N` runs (`run::exec::run`).
         let all = std::mem::take(&mut plan.batches);
         plan.batches = all
             .into_iter()
             .enumerate()
-            .filter(|(i, _)| i % shard.count == shard.index)
+            .filter(|&(i, _)| shard.holds(i))
             .map(|(_, b)| b)
             .collect();
         plan.total_cases = plan.batches.iter().map(batch_cases).sum();

@@ -94,51 +94,53 @@ fn slice_branches(
         Some(w) => w.axis_within(settings.from, settings.to),
         None => job.axis.param_axis(),
     };
-    match job.start {
+    let err = |e: drillsweep_model::bifurcation::ContinuationError| e.to_string();
+    // Every start but steady rotation's own has steady rotation beside it.
+    let started = match job.start {
         StartFamily::SteadyRotation => {
-            continue_families(params, &axis, settings).map_err(|e| e.to_string())
+            return continue_families(params, &axis, settings).map_err(err);
         }
         StartFamily::Cycle => {
             let (y, period) = settled_cycle(params, &axis, settings)?;
-            let cycle =
-                cycle_from_run(params, &axis, settings, y, period).map_err(|e| e.to_string())?;
-            let rot = steady_rotation(params, &axis, settings).map_err(|e| e.to_string())?;
-            Ok(vec![rot, cycle])
+            vec![cycle_from_run(params, &axis, settings, y, period).map_err(err)?]
         }
-        StartFamily::Torus => {
-            // The flat model's cycle, converged on its section, then its
-            // circle on the lobed surface.
-            let mut flat = params.clone();
-            flat.formation.s0_m = 0.0;
-            let (y, period) = settled_cycle(&flat, &axis, settings)?;
-            let one = ContinuationSettings {
-                max_points: 2,
-                ..settings.clone()
-            };
-            let cycle = cycle_from_run(&flat, &axis, &one, y, period).map_err(|e| e.to_string())?;
-            let Some(c) = cycle.points.first() else {
-                return Err(format!(
-                    "the flat model's cycle at the start: {}",
-                    cycle.end
-                ));
-            };
-            let tori = tori_from_cycle(
-                params,
-                &axis,
-                settings,
-                [c.state[0], c.state[1], c.state[2]],
-                c.period_s,
-            )
-            .map_err(|e| e.to_string())?;
-            let rot = steady_rotation(params, &axis, settings).map_err(|e| e.to_string())?;
-            Ok(std::iter::once(rot).chain(tori).collect())
-        }
-        StartFamily::TorusFromNs => {
-            let tori = tori_from_hopf(params, &axis, settings).map_err(|e| e.to_string())?;
-            let rot = steady_rotation(params, &axis, settings).map_err(|e| e.to_string())?;
-            Ok(std::iter::once(rot).chain(tori).collect())
-        }
-    }
+        StartFamily::Torus => tori_from_rest(params, &axis, settings)?,
+        StartFamily::TorusFromNs => tori_from_hopf(params, &axis, settings).map_err(err)?,
+    };
+    let rot = steady_rotation(params, &axis, settings).map_err(err)?;
+    Ok(std::iter::once(rot).chain(started).collect())
+}
+
+/// The lobed model's stick-slip tori from the cycle a run from rest with
+/// the surface flat settles on at `settings.from`, converged on its
+/// section.
+fn tori_from_rest(
+    params: &Params,
+    axis: &ParamAxis,
+    settings: &ContinuationSettings,
+) -> Result<Vec<Branch>, String> {
+    let mut flat = params.clone();
+    flat.formation.s0_m = 0.0;
+    let (y, period) = settled_cycle(&flat, axis, settings)?;
+    let one = ContinuationSettings {
+        max_points: 2,
+        ..settings.clone()
+    };
+    let cycle = cycle_from_run(&flat, axis, &one, y, period).map_err(|e| e.to_string())?;
+    let Some(c) = cycle.points.first() else {
+        return Err(format!(
+            "the flat model's cycle at the start: {}",
+            cycle.end
+        ));
+    };
+    tori_from_cycle(
+        params,
+        axis,
+        settings,
+        [c.state[0], c.state[1], c.state[2]],
+        c.period_s,
+    )
+    .map_err(|e| e.to_string())
 }
 
 /// The periodic attractor a run from rest settles on at `settings.from`

@@ -58,6 +58,18 @@ pub enum StartFamily {
     TorusFromNs,
 }
 
+impl StartFamily {
+    /// The name in a spec (`continue.start`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::SteadyRotation => "steady_rotation",
+            Self::Cycle => "cycle",
+            Self::Torus => "torus",
+            Self::TorusFromNs => "torus_from_ns",
+        }
+    }
+}
+
 /// A continuation spec file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -231,10 +243,7 @@ impl ContinueSpec {
         {
             bail!(
                 "continue.start = \"{}\" needs formation.s0_m > 0 (with a flat surface stick-slip is a cycle: start = \"cycle\")",
-                serde_json::to_value(self.cont.start)
-                    .ok()
-                    .and_then(|v| v.as_str().map(str::to_owned))
-                    .unwrap_or_default()
+                self.cont.start.as_str()
             );
         }
         Ok(Job {
@@ -246,5 +255,22 @@ impl ContinueSpec {
             start: self.cont.start,
             well,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::StartFamily;
+
+    #[test]
+    fn a_starts_name_is_the_one_a_spec_reads() {
+        for s in [
+            StartFamily::SteadyRotation,
+            StartFamily::Cycle,
+            StartFamily::Torus,
+            StartFamily::TorusFromNs,
+        ] {
+            assert_eq!(serde_json::to_value(s).unwrap(), s.as_str());
+        }
     }
 }

@@ -45,8 +45,7 @@ impl<'a> Tables<'a> {
                     // A torus's first branch runs in s0 at the slice's
                     // first value of the continued parameter.
                     let (axis, base) = if b.param == "s0_m" && b.param != axis.name {
-                        let s0 = ParamAxis::field("s0_m", |p, v| p.formation.s0_m = v);
-                        (s0, at(&axis, &s.params, s.from))
+                        (ParamAxis::s0_m(), at(&axis, &s.params, s.from))
                     } else {
                         (axis.clone(), s.params.clone())
                     };

@@ -23,7 +23,7 @@ pub type Indexed = (u32, Row);
 
 /// Whether pair `i` belongs to `shard` (whole batches are dealt round-robin).
 pub fn in_shard(i: usize, shard: Shard) -> bool {
-    (i / PAIRS_PER_BATCH) % shard.count == shard.index
+    shard.holds(i / PAIRS_PER_BATCH)
 }
 
 /// Pairs per batch (the grain of resume; a pair takes seconds).
@@ -110,9 +110,7 @@ pub fn rows(
     write_json(&dir.join("plan.json"), &fingerprint)?;
     let all = pairs(job);
     let batches: Vec<_> = all.chunks(PAIRS_PER_BATCH).collect();
-    let mine: Vec<usize> = (0..batches.len())
-        .filter(|&b| b % shard.count == shard.index)
-        .collect();
+    let mine: Vec<usize> = (0..batches.len()).filter(|&b| shard.holds(b)).collect();
     let pending: Vec<usize> = mine
         .iter()
         .copied()

@@ -523,13 +523,19 @@ fn concat_chunks(
     Ok((done, failed))
 }
 
-/// Runs the plan into `opts.out`.
-pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outcome> {
-    if plan.refine.is_some() && opts.shard.count > 1 {
+/// Refuses to shard a plan that runs in one piece (a refined grid).
+pub fn check_shardable(plan: &Plan, shard: Shard) -> Result<()> {
+    if plan.refine.is_some() && shard.count > 1 {
         bail!(
             "grid.refine: a refined grid runs in one piece (its levels need every case of the grid); run it without --shard"
         );
     }
+    Ok(())
+}
+
+/// Runs the plan into `opts.out`.
+pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outcome> {
+    check_shardable(plan, opts.shard)?;
     let out = &opts.out;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let chunks = out.join(".chunks");
@@ -559,7 +565,7 @@ pub fn run(plan: &Plan, resolved_spec: &Value, opts: &RunOptions) -> Result<Outc
 
     let mut batches = plan.batches.clone();
     let mut mine: Vec<usize> = (0..batches.len())
-        .filter(|i| i % opts.shard.count == opts.shard.index)
+        .filter(|&i| opts.shard.holds(i))
         .collect();
     let mut planned: u64 = mine.iter().map(|&i| batch_cases(&batches[i])).sum();
     // On --resume a batch is done when both chunks read (a power loss can

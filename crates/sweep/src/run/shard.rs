@@ -16,6 +16,11 @@ impl Shard {
     /// The whole sweep.
     pub const ALL: Shard = Shard { index: 0, count: 1 };
 
+    /// Whether this shard runs unit `i` (a batch of cases, of pairs).
+    pub fn holds(self, i: usize) -> bool {
+        i % self.count == self.index
+    }
+
     /// Parses `K/N` (0-based K).
     pub fn parse(s: &str) -> Result<Self> {
         let (k, n) = s
