@@ -9,4 +9,5 @@ mod follow;
 mod hardening;
 mod inputs;
 mod logs;
+mod report;
 mod sweeps;

@@ -25,3 +25,12 @@ pub(crate) fn report_plots(r: Result<Vec<PathBuf>>) {
         Err(e) => eprintln!("drillsweep: warning: plots not drawn: {e:#}"),
     }
 }
+
+/// Writes the folder's `report.html` beside its pictures (a warning, not a
+/// failure, if it cannot: the tables are what the run made).
+pub(crate) fn report_page(dir: &std::path::Path) {
+    match crate::output::report::write(dir) {
+        Ok(f) => eprintln!("report: {}", f.display()),
+        Err(e) => eprintln!("drillsweep: warning: report.html not written: {e:#}"),
+    }
+}

@@ -9,7 +9,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde_json::json;
 
-use super::console::{emit, report_plots};
+use super::console::{emit, report_page, report_plots};
 use super::flags::{CaseFlags, FolderFlags, parse_whole};
 use crate::continuation::spec::{ContinueSection, ContinueSpec, StartFamily};
 use crate::continuation::{Job, Outcome};
@@ -247,6 +247,7 @@ fn execute(
     }
     if plots {
         report_plots(plot::continuation(out, overlay, units));
+        report_page(out);
     }
     Ok(o)
 }

@@ -8,7 +8,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use serde_json::json;
 
-use super::console::report_plots;
+use super::console::{report_page, report_plots};
 use super::flags::{FolderFlags, parse_starts};
 use crate::envelope::Job;
 use crate::input::axis::AxisSpec;
@@ -366,6 +366,7 @@ pub(crate) fn envelope_cmd(a: EnvelopeArgs) -> Result<ExitCode> {
     );
     if !a.no_plot {
         report_plots(plot::plot_dir(&out, plot::Units::Si));
+        report_page(&out);
     }
     Ok(if o.failed == pairs {
         ExitCode::from(1)
@@ -414,6 +415,7 @@ fn follow_cmd(
     );
     if !a.no_plot && f.samples > 0 {
         report_plots(plot::plot_dir(out, plot::Units::Si));
+        report_page(out);
     }
     Ok(ExitCode::from(130))
 }

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use anyhow::Result;
 use clap::Args;
 
-use super::console::report_plots;
+use super::console::{report_page, report_plots};
 use crate::output::plot::{self, Units};
 
 /// The flags of `merge`.
@@ -35,6 +35,7 @@ pub(crate) fn merge_cmd(a: MergeArgs) -> Result<ExitCode> {
     crate::run::merge::merge(&a.dirs, &a.out, a.partial, a.force)?;
     if !a.no_plot {
         report_plots(plot::plot_dir(&a.out, Units::Si));
+        report_page(&a.out);
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -19,6 +19,7 @@ mod flags;
 mod merge;
 mod plot;
 mod render;
+mod report;
 mod simulate;
 mod sweep;
 
@@ -47,6 +48,10 @@ enum Command {
     Merge(merge::MergeArgs),
     /// Draw the plots of a result folder.
     Plot(plot::PlotArgs),
+    /// Write a result folder's report.html: one self-contained page (no
+    /// server, no network) with its manifest in words, interactive
+    /// pictures and sortable, filterable tables.
+    Report(report::ReportArgs),
     /// Follow steady rotation and the cycle family (stick-slip) in one
     /// parameter by numerical continuation, with their bifurcation points.
     Continue(continuation::ContinueArgs),
@@ -74,5 +79,6 @@ pub fn main() -> Result<ExitCode> {
         Command::Envelope(a) => envelope::envelope_cmd(a),
         Command::Calibrate(a) => calibrate::calibrate_cmd(a),
         Command::Plot(a) => plot::plot_cmd(a),
+        Command::Report(a) => report::report_cmd(a),
     }
 }

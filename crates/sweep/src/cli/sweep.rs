@@ -8,7 +8,7 @@ use clap::Args;
 use drillsweep_model::CensusOptions;
 use serde_json::json;
 
-use super::console::report_plots;
+use super::console::{report_page, report_plots};
 use super::flags::{ExecFlags, SimFlags, default_out, parse_whole};
 use crate::continuation::spec::ContinueSpec;
 use crate::input::axis::DEFAULT_MAX_CASES;
@@ -161,6 +161,7 @@ fn execute(spec: &SweepSpec, sets: &[String], exec: &ExecFlags) -> Result<ExitCo
     }
     if !exec.no_plot {
         report_plots(plot::plot_dir(&out, exec.units));
+        report_page(&out);
     }
     Ok(if o.done > 0 && o.failed == o.done {
         eprintln!("{}: every case failed", spec.name);

@@ -3,4 +3,5 @@
 
 pub mod manifest;
 pub mod plot;
+pub mod report;
 pub mod table;
