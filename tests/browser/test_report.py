@@ -12,7 +12,7 @@ from pathlib import Path
 import polars as pl
 import pytest
 
-from conftest import BIG_SAMPLES
+from conftest import BIG_SAMPLES, drillsweep
 
 # The page carries numbers to single precision, shown to 7 digits.
 REL = 2e-6
@@ -127,9 +127,12 @@ def test_the_depth_axis_zooms(folders, open_report):
     assert 1600 <= float(shown["depth_m"]) <= 1620
     op = pl.read_parquet(folders["main"] / "operating.parquet")
     assert_row(shown, op.filter((pl.col("depth_m") - float(shown["depth_m"])).abs() < 1e-3).row(0, named=True))
+    box = svg.bounding_box()
+    o.page.mouse.move(box["x"] + 0.45 * box["width"], box["y"] + 0.3 * box["height"])
+    assert 1600 <= float(o.tip()["depth_m"]) <= 1620
+    screenshot(o, "main-job-zoomed")
     card.locator('button[data-zoom="reset"]').click()
     assert svg.get_attribute("data-domain") != "1600,1620"
-    screenshot(o, "main-job-zoomed")
 
 
 def test_hovering_a_map_cell_shows_that_case(folders, open_report):
@@ -144,6 +147,29 @@ def test_hovering_a_map_cell_shows_that_case(folders, open_report):
     hover_cells(o, cases)
     kc = float(o.tip()["k_c_n_per_m"])
     assert abs(kc - cases["k_c_n_per_m"].max()) < 1.0
+
+
+def test_a_cases_trajectory_from_the_command_the_page_gives(folders, open_report):
+    """The page gives the command that reruns a case; run as given, it
+    writes the case's picture where the next report shows it."""
+    o = open_report(folders["grid"])
+    cell = o.page.locator('svg[data-chart="map"] rect.cell').nth(3)
+    cid = cell.get_attribute("data-case-id")
+    cell.click()
+    cmd = o.page.locator("#details pre.cmd").inner_text().split()
+    assert cmd[:2] == ["drillsweep", "simulate"]
+    plot_dir = cmd[cmd.index("--plot-dir") + 1]
+    assert plot_dir == f"grid/cases/{cid}"
+    cmd[cmd.index("--plot-dir") + 1] = str(folders["grid"] / "cases" / cid)
+    drillsweep(*cmd[1:])
+    drillsweep("report", folders["grid"])
+    o = open_report(folders["grid"])
+    clean(o)
+    o.page.locator(f'svg[data-chart="map"] rect.cell[data-case-id="{cid}"]').click()
+    img = o.page.locator("#details img")
+    img.scroll_into_view_if_needed()
+    assert img.get_attribute("src") == f"cases/{cid}/case.svg"
+    assert o.page.evaluate("(i) => i.complete && i.naturalWidth > 0", img.element_handle())
 
 
 def test_a_census_map_shows_each_cases_attractors(folders, open_report):

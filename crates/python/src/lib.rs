@@ -213,6 +213,12 @@ fn load(py: Python<'_>, dir: std::path::PathBuf) -> PyResult<Output> {
     Ok(Output { inner })
 }
 
+/// `report DIR`: the folder's report.html written; its path.
+#[pyfunction]
+fn report(py: Python<'_>, dir: std::path::PathBuf) -> PyResult<std::path::PathBuf> {
+    py.detach(|| embed::report(&dir)).map_err(py_err)
+}
+
 /// The native module.
 #[pymodule]
 fn _drillsweep(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -224,6 +230,7 @@ fn _drillsweep(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(envelope, m)?)?;
     m.add_function(wrap_pyfunction!(merge, m)?)?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
+    m.add_function(wrap_pyfunction!(report, m)?)?;
     m.add_class::<Output>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -400,3 +400,24 @@ def test_envelope_shards_merged_equal_one_run(tmp_path):
     assert_frame_equal(m.envelope, whole.envelope)
     with pytest.raises(ValueError, match="out="):
         drillsweep.envelope(shard=(0, 2), **kw)
+
+
+def test_report_is_the_commands_page(tmp_path):
+    """drillsweep.report writes the page `drillsweep report` writes, from
+    the same tables; a folder that is not a result is a ValueError."""
+    r = drillsweep.grid(rpm=(60, 140, 3), wob_klbf=[6, 10], depth_m=1800, kc_n_per_m=1.09e7,
+                        window="fixed", duration_s=20, transient_s=10, progress=False, name="paged")
+    files = r.write(tmp_path / "g", plot=True)
+    page = tmp_path / "g" / "report.html"
+    assert os.fspath(page) in files
+    assert drillsweep.report(tmp_path / "g") == os.fspath(page)
+    ours = page.read_text()
+    p = cli("report", str(tmp_path / "g"))
+    assert p.returncode == 0, p.stderr
+    assert page.read_text() == ours
+    assert '"rows":6' in ours and "Grid `paged`" in ours
+    with pytest.raises(ValueError, match="no such folder"):
+        drillsweep.report(tmp_path / "nowhere")
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(ValueError, match="not a drillsweep result folder"):
+        drillsweep.report(tmp_path / "empty")

@@ -29,7 +29,7 @@ from . import _drillsweep
 
 __version__ = _drillsweep.__version__
 
-__all__ = ["simulate", "trajectory", "grid", "run", "continuation", "envelope", "merge", "load", "Result",
+__all__ = ["simulate", "trajectory", "grid", "run", "continuation", "envelope", "merge", "load", "report", "Result",
            "__version__"]
 
 Number = Union[int, float]
@@ -503,3 +503,12 @@ def load(folder: Union[str, os.PathLike]) -> Result:
     """The tables and documents of a result folder (a run's, a shard's, a
     merge's)."""
     return Result(_drillsweep.load(os.fspath(folder)))
+
+
+def report(folder: Union[str, os.PathLike]) -> str:
+    """Writes ``folder/report.html``, as ``drillsweep report``: one page,
+    opened from its file with no server or network, with the run in words,
+    its pictures to hover, click and zoom, and its tables to sort and filter
+    (docs/report.md). Returns its path; ``ValueError`` for a folder that is
+    not a result."""
+    return os.fspath(_drillsweep.report(os.fspath(folder)))

@@ -360,8 +360,8 @@ impl Output {
 
     /// Writes the folder `run` (or `continue`, `envelope`) would write into
     /// `out` (refused where it holds results, unless `force`), and the
-    /// plots when `units` is given (`si` or `field`); returns the plot
-    /// files.
+    /// plots and `report.html` when `units` is given (`si` or `field`);
+    /// returns their files.
     pub fn write(&mut self, out: &Path, force: bool, units: Option<&str>) -> Result<Vec<PathBuf>> {
         let units = units
             .map(|u| {
@@ -382,8 +382,17 @@ impl Output {
             write_json(&out.join(name), v)?;
         }
         match units {
-            Some(u) => plot::plot_dir(out, u),
+            Some(u) => {
+                let mut files = plot::plot_dir(out, u)?;
+                files.push(report(out)?);
+                Ok(files)
+            }
             None => Ok(Vec::new()),
         }
     }
+}
+
+/// `report DIR`: writes the folder's `report.html`, returns its path.
+pub fn report(dir: &Path) -> Result<PathBuf> {
+    crate::output::report::write(dir)
 }

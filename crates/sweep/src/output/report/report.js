@@ -134,6 +134,12 @@
     svg("text", { x: (box.x0 + box.x1) / 2, y: f.h - 4, "text-anchor": "middle" }, a).textContent = xl;
     svg("text", { x: 12, y: (box.y0 + box.y1) / 2, "text-anchor": "middle", transform: `rotate(-90 12 ${(box.y0 + box.y1) / 2})` }, a).textContent = yl;
   }
+  // A layer that shows only what falls in the plot area (a nested SVG
+  // viewport in the same coordinates).
+  function clipped(parent, box) {
+    const w = box.x1 - box.x0, h = box.y1 - box.y0;
+    return svg("svg", { x: box.x0, y: box.y0, width: w, height: h, viewBox: `${box.x0} ${box.y0} ${w} ${h}`, overflow: "hidden" }, parent);
+  }
   function legend(items) {
     const l = el("div", { class: "legend" });
     for (const [color, label, style] of items) {
@@ -268,7 +274,7 @@
       f.s.dataset.top = f.box.y0; f.s.dataset.bottom = f.box.y1; f.s.dataset.height = f.h;
       layer.replaceChildren();
       axes({ s: layer, box: f.box, w: f.w, h: f.h }, xs, ys, "rotary speed, rpm", "depth, m (down)");
-      const clip = svg("g", {}, layer);
+      const clip = clipped(layer, f.box);
       const runs = [];
       let open = new Map();
       const first = Math.max(0, lowerBound(bot, d0) - 1), last = Math.min(order.length, lowerBound(top, d1) + 1);
@@ -505,7 +511,7 @@
       xs = scale(d0, d1, f.box.x0, f.box.x1);
       layer.replaceChildren();
       axes({ s: layer, box: f.box, w: f.w, h: f.h }, xs, ys, labels[0], labels[1]);
-      const clip = svg("svg", { x: f.box.x0, y: f.box.y0, width: f.box.x1 - f.box.x0, height: f.box.y1 - f.box.y0, viewBox: `${f.box.x0} ${f.box.y0} ${f.box.x1 - f.box.x0} ${f.box.y1 - f.box.y0}` }, layer);
+      const clip = clipped(layer, f.box);
       pts = [];
       let prev = null, d = "", style = null;
       const flush = () => { if (d) svg("path", { d, fill: "none", ...style }, clip); d = ""; };
