@@ -198,6 +198,23 @@
     set(full[0], full[1]);
   }
 
+  // A chart zoomed along one axis: `fixed` is the other axis's scale, and
+  // `paint(layer, xs, ys, d0, d1)` draws the marks of the range [d0, d1]
+  // after the axes. f.scale(axis) is the zoomed scale, for the handlers.
+  function zoomable(card, f, axis, full, unit, fixed, labels, paint) {
+    const layer = svg("g", {}, f.s);
+    let zs = null;
+    f.scale = (a) => (a === axis ? zs : fixed);
+    Object.assign(f.s.dataset, { left: f.box.x0, right: f.box.x1, width: f.w, top: f.box.y0, bottom: f.box.y1, height: f.h });
+    zoomer(card, f, axis, full, unit, ([d0, d1]) => {
+      zs = axis === "x" ? scale(d0, d1, f.box.x0, f.box.x1) : scale(d0, d1, f.box.y0, f.box.y1);
+      const [xs, ys] = axis === "x" ? [zs, fixed] : [fixed, zs];
+      layer.replaceChildren();
+      axes({ s: layer, box: f.box, w: f.w, h: f.h }, xs, ys, labels[0], labels[1]);
+      paint(layer, xs, ys, d0, d1);
+    });
+  }
+
   // ---- the selected row -------------------------------------------------
   const details = el("aside", { id: "details" }, el("h2", { text: "Selected" }),
     el("p", { text: "Click a cell, a bar, a depth or a table row to see it here." }));
@@ -265,15 +282,7 @@
     f.s.dataset.chart = "envelope_well";
     card.append(legend(M.palette.classes.map(([n, col, l]) => [col, l]).concat([["#000", "rig's logged rpm", "height:2px;"]])));
     card.append(f.s);
-    const layer = svg("g", {}, f.s);
-    let ys = null;
-    const xs = scale(rpm[0], rpm[1], f.box.x0, f.box.x1);
-    f.scale = (a) => (a === "x" ? xs : ys);
-    const draw = ([d0, d1]) => {
-      ys = scale(d0, d1, f.box.y0, f.box.y1);
-      f.s.dataset.top = f.box.y0; f.s.dataset.bottom = f.box.y1; f.s.dataset.height = f.h;
-      layer.replaceChildren();
-      axes({ s: layer, box: f.box, w: f.w, h: f.h }, xs, ys, "rotary speed, rpm", "depth, m (down)");
+    const paint = (layer, xs, ys, d0, d1) => {
       const clip = clipped(layer, f.box);
       const runs = [];
       let open = new Map();
@@ -307,7 +316,7 @@
     const at = (ev) => {
       const [, y] = pointer(f, ev);
       if (y < f.box.y0 || y > f.box.y1) return -1;
-      return nearestIndex(depth, ys.inv(y));
+      return nearestIndex(depth, f.scale("y").inv(y));
     };
     const advice = (n) => {
       const i = order[n];
@@ -319,7 +328,7 @@
     f.s.addEventListener("mousemove", (ev) => {
       const n = at(ev);
       if (n < 0) { hideTip(); return; }
-      const y = ys(depth[n]);
+      const y = f.scale("y")(depth[n]);
       f.hoverLine.setAttribute("y1", y); f.hoverLine.setAttribute("y2", y); f.hoverLine.setAttribute("visibility", "visible");
       showTip(ev, advice(n));
     });
@@ -331,7 +340,8 @@
       for (const j of ivs[n]) list.append(kv(rowPairs(env, j, ["rpm_from", "rpm_to", "class", "bound_from", "bound_to", "check_rpm", "check_agrees", "method"])));
       select("operating", order[n], list);
     });
-    zoomer(card, f, "y", [Math.min(...top.slice(0, 1)), Math.max(...bot.slice(-1))], "depth, m", draw);
+    zoomable(card, f, "y", [top[0], bot[bot.length - 1]], "depth, m", scale(rpm[0], rpm[1], f.box.x0, f.box.x1),
+      ["rotary speed, rpm", "depth, m (down)"], paint);
   }
 
   // ---- the envelope at given depths and WOBs ------------------------------
@@ -381,17 +391,10 @@
       f.s.dataset.chart = "depth";
       f.s.dataset.direction = dir || "";
       card.append(f.s);
-      const layer = svg("g", {}, f.s);
       const ids = [...Array(cs.rows).keys()].filter((i) => c.direction[i] === dir && c.depth_m[i] !== null).sort((a, b) => c.depth_m[a] - c.depth_m[b]);
       const dep = ids.map((i) => c.depth_m[i]);
       const ys = scale(yr[0], yr[1], f.box.y1, f.box.y0);
-      let xs = null;
-      f.scale = (a) => (a === "x" ? xs : ys);
-      const draw = ([d0, d1]) => {
-        xs = scale(d0, d1, f.box.x0, f.box.x1);
-        f.s.dataset.left = f.box.x0; f.s.dataset.right = f.box.x1; f.s.dataset.width = f.w;
-        layer.replaceChildren();
-        axes({ s: layer, box: f.box, w: f.w, h: f.h }, xs, ys, "depth, m", "x maxima, mm");
+      const paint = (layer, xs, ys, d0, d1) => {
         svg("text", { x: f.box.x0, y: 15 }, layer).textContent = dir ? `${dir} continuation` : "";
         const paths = new Map(), seen = new Set();
         for (let j = 0; j < xmm.length; j++) {
@@ -418,18 +421,18 @@
       const at = (ev) => {
         const [x] = pointer(f, ev);
         if (x < f.box.x0 || x > f.box.x1 || !ids.length) return -1;
-        return ids[nearestIndex(dep, xs.inv(x))];
+        return ids[nearestIndex(dep, f.scale("x").inv(x))];
       };
       f.s.addEventListener("mousemove", (ev) => {
         const i = at(ev);
         if (i < 0) { hideTip(); return; }
-        const x = xs(c.depth_m[i]);
+        const x = f.scale("x")(c.depth_m[i]);
         f.hoverLine.setAttribute("x1", x); f.hoverLine.setAttribute("x2", x); f.hoverLine.setAttribute("visibility", "visible");
         showTip(ev, rowPairs(cs, i, ["case_id", "depth_m", "direction", "regime", "persistent_regime", "persistent_s", "label", "omega_mr_rpm", "f_b_n", "k_c_n_per_m", "x_max_min_m", "x_max_max_m", "stick_fraction", "ssi", "error"]));
       });
       f.s.addEventListener("mouseleave", hideTip);
       f.s.addEventListener("click", (ev) => { const i = at(ev); if (i >= 0) select("cases", i); });
-      zoomer(card, f, "x", xr, "depth, m", draw);
+      zoomable(card, f, "x", xr, "depth, m", ys, ["depth, m", "x maxima, mm"], paint);
     }
     if (c.label && c.label.some((l) => l !== null)) card.append(el("p", { text: "Ticks above each panel: the rig's reported regime (labels), in the regime's colour." }));
   }
@@ -503,14 +506,9 @@
     const f = frame(960, 480, { l: 80, r: 16, t: 10, b: 40 });
     f.s.dataset.chart = t.name;
     card.append(f.s);
-    const layer = svg("g", {}, f.s);
     const ys = scale(yr[0], yr[1], f.box.y1, f.box.y0);
-    let xs = null, pts = [];
-    f.scale = (a) => (a === "x" ? xs : ys);
-    const draw = ([d0, d1]) => {
-      xs = scale(d0, d1, f.box.x0, f.box.x1);
-      layer.replaceChildren();
-      axes({ s: layer, box: f.box, w: f.w, h: f.h }, xs, ys, labels[0], labels[1]);
+    let pts = [];
+    const paint = (layer, xs) => {
       const clip = clipped(layer, f.box);
       pts = [];
       let prev = null, d = "", style = null;
@@ -553,7 +551,7 @@
     });
     f.s.addEventListener("mouseleave", hideTip);
     f.s.addEventListener("click", (ev) => { const q = nearest(ev); if (q) select(q[2], q[3]); });
-    zoomer(card, f, "x", xr, labels[0], draw);
+    zoomable(card, f, "x", xr, labels[0], ys, labels, paint);
   }
   function branches(card) {
     const b = T.branches, c = b.cols;
