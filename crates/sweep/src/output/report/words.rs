@@ -245,14 +245,23 @@ pub(super) fn envelope(m: &Value) -> Vec<String> {
     }];
     let t = &m["tracked"];
     if t.is_object() {
-        out.push(format!(
-            "Tracked: {} nodes of the atlas computed ({} failed), {} samples computed in full; {} samples verified against the full envelope, largest edge difference {} rpm.",
+        let mut line = format!(
+            "Tracked: {} nodes of the atlas computed ({} failed), {} samples computed in full",
             num(&t["nodes"]),
             num(&t["nodes_failed"]),
             num(&t["samples_full"]),
-            num(&t["verify"]["samples"]),
-            num(&t["verify"]["max_edge_diff_rpm"])
-        ));
+        );
+        let v = &t["verify"];
+        if v["samples"].as_u64().is_some_and(|n| n > 0) {
+            line += &format!(
+                "; {} samples verified against the full envelope: classes at the rig's rpm differ at {}, intervals at {}, largest edge difference {} rpm",
+                num(&v["samples"]),
+                num(&v["classes_at_rig_differ"]),
+                num(&v["intervals_differ"]),
+                num(&v["max_edge_diff_rpm"])
+            );
+        }
+        out.push(line + ".");
     }
     if m["check_starts"].as_u64().is_some_and(|n| n > 0) {
         out.push(format!(
