@@ -111,12 +111,13 @@ fn push_text(out: &mut String, c: &Column) -> Result<()> {
     Ok(())
 }
 
-/// A table: `{"file", "rows", "columns": [...]}`.
-pub(super) fn table_json(file: &str, df: &DataFrame) -> Result<String> {
+/// A table: `{"file", "rows", "of", "columns": [...]}`, `of` the rows of
+/// the file (more than `rows` where the page holds a thinned table).
+pub(super) fn table_json(file: &str, df: &DataFrame, of: usize) -> Result<String> {
     let mut out = String::with_capacity(df.height() * df.width() * 8 + 64);
     out.push_str("{\"file\":");
     push_string(&mut out, file);
-    let _ = write!(out, ",\"rows\":{},\"columns\":[", df.height());
+    let _ = write!(out, ",\"rows\":{},\"of\":{of},\"columns\":[", df.height());
     for (i, c) in df.columns().iter().enumerate() {
         if i > 0 {
             out.push(',');
@@ -159,7 +160,7 @@ mod tests {
         )
         .unwrap();
         let v: serde_json::Value =
-            serde_json::from_str(&table_json("t.parquet", &df).unwrap()).unwrap();
+            serde_json::from_str(&table_json("t.parquet", &df, 3).unwrap()).unwrap();
         assert_eq!(v["rows"], 3);
         assert_eq!(v["columns"][0]["v"], serde_json::json!([0, 1, 2]));
         assert_eq!(v["columns"][1]["dict"], serde_json::json!(["normal"]));

@@ -186,6 +186,38 @@ fn charts(dir: &Path, manifest: &Value, tables: &[String]) -> Result<Vec<Value>>
     Ok(out)
 }
 
+/// Maxima a page holds in full; above this many, [`thinned_maxima`].
+const MAXIMA_IN_FULL: usize = 200_000;
+
+/// Levels the x maxima are told apart by in a thinned table: a thousandth
+/// of their range, finer than a pixel of the diagram (about 270 px high).
+const MAXIMA_LEVELS: f64 = 1000.0;
+
+/// The maxima with, of each case's, one per thousandth of the range of all
+/// (the first in time): what the diagram draws, in a tenth to a third of
+/// the rows of a long well's (Volve F-5 at every sample: 986,769).
+fn thinned_maxima(df: &polars::prelude::DataFrame) -> Result<polars::prelude::DataFrame> {
+    let ids: Vec<Option<u64>> = df.column("case_id")?.u64()?.iter().collect();
+    let x: Vec<Option<f64>> = df.column("x_max_m")?.f64()?.iter().collect();
+    let (lo, hi) = x
+        .iter()
+        .flatten()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let step = ((hi - lo) / MAXIMA_LEVELS).max(f64::MIN_POSITIVE);
+    let mut seen = std::collections::HashSet::new();
+    let keep: polars::prelude::BooleanChunked = ids
+        .iter()
+        .zip(&x)
+        .map(|(id, v)| match (id, v) {
+            (Some(id), Some(v)) => seen.insert((*id, ((v - lo) / step).round() as i64)),
+            _ => true,
+        })
+        .collect();
+    Ok(df.filter(&keep)?)
+}
+
 /// What the folder is, for the page's title.
 fn kind_of(manifest: &Value, tables: &[String]) -> &'static str {
     let has = |t: &str| tables.iter().any(|x| x == t);
@@ -274,16 +306,46 @@ pub fn write(dir: &Path) -> Result<PathBuf> {
     data.push_str(",\"tables\":{");
     for (i, t) in tables.iter().enumerate() {
         let file = format!("{t}.parquet");
-        let df = read_parquet(&dir.join(&file))?;
+        let mut df = read_parquet(&dir.join(&file))?;
+        let whole = df.height();
+        if t == "maxima" && whole > MAXIMA_IN_FULL {
+            df = thinned_maxima(&df)?;
+        }
         if i > 0 {
             data.push(',');
         }
         data.push_str(&serde_json::to_string(t)?);
         data.push(':');
-        data.push_str(&columns::table_json(&file, &df)?);
+        data.push_str(&columns::table_json(&file, &df, whole)?);
     }
     data.push_str("}}");
     let path = dir.join("report.html");
     crate::output::manifest::write_text(&path, &page::html(&meta["title"], &data))?;
     Ok(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use polars::prelude::*;
+
+    #[test]
+    fn thinned_maxima_keep_one_per_level_of_each_case() {
+        // Case 0: three maxima within a thousandth of the range, one apart;
+        // case 1: the same value as one of case 0's, kept apart from them.
+        let df = df!(
+            "case_id" => [0u64, 0, 0, 0, 1],
+            "x_max_m" => [0.0, 1.0e-4, 2.0e-4, 0.5, 1.0],
+            "t_s" => [1.0, 2.0, 3.0, 4.0, 5.0],
+        )
+        .unwrap();
+        let t = super::thinned_maxima(&df).unwrap();
+        let kept: Vec<f64> = t
+            .column("t_s")
+            .unwrap()
+            .f64()
+            .unwrap()
+            .into_no_null_iter()
+            .collect();
+        assert_eq!(kept, [1.0, 4.0, 5.0]);
+    }
 }

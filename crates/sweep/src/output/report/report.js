@@ -20,7 +20,7 @@
       types[c.name] = c.type;
       order.push(c.name);
     }
-    T[name] = { name, file: t.file, rows: t.rows, cols, types, order };
+    T[name] = { name, file: t.file, rows: t.rows, of: t.of, cols, types, order };
   }
 
   // ---- helpers ----------------------------------------------------------
@@ -578,6 +578,9 @@
   function tableView(t) {
     const card = el("section", { class: "card wide", "data-view": t.name });
     card.append(el("h2", {}, `${t.name} `, el("a", { href: t.file, text: t.file }), ` (${t.rows} rows, ${t.order.length} columns)`));
+    if (t.of > t.rows) {
+      card.append(el("p", { "data-thinned": t.of, text: `The file has ${t.of} rows; the page holds ${t.rows} of them: of each case's maxima, one per thousandth of the range of all (what the diagram can show). The file, linked, has every one.` }));
+    }
     const filter = el("input", { type: "search", size: 60, "data-filter": t.name, placeholder: "filter: text, or column<v, column>v, column=v, column~text (space: and)" });
     const info = el("span");
     const prev = el("button", { type: "button", text: "previous" }), next = el("button", { type: "button", text: "next" });

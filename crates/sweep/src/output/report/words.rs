@@ -86,9 +86,13 @@ fn sweep_what(spec: &Value, m: &Value) -> String {
             }
         }
         if let Some(c) = d["continuation"].as_str() {
+            let how = if c == "both" {
+                "forward and backward"
+            } else {
+                c
+            };
             s += &format!(
-                ", continued {c} (forward{}), each segment starting from {}",
-                if c == "both" { " and backward" } else { "" },
+                ", continued {how}, each segment starting from {}",
                 d["start"].as_str().unwrap_or("rest")
             );
         }
