@@ -503,5 +503,8 @@ fn lobes_m(base: &Params) -> Result<f64, ContinuationError> {
     }
 }
 
-/// Most pieces of a torus branch along its axis ([`tori_from_cycle`]).
-pub const MAX_TORUS_PIECES: usize = 8;
+/// Most pieces of a torus branch along its axis ([`tori_from_cycle`]). At
+/// 1800 m, 14 to 20 klbf the resonances come every 2 to 6 rpm, and the
+/// stable torus needs 14 to 17 pieces from 40 rpm to its fold or to 200
+/// rpm (docs/continuation.md); with 8 it stopped at 80 to 93 rpm.
+pub const MAX_TORUS_PIECES: usize = 40;
