@@ -5,7 +5,7 @@
 use drillsweep_model::Params;
 use drillsweep_model::bifurcation::ContinuationSettings;
 use drillsweep_model::envelope::atlas::{Atlas, AtlasSettings, node_edges};
-use drillsweep_model::envelope::{Bound, cycle_edges, cycle_family, envelope};
+use drillsweep_model::envelope::{Bound, cycle_edges, cycle_family, envelope, fold_flickers};
 use drillsweep_model::reference::with_operating_point;
 
 fn settings() -> ContinuationSettings {
@@ -86,4 +86,39 @@ fn interpolated_envelopes_match_full_ones_between_nodes() {
             assert!((a.rpm_to - b.rpm_to).abs() < 0.05, "{a:?} {b:?}");
         }
     }
+}
+
+#[test]
+fn a_fold_whose_neighbours_stability_flickers_is_still_the_edge() {
+    // Volve F-5 at 3,440.17 m, 11.6 klbf, k_c 5.46e7 (its 8 1/2 in bit and
+    // 6 3/4 in collars): at the envelope's rtol of 1e-8 the cycles'
+    // stability flickers on the points beside their fold (unstable, stable,
+    // unstable), the fold at 119.94 rpm showed no change of stability, and
+    // the edge was taken at the branch's return to the Hopf point (29.63
+    // rpm): 90 rpm off. Such a branch is continued again at rtol 1e-10,
+    // where `continue` puts the fold at 119.9424 rpm.
+    let mut base = Params::default();
+    base.bit.radius_m = 0.10795;
+    base.string.bha_outer_diameter_m = 0.17145;
+    base.string.bha_inner_diameter_m = 0.0714375;
+    let p = with_operating_point(&base, 3440.171, 20.0, 11.600141, 5.4614e7, "shale");
+    let s = ContinuationSettings {
+        to: 350.0,
+        ..settings()
+    };
+    let c = cycle_family(&p, &s, None).unwrap();
+    assert!(!fold_flickers(c.as_ref().unwrap()));
+    let e = cycle_edges(c.as_ref(), 20.0, 350.0);
+    let folds: Vec<f64> = e
+        .cuts
+        .iter()
+        .filter(|c| c.1 == Bound::CycleFold)
+        .map(|c| c.0)
+        .collect();
+    assert_eq!(folds.len(), 1, "{e:?}");
+    assert!(
+        (folds[0] - 119.9424).abs() < 0.01,
+        "fold at {} rpm",
+        folds[0]
+    );
 }

@@ -201,11 +201,56 @@ pub fn rotation_family(
     steady_rotation(base, &ParamAxis::rpm(), &up)
 }
 
+/// Tolerances the cycles are continued at again where their stability
+/// flickers beside a fold ([`fold_flickers`]): the continuation's own
+/// defaults, at which no such flicker has been seen.
+const TIGHT_RTOL: f64 = 1e-10;
+const TIGHT_NEWTON_TOL: f64 = 1e-8;
+
+/// Whether the stability of `b`'s points flips more than once within
+/// three points of one of its folds. At a loose tolerance the multipliers
+/// beside a fold are ill-conditioned (the trivial one and the one crossing
+/// 1 meet): Volve F-5 at 3,440 m, 11.6 klbf read unstable, stable,
+/// unstable at rtol 1e-8 beside its fold at 119.94 rpm, so the fold showed
+/// no change of stability and the edge was taken 90 rpm lower. A clean
+/// fold flips once.
+pub fn fold_flickers(b: &Branch) -> bool {
+    b.specials
+        .iter()
+        .filter(|s| s.kind == SpecialKind::Fold)
+        .any(|s| {
+            let lo = s.after_index.saturating_sub(3);
+            let hi = (s.after_index + 4).min(b.points.len());
+            let w = &b.points[lo.min(hi)..hi];
+            w.windows(2).filter(|p| p[0].stable != p[1].stable).count() >= 2
+        })
+}
+
 /// The stable stick-slip cycles of `base` without its lobes (`s0 = 0`)
 /// from the settings' low end (None: no cycle to start from). `rotation`
 /// is steady rotation of `base` over the range where it is known already
-/// (used for its Hopf point when `base` has no lobes).
+/// (used for its Hopf point when `base` has no lobes). Where their
+/// stability flickers beside a fold ([`fold_flickers`]) the cycles are
+/// continued again at the tighter [`TIGHT_RTOL`].
 pub fn cycle_family(
+    base: &Params,
+    settings: &ContinuationSettings,
+    rotation: Option<&Branch>,
+) -> Result<Option<Branch>, ContinuationError> {
+    let first = cycle_family_at(base, settings, rotation)?;
+    if settings.rtol > TIGHT_RTOL && first.as_ref().is_some_and(fold_flickers) {
+        let tight = ContinuationSettings {
+            rtol: TIGHT_RTOL,
+            newton_tol: TIGHT_NEWTON_TOL.min(settings.newton_tol),
+            ..settings.clone()
+        };
+        return cycle_family_at(base, &tight, rotation);
+    }
+    Ok(first)
+}
+
+/// [`cycle_family`] at the settings' own tolerance.
+fn cycle_family_at(
     base: &Params,
     settings: &ContinuationSettings,
     rotation: Option<&Branch>,
