@@ -24,6 +24,9 @@ use crate::input::axis::AxisKind;
 use crate::output::plot::{CLASSES, REGIMES, census_class, regime_color, regime_label};
 use crate::output::table::{read_parquet, strings};
 
+/// The folder's tables, read once: (name, frame), in [`TABLES`]' order.
+type Frames = Vec<(&'static str, polars::prelude::DataFrame)>;
+
 /// The tables a page knows, in the order it shows them.
 const TABLES: [&str; 9] = [
     "operating",
@@ -71,21 +74,19 @@ fn grid_axes(spec: &Value) -> Vec<String> {
 
 /// The census class of each row of `cases` from its attractors (the class
 /// the regime maps draw), or None without a census.
-fn census_classes(dir: &Path) -> Result<Option<Vec<Value>>> {
-    let a = dir.join("attractors.parquet");
-    if !a.exists() {
+fn census_classes(frames: &Frames) -> Result<Option<Vec<Value>>> {
+    let frame = |name: &str| frames.iter().find(|(t, _)| *t == name).map(|(_, df)| df);
+    let (Some(att), Some(cases)) = (frame("attractors"), frame("cases")) else {
         return Ok(None);
-    }
-    let att = read_parquet(&a)?;
+    };
     let ids: Vec<Option<u64>> = att.column("case_id")?.u64()?.iter().collect();
-    let regimes = strings(&att, "regime")?;
+    let regimes = strings(att, "regime")?;
     let mut by_case: HashMap<u64, Vec<String>> = HashMap::new();
     for (id, r) in ids.into_iter().zip(regimes) {
         if let (Some(id), Some(r)) = (id, r) {
             by_case.entry(id).or_default().push(r);
         }
     }
-    let cases = read_parquet(&dir.join("cases.parquet"))?;
     let ids: Vec<Option<u64>> = cases.column("case_id")?.u64()?.iter().collect();
     Ok(Some(
         ids.into_iter()
@@ -99,18 +100,17 @@ fn census_classes(dir: &Path) -> Result<Option<Vec<Value>>> {
 
 /// Failures by message: `[{"table", "count", "message"}]`, from each
 /// table's `error` column.
-fn failures(dir: &Path, tables: &[String]) -> Result<Vec<Value>> {
+fn failures(frames: &Frames) -> Result<Vec<Value>> {
     let mut out = Vec::new();
-    for t in tables {
-        if !matches!(t.as_str(), "cases" | "envelope" | "operating" | "verify") {
+    for (t, df) in frames {
+        if !matches!(*t, "cases" | "envelope" | "operating" | "verify") {
             continue;
         }
-        let df = read_parquet(&dir.join(format!("{t}.parquet")))?;
         if df.column("error").is_err() {
             continue;
         }
         let mut counts: Vec<(String, usize)> = Vec::new();
-        for e in strings(&df, "error")?.into_iter().flatten() {
+        for e in strings(df, "error")?.into_iter().flatten() {
             match counts.iter_mut().find(|(m, _)| *m == e) {
                 Some((_, n)) => *n += 1,
                 None => counts.push((e, 1)),
@@ -152,7 +152,7 @@ fn pictures(dir: &Path) -> Result<(Vec<String>, serde_json::Map<String, Value>)>
 }
 
 /// The charts the folder's tables make.
-fn charts(dir: &Path, manifest: &Value, tables: &[String]) -> Result<Vec<Value>> {
+fn charts(frames: &Frames, manifest: &Value, tables: &[String]) -> Result<Vec<Value>> {
     let has = |t: &str| tables.iter().any(|x| x == t);
     let spec = &manifest["spec"]["spec"];
     let mut out = Vec::new();
@@ -167,7 +167,7 @@ fn charts(dir: &Path, manifest: &Value, tables: &[String]) -> Result<Vec<Value>>
     if has("cases") && spec["grid"].is_object() {
         let axes = grid_axes(spec);
         out.push(json!({"kind": "map", "title": "Regime map", "axes": axes, "color": "regime"}));
-        if let Some(classes) = census_classes(dir)? {
+        if let Some(classes) = census_classes(frames)? {
             out.push(json!({
                 "kind": "map",
                 "title": "Census map: the coexisting attractors of each case",
@@ -253,11 +253,15 @@ pub fn write(dir: &Path) -> Result<PathBuf> {
         )
     })?;
     let beside = read_json(&dir.join("envelope.json"))?;
-    let tables: Vec<String> = TABLES
-        .iter()
-        .filter(|t| dir.join(format!("{t}.parquet")).exists())
-        .map(|t| (*t).to_owned())
-        .collect();
+    // Each table read once, in the page's order.
+    let mut frames: Frames = Vec::new();
+    for t in TABLES {
+        let path = dir.join(format!("{t}.parquet"));
+        if path.exists() {
+            frames.push((t, read_parquet(&path)?));
+        }
+    }
+    let tables: Vec<String> = frames.iter().map(|(t, _)| (*t).to_owned()).collect();
     if tables.is_empty() {
         return Err(anyhow!(
             "{}: no table to report (expected one of {}.parquet)",
@@ -294,8 +298,8 @@ pub fn write(dir: &Path) -> Result<PathBuf> {
         "words": words,
         "parameters": words::parameters(params),
         "set": manifest["spec"]["set"],
-        "failures": failures(dir, &tables)?,
-        "charts": charts(dir, &manifest, &tables)?,
+        "failures": failures(&frames)?,
+        "charts": charts(&frames, &manifest, &tables)?,
         "pictures": files,
         "case_pictures": case_pictures,
         "palette": palette(),
@@ -304,19 +308,22 @@ pub fn write(dir: &Path) -> Result<PathBuf> {
     let mut data = String::from("{\"meta\":");
     data.push_str(&serde_json::to_string(&meta)?);
     data.push_str(",\"tables\":{");
-    for (i, t) in tables.iter().enumerate() {
+    for (i, (t, df)) in frames.iter().enumerate() {
         let file = format!("{t}.parquet");
-        let mut df = read_parquet(&dir.join(&file))?;
         let whole = df.height();
-        if t == "maxima" && whole > MAXIMA_IN_FULL {
-            df = thinned_maxima(&df)?;
-        }
+        let thinned = (*t == "maxima" && whole > MAXIMA_IN_FULL)
+            .then(|| thinned_maxima(df))
+            .transpose()?;
         if i > 0 {
             data.push(',');
         }
         data.push_str(&serde_json::to_string(t)?);
         data.push(':');
-        data.push_str(&columns::table_json(&file, &df, whole)?);
+        data.push_str(&columns::table_json(
+            &file,
+            thinned.as_ref().unwrap_or(df),
+            whole,
+        )?);
     }
     data.push_str("}}");
     let path = dir.join("report.html");
