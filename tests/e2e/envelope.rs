@@ -130,7 +130,9 @@ fn envelope_stick_slip_edge_from_the_tori_lies_below_the_flat_fold_and_says_so()
     let (flat, flat_bound) = edge("f");
     let (torus, torus_bound) = edge("t");
     assert_eq!(flat_bound, "fold_of_cycles");
-    assert_eq!(torus_bound, "fold_of_tori");
+    // The stable tori lose their normal stability a step before their
+    // fold (132.2117).
+    assert_eq!(torus_bound, "torus_stability_lost");
     assert!((flat - 136.2367).abs() < 0.01, "{flat}");
     assert!((torus - 132.21).abs() < 0.02, "{torus}");
     // The tracked envelope interpolates the flat fold: refused with the ways

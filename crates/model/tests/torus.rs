@@ -340,3 +340,42 @@ fn the_torus_rotation_and_fold_do_not_move_with_the_tolerance() {
     }
     assert!((f1 - 132.2117).abs() < 0.01, "fold at {f1} rpm");
 }
+
+#[test]
+fn the_envelope_takes_the_stable_tori_s_end_from_a_start_near_the_flat_fold() {
+    use drillsweep_model::envelope::{Bound, StickSlipEdge, envelope_with, stable_torus_end};
+    // 1800 m, 10 klbf, 100 to 160 rpm: the flat fold of cycles at 136.2367
+    // rpm; the stable tori lose their normal stability at 132.206 rpm, a
+    // step before their fold at 132.2117 (docs/continuation.md: 132.2117
+    // from 40 rpm through the resonances).
+    let settings = ContinuationSettings {
+        from: 100.0,
+        to: 160.0,
+        ..ContinuationSettings::default()
+    };
+    let e = envelope_with(&lobed(100.0), &settings, StickSlipEdge::Torus).unwrap();
+    let (end, bound) = stable_torus_end(&e.tori).expect("the tori's end");
+    assert_eq!(bound, Bound::TorusStabilityLost);
+    assert!((end - 132.206).abs() < 0.01, "{end}");
+    // The start: the stable flat cycle 5 % below the flat fold, not the
+    // range's low end.
+    let along: Vec<&Branch> = e.tori.iter().filter(|b| b.param != "s0_m").collect();
+    let start = along[0].points[0].param_value;
+    assert!((125.0..=136.2367 * 0.95).contains(&start), "{start}");
+    // The interval the tori bound: bistable up to their end, smooth past it.
+    let k = e
+        .intervals
+        .iter()
+        .position(|i| i.bound_to == Bound::TorusStabilityLost)
+        .expect("an interval bounded by the tori");
+    assert!((e.intervals[k].rpm_to - end).abs() < 1e-9);
+    assert_eq!(e.intervals[k + 1].bound_from, Bound::TorusStabilityLost);
+    let flat = envelope_with(&lobed(100.0), &settings, StickSlipEdge::FlatCycles).unwrap();
+    let flat_edge = flat
+        .intervals
+        .iter()
+        .find(|i| i.bound_to == Bound::CycleFold)
+        .map(|i| i.rpm_to)
+        .unwrap();
+    assert!((flat_edge - end - 4.03).abs() < 0.05, "{flat_edge} {end}");
+}

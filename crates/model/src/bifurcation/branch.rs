@@ -329,6 +329,7 @@ impl ContinuationSettings {
             max_turn_rad: 0.6,
             locate_tol: self.locate_tol_fraction * self.span(),
             stop_at_fold: self.stop_at_fold,
+            stop_at_stability_loss: false,
         }
     }
 
@@ -495,7 +496,10 @@ pub(crate) fn finish(
         param: axis.name.clone(),
         points: raw.points.iter().map(to_point).collect(),
         specials,
-        ended_normally: matches!(raw.end, End::Range | End::MaxPoints | End::Fold),
+        ended_normally: matches!(
+            raw.end,
+            End::Range | End::MaxPoints | End::Fold | End::StabilityLost
+        ),
         end: raw.end.describe(),
     }
 }

@@ -348,7 +348,10 @@ pub fn steady_rotation_at(p: &Params, rtol: f64, stick_speed_rad_s: f64) -> Opti
 /// corrected at 0.25 %, 0.5 %, ... 8 % of the range further on, and the
 /// branch goes on from the first that converges; each piece is a branch
 /// of its own, so the gap between one's end and the next one's start is
-/// the resonance, unresolved. At most [`MAX_TORUS_PIECES`] pieces.
+/// the resonance, unresolved. At most [`MAX_TORUS_PIECES`] pieces. With
+/// `settings.stop_at_fold` a piece also ends where its tori lose normal
+/// stability (the stable tori's end, which can come a step before their
+/// fold).
 pub fn tori_from_cycle(
     base: &Params,
     axis: &ParamAxis,
@@ -412,7 +415,10 @@ pub fn tori_from_cycle(
     };
     let second = torus(settings.setup(base, axis, settings.from));
     let dir = (settings.to - settings.from).signum();
-    let pal = settings.palc();
+    let mut pal = settings.palc();
+    // The stable tori end at their fold or where they lose normal
+    // stability, which can come a step before it.
+    pal.stop_at_stability_loss = settings.stop_at_fold;
     let mut out = vec![in_s0_branch];
     let (mut u, mut p) = (u1, settings.from);
     while out.len() <= MAX_TORUS_PIECES {

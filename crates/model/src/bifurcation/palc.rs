@@ -99,6 +99,10 @@ pub struct PalcSettings {
     /// End the branch at its first fold where stability changes (what an
     /// envelope needs of the stick-slip branch: how far it reaches).
     pub stop_at_fold: bool,
+    /// End the branch where its points go from stable to unstable (a
+    /// torus's stable end, which can come a step before its fold: a
+    /// normal modulus through 1 away from it).
+    pub stop_at_stability_loss: bool,
 }
 
 /// A converged point.
@@ -157,6 +161,9 @@ pub enum End {
     MaxPoints,
     /// The first fold where stability changes (`stop_at_fold`).
     Fold,
+    /// The first point that is unstable after a stable one
+    /// (`stop_at_stability_loss`).
+    StabilityLost,
     /// The corrector failed at the smallest step.
     StepTooSmall(String),
     /// The first point did not converge.
@@ -170,6 +177,7 @@ impl End {
             Self::Range => "the parameter left the range".to_owned(),
             Self::MaxPoints => "the most points allowed".to_owned(),
             Self::Fold => "its first fold with a change of stability".to_owned(),
+            Self::StabilityLost => "its loss of stability".to_owned(),
             Self::StepTooSmall(why) => format!("step below its minimum: {why}"),
             Self::NoStart(why) => format!("no converged first point: {why}"),
         }
@@ -582,10 +590,16 @@ fn continue_from<P: Problem>(core: &Core<'_, P>, first: Corrected, ds0: f64) -> 
                 .iter()
                 .any(|e| e.after == after && e.event == Event::Fold)
             && prev.stable_hint != pt.stable_hint;
+        let lost = s.stop_at_stability_loss
+            && prev.stable_hint == Some(true)
+            && pt.stable_hint == Some(false);
         cur = c;
         points.push(pt);
         if folded {
             break End::Fold;
+        }
+        if lost {
+            break End::StabilityLost;
         }
         let q = (s.max_newton.saturating_sub(it)) as f64 / s.max_newton as f64;
         ds = (ds * (1.0 + 0.5 * q * q)).min(s.ds_max);
@@ -645,6 +659,7 @@ mod tests {
             max_turn_rad: 0.5,
             locate_tol: 1e-9,
             stop_at_fold: false,
+            stop_at_stability_loss: false,
         };
         // From x = -1 at p = -1, increasing p: through the fold at p = 0
         // to the upper half, then x = 0.5 at p = -0.25, until p < -1.

@@ -102,6 +102,9 @@ pub enum Bound {
     /// The fold of the lobed model's stick-slip tori
     /// ([`StickSlipEdge::Torus`]).
     TorusFold,
+    /// Where the lobed model's stable stick-slip tori lose their normal
+    /// stability before a fold ([`StickSlipEdge::Torus`]).
+    TorusStabilityLost,
 }
 
 /// Where the envelope's stick-slip edge comes from with a lobed surface
@@ -112,11 +115,13 @@ pub enum StickSlipEdge {
     /// The fold of the stick-slip cycles of the same case without its
     /// lobes. **Default**: 3.5 s of one core a sample, and what the tracked
     /// envelope along a log interpolates; at 1800 m, 10 klbf, k_c 1.09e7
-    /// it lies 4.0 rpm above the torus's fold (docs/envelope.md).
+    /// it lies 4.0 rpm above the tori's end (docs/envelope.md).
     #[default]
     FlatCycles,
-    /// The fold of the lobed model's stick-slip tori, continued from the
-    /// flat cycle (25 to 90 s a sample); the flat fold where the tori show
+    /// Where the lobed model's stable stick-slip tori end (their fold, or
+    /// their loss of normal stability where it comes first), continued
+    /// from a flat cycle below the flat fold ([`torus_family`]; 10 to 35 s a sample at 1800 m, 6 to 16
+    /// klbf, 4 minutes at 14 klbf); the flat fold where the tori show
     /// none (they end at a breakdown, or at the most pieces), and the
     /// table's `bound` says which.
     Torus,
@@ -141,6 +146,7 @@ impl Bound {
             Self::CycleFold => "fold_of_cycles",
             Self::CycleEnd => "cycle_end",
             Self::TorusFold => "fold_of_tori",
+            Self::TorusStabilityLost => "torus_stability_lost",
         }
     }
 }
@@ -361,33 +367,98 @@ pub fn envelope_with(
     })
 }
 
-/// The lobed model's stick-slip tori of `base`, from the first stable
-/// point of its flat cycles at or above the range's low end, up to twice
-/// the range's top (as the cycles) or their fold.
+/// How far below the flat cycles' fold the tori are first started, as
+/// fractions of its speed ([`torus_family`]): the tori's own end lies 0.7
+/// to 3 % below it at 1800 m (6 to 16 klbf, k_c 1.09e7) and 0.04 % at k_c
+/// 1.2e8, so 5 % starts below it and 15 % is the next try where the first
+/// start lies in a resonance or past the tori's end.
+pub const TORUS_LEADS: [f64; 2] = [0.05, 0.15];
+
+/// The lobed model's stick-slip tori of `base`, continued from a stable
+/// point of its flat cycles up to twice the range's top (as the cycles),
+/// to where the stable tori end (their fold or their loss of normal
+/// stability) or to the branch's end. The envelope needs only that end,
+/// which lies just below the flat fold, so the start is a stable cycle
+/// [`TORUS_LEADS`] below the flat fold (2 to 6 times less than from the
+/// range's low end, through fewer resonances); where the tori from there
+/// show no end ([`stable_torus_end`]: they do not get under way, or end at
+/// a resonance they do not get past), the next lead, and last the first
+/// stable cycle at or above the range's low end, the start of the tori's
+/// own branch (`continue --start torus`): no edge is lost to the nearer
+/// starts, which cost their own time where they fail (1800 m, 14 klbf: 262
+/// s, against 20 to 35 s where one holds). The tori returned are the
+/// last start's.
 pub fn torus_family(
     base: &Params,
     settings: &ContinuationSettings,
     cycles: &Branch,
 ) -> Result<Vec<Branch>, ContinuationError> {
     let (lo, hi) = range_of(settings);
-    let Some(start) = cycles
-        .points
+    let stable = |p: &&crate::bifurcation::BranchPoint| p.stable && p.param_value >= lo;
+    let fold = cycles
+        .specials
         .iter()
-        .find(|p| p.stable && p.param_value >= lo)
-    else {
-        return Ok(vec![]);
-    };
-    let up = ContinuationSettings {
-        from: start.param_value,
-        to: 2.0 * hi,
-        stop_at_fold: true,
-        ..settings.clone()
-    };
-    tori_from_cycle(
-        base,
-        &ParamAxis::rpm(),
-        &up,
-        [start.state[0], start.state[1], start.state[2]],
-        start.period_s,
-    )
+        .find(|s| s.kind == SpecialKind::Fold)
+        .map(|s| s.point.param_value);
+    let near: Vec<&crate::bifurcation::BranchPoint> = fold
+        .into_iter()
+        .flat_map(|f| {
+            TORUS_LEADS.iter().filter_map(move |lead| {
+                cycles
+                    .points
+                    .iter()
+                    .filter(stable)
+                    .take_while(|p| p.param_value <= f)
+                    .filter(|p| p.param_value <= f * (1.0 - lead))
+                    .last()
+            })
+        })
+        .collect();
+    let mut starts = near;
+    starts.extend(cycles.points.iter().find(stable));
+    starts.dedup_by(|a, b| a.param_value == b.param_value);
+    let mut tori = vec![];
+    for start in starts {
+        let up = ContinuationSettings {
+            from: start.param_value,
+            to: 2.0 * hi,
+            stop_at_fold: true,
+            ..settings.clone()
+        };
+        tori = tori_from_cycle(
+            base,
+            &ParamAxis::rpm(),
+            &up,
+            [start.state[0], start.state[1], start.state[2]],
+            start.period_s,
+        )?;
+        if stable_torus_end(&tori).is_some() {
+            break;
+        }
+    }
+    Ok(tori)
+}
+
+/// Where the stable tori of `tori` ([`torus_family`]) end along the speed
+/// axis: the first fold of their last piece, or, where it comes first, the
+/// first point where that piece's tori go from stable to unstable (a
+/// normal modulus through 1), with the bound it is. None where the last
+/// piece shows neither (it ends at a resonance it does not get past, at a
+/// breakdown, or at the most pieces).
+pub fn stable_torus_end(tori: &[Branch]) -> Option<(f64, Bound)> {
+    let last = tori.iter().rev().find(|b| b.param != "s0_m")?;
+    last.specials.iter().find_map(|s| {
+        let lost = || {
+            let i = s.after_index;
+            last.points.get(i).is_some_and(|p| p.stable)
+                && last.points.get(i + 1).is_some_and(|p| !p.stable)
+        };
+        match s.kind {
+            SpecialKind::Fold => Some((s.point.param_value, Bound::TorusFold)),
+            SpecialKind::NormalStability if lost() => {
+                Some((s.point.param_value, Bound::TorusStabilityLost))
+            }
+            _ => None,
+        }
+    })
 }

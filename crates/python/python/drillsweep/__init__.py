@@ -446,7 +446,7 @@ def envelope(
     starts (default 8; at every sample: at the ``verify_samples`` samples
     computed in full as well). ``stick_slip_edge="torus"`` takes the
     stick-slip edge from the lobed model's tori (``bound_to`` then says
-    ``fold_of_tori``) instead of the flat cycles (``"flat_cycles"``, the
+    ``fold_of_tori`` or ``torus_stability_lost``) instead of the flat cycles (``"flat_cycles"``, the
     default; not with a tracked envelope). ``shard=(k, n)`` computes shard
     k of n as ``envelope --shard k/n`` and writes it to the folder ``out``
     (``resume=True`` continues a killed one there); :func:`merge` joins

@@ -31,7 +31,8 @@ pub(crate) enum MethodFlag {
 pub(crate) enum EdgeFlag {
     /// The fold of the same case's cycles without its lobes (s0 = 0).
     FlatCycles,
-    /// The fold of the lobed model's stick-slip tori (25 to 90 s a pair).
+    /// Where the lobed model's stable stick-slip tori end (10 to 35 s a pair
+    /// at 1800 m, 4 minutes where no start near the flat fold holds).
     Torus,
 }
 
@@ -107,9 +108,10 @@ pub(crate) struct EnvelopeArgs {
     sets: Vec<String>,
     /// Where the stick-slip edge comes from with a lobed surface:
     /// `flat-cycles` (the fold of the cycles without the lobes; fast) or
-    /// `torus` (the fold of the lobed model's own stick-slip tori, the
-    /// flat fold where they show none; `bound_to` says which). Not with a
-    /// tracked envelope.
+    /// `torus` (where the lobed model's own stable stick-slip tori end:
+    /// their fold or their loss of normal stability; the flat fold where
+    /// they show neither; `bound_to` says which). Not with a tracked
+    /// envelope.
     #[arg(long, value_enum, default_value = "flat-cycles")]
     stick_slip_edge: EdgeFlag,
     /// Random starts of the census at the middle of each interval (0: no

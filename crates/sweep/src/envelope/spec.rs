@@ -77,7 +77,7 @@ impl Job {
                 .map_err(|e| anyhow::anyhow!("the envelope's lattice: {e}"))?;
             if self.stick_slip_edge == StickSlipEdge::Torus {
                 bail!(
-                    "--stick-slip-edge torus with a tracked envelope: the tracked envelope interpolates the flat cycles' fold; give --method full, --every-m M or --per-stretch (the tori take 25 to 90 s a sample)"
+                    "--stick-slip-edge torus with a tracked envelope: the tracked envelope interpolates the flat cycles' fold; give --method full, --every-m M or --per-stretch (the tori take 10 s to 4 minutes a sample)"
                 );
             }
         }
