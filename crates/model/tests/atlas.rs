@@ -62,6 +62,7 @@ fn interpolated_envelopes_match_full_ones_between_nodes() {
         depth_step_m: 100.0,
         wob_step_klbf: 3.0,
         kc_step_rel: 0.1,
+        ..AtlasSettings::default()
     };
     let mut atlas = Atlas::plan(&samples, &lattice, 20.0, 200.0);
     let nodes = atlas.nodes();

@@ -52,6 +52,10 @@ pub struct AtlasSettings {
     /// k_c between nodes of steady rotation, relative (nodes evenly
     /// spaced in ln k_c).
     pub kc_step_rel: f64,
+    /// Times the cells about a sample whose nodes differ in shape are
+    /// halved ([`Atlas::refine`]; 0: none, the linear stencil on the
+    /// lattice itself).
+    pub refine_levels: u32,
 }
 
 impl Default for AtlasSettings {
@@ -60,6 +64,7 @@ impl Default for AtlasSettings {
             depth_step_m: 500.0,
             wob_step_klbf: 3.0,
             kc_step_rel: 0.1,
+            refine_levels: 0,
         }
     }
 }
@@ -130,16 +135,29 @@ impl Axis {
     }
 
     fn value(&self, i: i64) -> f64 {
-        let u = self.origin + i as f64 * self.step;
+        self.value_at(i, 0)
+    }
+
+    /// Node `i` of the axis refined `level` times (each halves the step).
+    fn value_at(&self, i: i64, level: i64) -> f64 {
+        let u = self.origin + i as f64 * self.step / (1i64 << level) as f64;
         if self.log { u.exp() } else { u }
     }
 
     /// The `order + 1` nodes about `x` (fewer where the axis has fewer)
     /// and their Lagrange weights.
+    #[cfg(test)]
     fn stencil(&self, x: f64, order: i64) -> Vec<(i64, f64)> {
-        let u = ((if self.log { x.ln() } else { x }) - self.origin) / self.step;
-        let width = (self.last - self.first + 1).min(order + 1);
-        let start = (u.floor() as i64 - (width - 1) / 2).clamp(self.first, self.last + 1 - width);
+        self.stencil_at(x, order, 0)
+    }
+
+    /// [`Axis::stencil`] on the axis refined `level` times.
+    fn stencil_at(&self, x: f64, order: i64, level: i64) -> Vec<(i64, f64)> {
+        let scale = 1i64 << level;
+        let (first, last) = (self.first * scale, self.last * scale);
+        let u = ((if self.log { x.ln() } else { x }) - self.origin) / (self.step / scale as f64);
+        let width = (last - first + 1).min(order + 1);
+        let start = (u.floor() as i64 - (width - 1) / 2).clamp(first, last + 1 - width);
         let nodes: Vec<i64> = (start..start + width).collect();
         nodes
             .iter()
@@ -168,8 +186,10 @@ pub enum NodeFamily {
 /// The interpolation's order in each axis (cubic).
 const CUBIC: i64 = 3;
 
-/// A node: its group, family and lattice index.
-pub type NodeKey = (usize, NodeFamily, [i64; 3]);
+/// A node: its group, family and lattice index (depth, WOB, k_c) with
+/// its level of refinement (0: the lattice itself; each level halves the
+/// steps, [`Atlas::refine`]; -1: a node at a sample's own point).
+pub type NodeKey = (usize, NodeFamily, [i64; 4]);
 
 /// One node to compute.
 #[derive(Debug, Clone)]
@@ -255,6 +275,8 @@ pub struct Atlas {
     hi: f64,
     /// An open lattice's ([`Atlas::open`]).
     open: Option<Open>,
+    /// Levels of refinement computed ([`Atlas::refine`]).
+    levels: i64,
 }
 
 impl NodeFamily {
@@ -334,25 +356,37 @@ impl Atlas {
             lo,
             hi,
             open: None,
+            levels: 0,
         }
     }
 
     /// The stencil of one family at a sample: node keys and weights
     /// (Lagrange of `order` in each axis).
     fn stencil(&self, pl: &Place, family: NodeFamily, order: i64) -> Vec<(NodeKey, f64)> {
+        self.stencil_at(pl, family, order, 0)
+    }
+
+    /// [`Atlas::stencil`] on the lattice refined `level` times.
+    fn stencil_at(
+        &self,
+        pl: &Place,
+        family: NodeFamily,
+        order: i64,
+        level: i64,
+    ) -> Vec<(NodeKey, f64)> {
         let gi = pl.group[family.index()];
         let g = &self.groups[family.index()][gi];
-        let ds = g.depth.stencil(pl.depth_m, order);
-        let ws = g.wob.stencil(pl.wob_klbf, order);
+        let ds = g.depth.stencil_at(pl.depth_m, order, level);
+        let ws = g.wob.stencil_at(pl.wob_klbf, order, level);
         let ks = match family {
-            NodeFamily::Rotation => g.kc.stencil(pl.k_c, order),
+            NodeFamily::Rotation => g.kc.stencil_at(pl.k_c, order, level),
             NodeFamily::Cycles => vec![(0, 1.0)],
         };
         let mut out = Vec::with_capacity(ds.len() * ws.len() * ks.len());
         for &(i, a) in &ds {
             for &(j, b) in &ws {
                 for &(k, c) in &ks {
-                    out.push(((gi, family, [i, j, k]), a * b * c));
+                    out.push(((gi, family, [i, j, k, level]), a * b * c));
                 }
             }
         }
@@ -381,10 +415,11 @@ impl Atlas {
     fn node(&self, key: NodeKey) -> Node {
         let g = &self.groups[key.1.index()][key.0];
         let mut p = g.base.clone();
-        p.operating.depth_m = g.depth.value(key.2[0]);
-        p.operating.f_b_n = klbf_to_n(g.wob.value(key.2[1]));
+        let level = key.2[3];
+        p.operating.depth_m = g.depth.value_at(key.2[0], level);
+        p.operating.f_b_n = klbf_to_n(g.wob.value_at(key.2[1], level));
         if key.1 == NodeFamily::Rotation {
-            p.formation.k_c_n_per_m = g.kc.value(key.2[2]);
+            p.formation.k_c_n_per_m = g.kc.value_at(key.2[2], level);
         }
         p.operating.omega_mr_rad_s = rpm_to_rad_s(self.lo);
         Node { key, params: p }
@@ -403,9 +438,12 @@ impl Atlas {
         self.edges.get(key)
     }
 
-    /// One family's interpolated edges at a sample: cubic, or linear where
-    /// the cubic stencil's nodes differ in shape and the nearer ones do
-    /// not (a node of zero weight, the sample on a node, does not count).
+    /// One family's interpolated edges at a sample: cubic, or, where the
+    /// cubic stencil's nodes differ in shape, linear between the corners
+    /// of its cell on the finest level of refinement whose corners are
+    /// computed ([`Atlas::refine`]; the lattice itself without), where
+    /// those corners agree (a node of zero weight, the sample on a node,
+    /// does not count).
     fn family<S: Copy + PartialEq>(
         &self,
         sample: &Place,
@@ -413,13 +451,61 @@ impl Atlas {
         pick: impl Fn(&NodeEdges) -> Option<&Edges<S>>,
         name: &str,
     ) -> Result<Edges<S>, String> {
-        let cubic = self.family_of(sample, family, &pick, name, CUBIC);
-        match cubic {
-            Err(e) if e.contains("changes") => self
-                .family_of(sample, family, &pick, name, 1)
-                .map_err(|_| e),
-            r => r,
+        let cubic = self.family_of(sample, family, &pick, name, CUBIC, 0);
+        let Err(e) = cubic else {
+            return cubic;
+        };
+        if !e.contains("changes") {
+            return Err(e);
         }
+        for level in (0..=self.levels).rev() {
+            match self.family_of(sample, family, &pick, name, 1, level) {
+                Err(m) if level > 0 && m.contains("not computed") => continue,
+                Ok(x) => return Ok(x),
+                Err(_) if level > 0 => {
+                    return Err(format!("{e}, and in its cell halved {level} times"));
+                }
+                Err(_) => return Err(e),
+            }
+        }
+        Err(e)
+    }
+
+    /// One more level of refinement: the nodes (not computed yet) at the
+    /// corners of the cell, its steps halved once more, about every sample
+    /// where a family's cubic stencil's nodes differ in shape (an edge
+    /// appears, or two meet, about it). There the sample's edges are
+    /// linear between those corners where they agree, with a quarter of
+    /// the error of the level before; where they still do not, the family
+    /// is computed at the sample.
+    pub fn refine(&mut self) -> Vec<Node> {
+        self.levels += 1;
+        let level = self.levels;
+        let mut keys: Vec<NodeKey> = Vec::new();
+        for pl in &self.places {
+            let shape_changes = |r: Result<(), String>| r.is_err_and(|e| e.contains("changes"));
+            let rot = shape_changes(
+                self.family_of(pl, NodeFamily::Rotation, &NodeEdges::rotation, "", CUBIC, 0)
+                    .map(|_| ()),
+            );
+            let cyc = shape_changes(
+                self.family_of(pl, NodeFamily::Cycles, &NodeEdges::cycles, "", CUBIC, 0)
+                    .map(|_| ()),
+            );
+            for (f, yes) in [(NodeFamily::Rotation, rot), (NodeFamily::Cycles, cyc)] {
+                if yes {
+                    keys.extend(
+                        self.stencil_at(pl, f, 1, level)
+                            .into_iter()
+                            .filter(|(k, w)| w.abs() >= 1e-12 && !self.edges.contains_key(k))
+                            .map(|(k, _)| k),
+                    );
+                }
+            }
+        }
+        keys.sort_unstable();
+        keys.dedup();
+        keys.into_iter().map(|k| self.node(k)).collect()
     }
 
     fn family_of<S: Copy + PartialEq>(
@@ -429,8 +515,9 @@ impl Atlas {
         pick: &impl Fn(&NodeEdges) -> Option<&Edges<S>>,
         name: &str,
         order: i64,
+        level: i64,
     ) -> Result<Edges<S>, String> {
-        let st = self.stencil(sample, family, order);
+        let st = self.stencil_at(sample, family, order, level);
         let mut got: Vec<(&Edges<S>, f64)> = Vec::with_capacity(st.len());
         for (key, w) in &st {
             if w.abs() < 1e-12 {
@@ -525,7 +612,7 @@ impl Atlas {
         (
             self.places[i].group[family.index()],
             family,
-            [i as i64, -1, -1],
+            [i as i64, -1, -1, -1],
         )
     }
 
@@ -597,5 +684,32 @@ mod tests {
         assert!(r <= 1.1 && r > 1.05, "{r}");
         assert!((lg.value(2) / lg.value(1) - r).abs() < 1e-12);
         assert!((lg.value(0) - 1e7).abs() < 1e-3 && (lg.value(lg.last) - 2e7).abs() < 1e-3);
+    }
+
+    #[test]
+    fn a_refined_stencil_halves_the_cell_and_keeps_the_lattice_nodes() {
+        let ax = Axis::new([2.0, 20.0].into_iter(), 3.2, false);
+        let h = ax.step;
+        for level in 1..=3 {
+            let scale = 1i64 << level;
+            // The lattice's nodes are every `scale`-th node of the level.
+            for i in 0..=ax.last {
+                assert!((ax.value_at(i * scale, level) - ax.value(i)).abs() < 1e-12);
+            }
+            for x in [2.0, 2.3, 7.1, 13.3, 19.95, 20.0] {
+                let st = ax.stencil_at(x, 1, level);
+                assert_eq!(st.len(), 2);
+                let (a, b) = (ax.value_at(st[0].0, level), ax.value_at(st[1].0, level));
+                // The cell about x, its width the step halved `level` times,
+                // inside the lattice's ends.
+                assert!(a <= x + 1e-12 && x <= b + 1e-12, "{x}: {a}..{b}");
+                assert!((b - a - h / scale as f64).abs() < 1e-12);
+                assert!(a >= 2.0 - 1e-12 && b <= 20.0 + 1e-12);
+                // Linear weights reproduce a line.
+                let f = |x: f64| 3.0 * x - 1.0;
+                let v: f64 = st.iter().map(|(i, w)| w * f(ax.value_at(*i, level))).sum();
+                assert!((v - f(x)).abs() < 1e-9, "{x}: {v}");
+            }
+        }
     }
 }

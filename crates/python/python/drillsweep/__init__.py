@@ -421,6 +421,7 @@ def envelope(
     node_depth_step_m: Optional[float] = None,
     node_wob_step_klbf: Optional[float] = None,
     node_kc_step: Optional[float] = None,
+    node_refine_levels: Optional[int] = None,
     rpm: Optional[Tuple[float, float]] = None,
     kc_n_per_m: Optional[float] = None,
     params: Optional[Union[str, os.PathLike]] = None,
@@ -446,8 +447,10 @@ def envelope(
     starts (default 8; at every sample: at the ``verify_samples`` samples
     computed in full as well). ``stick_slip_edge="torus"`` takes the
     stick-slip edge from the lobed model's tori (``bound_to`` then says
-    ``fold_of_tori`` or ``torus_stability_lost``) instead of the flat cycles (``"flat_cycles"``, the
-    default; not with a tracked envelope). ``shard=(k, n)`` computes shard
+    ``fold_of_tori`` or ``torus_stability_lost``) instead of the flat
+    cycles (``"flat_cycles"``, the default; not with a tracked envelope).
+    ``node_refine_levels=N`` halves the tracked envelope's cells N times
+    where their nodes differ in shape (``--node-refine-levels``). ``shard=(k, n)`` computes shard
     k of n as ``envelope --shard k/n`` and writes it to the folder ``out``
     (``resume=True`` continues a killed one there); :func:`merge` joins
     them. Returns a :class:`Result` with ``envelope``
@@ -463,7 +466,8 @@ def envelope(
         scalars=dict(well=well, every_m=every_m, at_depth_m=at_depth_m, kc_n_per_m=kc_n_per_m, params=params,
                      check_starts=check_starts, name=name, threads=threads, method=method,
                      verify_samples=verify_samples, node_depth_step_m=node_depth_step_m,
-                     node_wob_step_klbf=node_wob_step_klbf, node_kc_step=node_kc_step),
+                     node_wob_step_klbf=node_wob_step_klbf, node_kc_step=node_kc_step,
+                     node_refine_levels=node_refine_levels),
         axes=dict(depth_m=depth_m, wob_klbf=wob_klbf),
         flags=dict(per_stretch=per_stretch),
         sets=set,

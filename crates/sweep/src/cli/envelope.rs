@@ -84,6 +84,10 @@ pub(crate) struct EnvelopeArgs {
     /// relative (0.1: 10 %).
     #[arg(long, allow_negative_numbers = true)]
     node_kc_step: Option<f64>,
+    /// The tracked envelope's refinement: times the cells about a sample
+    /// whose nodes differ in shape are halved (0: none).
+    #[arg(long)]
+    node_refine_levels: Option<u32>,
     /// With --well and --wob-klbf: the (rpm, WOB) map at this one depth of
     /// the well (its string, k_c and lithology there), over the WOBs given.
     #[arg(long, requires_all = ["well", "wob_klbf"], conflicts_with = "every_m", allow_negative_numbers = true)]
@@ -215,6 +219,7 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
         (a.node_depth_step_m.is_some(), "--node-depth-step-m"),
         (a.node_wob_step_klbf.is_some(), "--node-wob-step-klbf"),
         (a.node_kc_step.is_some(), "--node-kc-step"),
+        (a.node_refine_levels.is_some(), "--node-refine-levels"),
     ];
     for (f, flag) in tracked_only {
         given(f && !(samples && a.method == MethodFlag::Tracked), flag)?;
@@ -280,6 +285,7 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
         depth_step_m: a.node_depth_step_m.unwrap_or(defaults.depth_step_m),
         wob_step_klbf: a.node_wob_step_klbf.unwrap_or(defaults.wob_step_klbf),
         kc_step_rel: a.node_kc_step.unwrap_or(defaults.kc_step_rel),
+        refine_levels: a.node_refine_levels.unwrap_or(defaults.refine_levels),
     });
     let job = Job {
         name: a.name.clone(),

@@ -644,7 +644,7 @@ type RotEdges = Edges<RotationState>;
 /// The key of a family computed at the sample numbered `serial` (apart
 /// from every lattice node's: their group is an index).
 fn own_key(serial: u64, family: NodeFamily) -> NodeKey {
-    (usize::MAX, family, [serial as i64, -1, -1])
+    (usize::MAX, family, [serial as i64, -1, -1, -1])
 }
 
 /// The samples seen as stretches ([`Stretch::around`]).

@@ -116,15 +116,41 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
     let (nr, sr) = on(NodeFamily::Rotation);
     let (nc, sc) = on(NodeFamily::Cycles);
     let computed: Vec<_> = timed.into_iter().map(|x| x.0).collect();
-    let nodes_failed = computed.iter().filter(|(_, r)| r.is_err()).count();
+    let mut nodes_failed = computed.iter().filter(|(_, r)| r.is_err()).count();
     map.fill(computed);
-    let t_nodes = t.elapsed().as_secs_f64();
+    let mut n_nodes = nodes.len();
     eprintln!(
-        "{}: {} nodes ({nodes_failed} failed; steady rotation {nr} in {sr:.1} s of one core, cycles {nc} in {sc:.1} s) about {} samples in {t_nodes:.1} s",
+        "{}: {} nodes ({nodes_failed} failed; steady rotation {nr} in {sr:.1} s of one core, cycles {nc} in {sc:.1} s) about {} samples in {:.1} s",
         job.name,
         nodes.len(),
-        samples.len()
+        samples.len(),
+        t.elapsed().as_secs_f64()
     );
+    for level in 1..=atlas.refine_levels {
+        let finer = map.refine();
+        let bar = progress_bar(false, finer.len() as u64, 0, "finer nodes");
+        let computed: Vec<_> = pool.install(|| {
+            finer
+                .par_iter()
+                .map(|n| {
+                    let e = node_edges(n, &settings);
+                    bar.inc(1);
+                    (n.key, e)
+                })
+                .collect()
+        });
+        bar.finish_and_clear();
+        nodes_failed += computed.iter().filter(|(_, r)| r.is_err()).count();
+        n_nodes += computed.len();
+        map.fill(computed);
+        eprintln!(
+            "{}: {} nodes of cells halved {level} times, in {:.1} s in all",
+            job.name,
+            finer.len(),
+            t.elapsed().as_secs_f64()
+        );
+    }
+    let t_nodes = t.elapsed().as_secs_f64();
     let t = std::time::Instant::now();
     // Each family interpolated where its nodes agree in shape, computed at
     // the sample itself where they do not (in parallel, as the nodes).
@@ -200,7 +226,7 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
         rows: per_sample.into_iter().flatten().collect(),
         info: TrackedInfo {
             atlas: *atlas,
-            nodes: nodes.len(),
+            nodes: n_nodes,
             nodes_failed,
             full,
             verified,

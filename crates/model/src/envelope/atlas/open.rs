@@ -29,6 +29,7 @@ impl Atlas {
             lo,
             hi,
             open: Some((*settings, bounds, kc_in_steps)),
+            levels: 0,
         }
     }
 
@@ -201,7 +202,7 @@ mod tests {
         let m = a.missing(1);
         let keys: Vec<NodeKey> = m.iter().map(|n| n.key).collect();
         assert_eq!(keys.len(), 1 + 4, "{keys:?}");
-        assert!(keys.contains(&(1, NodeFamily::Rotation, [1, 0, 0])));
+        assert!(keys.contains(&(1, NodeFamily::Rotation, [1, 0, 0, 0])));
         let wobs: Vec<f64> = m
             .iter()
             .filter(|n| n.key.1 == NodeFamily::Cycles)
