@@ -3,7 +3,7 @@
 //! lattice stands on.
 
 use drillsweep_model::Params;
-use drillsweep_model::bifurcation::ContinuationSettings;
+use drillsweep_model::bifurcation::{ContinuationSettings, SpecialKind};
 use drillsweep_model::envelope::atlas::{Atlas, AtlasSettings, node_edges};
 use drillsweep_model::envelope::{Bound, cycle_edges, cycle_family, envelope, fold_flickers};
 use drillsweep_model::reference::with_operating_point;
@@ -122,4 +122,57 @@ fn a_fold_whose_neighbours_stability_flickers_is_still_the_edge() {
         "fold at {} rpm",
         folds[0]
     );
+}
+
+#[test]
+fn refined_cells_interpolate_where_a_bounce_window_opens_between_the_nodes() {
+    // 1800 m, k_c 1.09e7: steady rotation has a bit-bounce window near 133
+    // rpm at 2 and 4 klbf (grazing, fold, grazing) and none at 8 klbf.
+    // Nodes every 3 klbf from 2 to 8: the shapes differ about a sample at
+    // 3.1 klbf, so the lattice alone cannot interpolate it; halving the
+    // cells gives nodes whose shapes agree about it, and at the fourth
+    // level (2.9375 and 3.125 klbf) its edges of steady rotation match
+    // those computed at the sample to the 0.05 rpm (0.007 rpm at
+    // most; at the second level a fold at 126.04 rpm, which moves fast
+    // with WOB there, is still 0.25 rpm off).
+    let samples = vec![
+        at(1800.0, 2.0, 1.09e7),
+        at(1800.0, 8.0, 1.09e7),
+        at(1800.0, 3.1, 1.09e7),
+    ];
+    let lattice = AtlasSettings {
+        wob_step_klbf: 3.0,
+        ..AtlasSettings::default()
+    };
+    let mut atlas = Atlas::plan(&samples, &lattice, 20.0, 200.0);
+    let compute = |atlas: &mut Atlas, nodes: Vec<drillsweep_model::envelope::atlas::Node>| {
+        let computed: Vec<_> = nodes
+            .iter()
+            .map(|n| (n.key, node_edges(n, &settings())))
+            .collect();
+        atlas.fill(computed);
+    };
+    let nodes = atlas.nodes();
+    compute(&mut atlas, nodes);
+    let e = atlas.rotation_at(2).unwrap_err();
+    assert!(e.contains("changes"), "{e}");
+    for _ in 0..4 {
+        let finer = atlas.refine();
+        assert!(!finer.is_empty());
+        compute(&mut atlas, finer);
+    }
+    let r = atlas
+        .rotation_at(2)
+        .expect("interpolated in a refined cell");
+    let full = envelope(&samples[2], &settings()).unwrap().edges.rotation;
+    assert_eq!(r.shape(), full.shape());
+    assert!(
+        r.cuts
+            .iter()
+            .any(|c| c.1 == Bound::Rotation(SpecialKind::Grazing)),
+        "{r:?}"
+    );
+    for (a, b) in r.cuts.iter().zip(&full.cuts) {
+        assert!((a.0 - b.0).abs() < 0.05, "{a:?} {b:?}");
+    }
 }
