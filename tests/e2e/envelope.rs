@@ -576,4 +576,17 @@ fn envelope_at_every_sample_of_the_sample_well_matches_full_envelopes() {
         ],
         &["wob_step_klbf 0", "> 0"],
     );
+    refused(
+        &d,
+        &[
+            "envelope",
+            "--well",
+            w,
+            "--per-stretch",
+            "--node-refine-levels",
+            "2",
+            "--no-plot",
+        ],
+        &["--node-refine-levels", "every sample"],
+    );
 }
