@@ -132,7 +132,7 @@ fn envelope_stick_slip_edge_from_the_tori_lies_below_the_flat_fold_and_says_so()
     assert_eq!(flat_bound, "fold_of_cycles");
     // The stable tori lose their normal stability a step before their
     // fold (132.2117).
-    assert_eq!(torus_bound, "torus_stability_lost");
+    assert_eq!(torus_bound, "torus_end");
     assert!((flat - 136.2367).abs() < 0.01, "{flat}");
     assert!((torus - 132.21).abs() < 0.02, "{torus}");
     // The tracked envelope interpolates the flat fold: refused with the ways

@@ -354,8 +354,8 @@ fn the_envelope_takes_the_stable_tori_s_end_from_a_start_near_the_flat_fold() {
         ..ContinuationSettings::default()
     };
     let e = envelope_with(&lobed(100.0), &settings, StickSlipEdge::Torus).unwrap();
-    let (end, bound) = stable_torus_end(&e.tori).expect("the tori's end");
-    assert_eq!(bound, Bound::TorusStabilityLost);
+    let (end, kind) = stable_torus_end(&e.tori).expect("the tori's end");
+    assert_eq!(kind, SpecialKind::NormalStability);
     assert!((end - 132.206).abs() < 0.01, "{end}");
     // The start: the stable flat cycle 5 % below the flat fold, not the
     // range's low end.
@@ -366,10 +366,10 @@ fn the_envelope_takes_the_stable_tori_s_end_from_a_start_near_the_flat_fold() {
     let k = e
         .intervals
         .iter()
-        .position(|i| i.bound_to == Bound::TorusStabilityLost)
+        .position(|i| i.bound_to == Bound::TorusEnd)
         .expect("an interval bounded by the tori");
     assert!((e.intervals[k].rpm_to - end).abs() < 1e-9);
-    assert_eq!(e.intervals[k + 1].bound_from, Bound::TorusStabilityLost);
+    assert_eq!(e.intervals[k + 1].bound_from, Bound::TorusEnd);
     let flat = envelope_with(&lobed(100.0), &settings, StickSlipEdge::FlatCycles).unwrap();
     let flat_edge = flat
         .intervals

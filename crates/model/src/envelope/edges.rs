@@ -239,15 +239,15 @@ pub fn cycle_edges(cycles: Option<&Branch>, lo: f64, hi: f64) -> Edges<bool> {
 /// flat cycles' [`cycle_edges`]) with its fold of cycles moved to where
 /// the stable tori end ([`super::stable_torus_end`]: the first fold of the
 /// last piece along the speed axis, where the stable tori meet the
-/// unstable ones, [`Bound::TorusFold`], or their loss of normal stability
-/// where it comes first, [`Bound::TorusStabilityLost`]). Between the tori's pieces (the resonances, where
+/// unstable ones, or their loss of normal stability where it comes
+/// first), of kind [`Bound::TorusEnd`]. Between the tori's pieces (the resonances, where
 /// the motion locks to the lobes) stick-slip is taken to go on, as the
 /// flat cycles say (at 1800 m, 120 rpm, 10 klbf, in the 9:1 gap, a
 /// 20,000 s run stays on a stable stick-slip torus: docs/census.md). Where
 /// the tori show no end, or the flat cycles no fold to move, `flat` as it
 /// is.
 pub fn torus_edges(flat: Edges<bool>, tori: &[Branch]) -> Edges<bool> {
-    let Some((fold, bound)) = super::stable_torus_end(tori) else {
+    let Some((fold, _)) = super::stable_torus_end(tori) else {
         return flat;
     };
     // The flat fold the tori's stands for: the nearest one.
@@ -269,7 +269,7 @@ pub fn torus_edges(flat: Edges<bool>, tori: &[Branch]) -> Edges<bool> {
         // not the flat one's, and the flat fold stays.
         return out;
     }
-    out.cuts[k] = (fold, bound);
+    out.cuts[k] = (fold, Bound::TorusEnd);
     out
 }
 

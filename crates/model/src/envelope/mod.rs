@@ -99,12 +99,12 @@ pub enum Bound {
     /// Where the computed stable cycles end (the branch left the range or
     /// ended).
     CycleEnd,
-    /// The fold of the lobed model's stick-slip tori
-    /// ([`StickSlipEdge::Torus`]).
-    TorusFold,
-    /// Where the lobed model's stable stick-slip tori lose their normal
-    /// stability before a fold ([`StickSlipEdge::Torus`]).
-    TorusStabilityLost,
+    /// Where the lobed model's stable stick-slip tori end
+    /// ([`StickSlipEdge::Torus`], [`stable_torus_end`]): their fold, or
+    /// their loss of normal stability where it comes first (at 1800 m, 10
+    /// klbf, 0.006 rpm before it). One bound for both, so that an edge
+    /// whose kind flips between neighbouring nodes still interpolates.
+    TorusEnd,
 }
 
 /// Where the envelope's stick-slip edge comes from with a lobed surface
@@ -145,8 +145,7 @@ impl Bound {
             Self::Rotation(k) => k.as_str(),
             Self::CycleFold => "fold_of_cycles",
             Self::CycleEnd => "cycle_end",
-            Self::TorusFold => "fold_of_tori",
-            Self::TorusStabilityLost => "torus_stability_lost",
+            Self::TorusEnd => "torus_end",
         }
     }
 }
@@ -442,10 +441,10 @@ pub fn torus_family(
 /// Where the stable tori of `tori` ([`torus_family`]) end along the speed
 /// axis: the first fold of their last piece, or, where it comes first, the
 /// first point where that piece's tori go from stable to unstable (a
-/// normal modulus through 1), with the bound it is. None where the last
+/// normal modulus through 1), with which of the two it is. None where the last
 /// piece shows neither (it ends at a resonance it does not get past, at a
 /// breakdown, or at the most pieces).
-pub fn stable_torus_end(tori: &[Branch]) -> Option<(f64, Bound)> {
+pub fn stable_torus_end(tori: &[Branch]) -> Option<(f64, SpecialKind)> {
     let last = tori.iter().rev().find(|b| b.param != "s0_m")?;
     last.specials.iter().find_map(|s| {
         let lost = || {
@@ -454,10 +453,8 @@ pub fn stable_torus_end(tori: &[Branch]) -> Option<(f64, Bound)> {
                 && last.points.get(i + 1).is_some_and(|p| !p.stable)
         };
         match s.kind {
-            SpecialKind::Fold => Some((s.point.param_value, Bound::TorusFold)),
-            SpecialKind::NormalStability if lost() => {
-                Some((s.point.param_value, Bound::TorusStabilityLost))
-            }
+            SpecialKind::Fold => Some((s.point.param_value, s.kind)),
+            SpecialKind::NormalStability if lost() => Some((s.point.param_value, s.kind)),
             _ => None,
         }
     })

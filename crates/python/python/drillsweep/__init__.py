@@ -447,7 +447,7 @@ def envelope(
     starts (default 8; at every sample: at the ``verify_samples`` samples
     computed in full as well). ``stick_slip_edge="torus"`` takes the
     stick-slip edge from the lobed model's tori (``bound_to`` then says
-    ``fold_of_tori`` or ``torus_stability_lost``) instead of the flat
+    ``torus_end``) instead of the flat
     cycles (``"flat_cycles"``, the default; not with a tracked envelope).
     ``node_refine_levels=N`` halves the tracked envelope's cells N times
     where their nodes differ in shape (``--node-refine-levels``). ``shard=(k, n)`` computes shard
