@@ -396,7 +396,7 @@ impl Atlas {
 
     /// Every node some sample's stencil needs, in key order.
     pub fn nodes(&self) -> Vec<Node> {
-        let mut keys: Vec<NodeKey> = (0..self.places.len())
+        let keys: Vec<NodeKey> = (0..self.places.len())
             .flat_map(|s| {
                 [NodeFamily::Rotation, NodeFamily::Cycles]
                     .into_iter()
@@ -407,6 +407,11 @@ impl Atlas {
                     })
             })
             .collect();
+        self.nodes_of(keys)
+    }
+
+    /// The nodes of `keys`, each once, in key order.
+    fn nodes_of(&self, mut keys: Vec<NodeKey>) -> Vec<Node> {
         keys.sort_unstable();
         keys.dedup();
         keys.into_iter().map(|k| self.node(k)).collect()

@@ -91,19 +91,7 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
     let t = std::time::Instant::now();
     let mut map = Atlas::plan(&samples, atlas, job.rpm_from, job.rpm_to);
     let nodes = map.nodes();
-    let bar = progress_bar(false, nodes.len() as u64, 0, "nodes");
-    let timed: Vec<_> = pool.install(|| {
-        nodes
-            .par_iter()
-            .map(|n| {
-                let t = std::time::Instant::now();
-                let e = node_edges(n, &settings);
-                bar.inc(1);
-                ((n.key, e), t.elapsed().as_secs_f64())
-            })
-            .collect()
-    });
-    bar.finish_and_clear();
+    let timed = computed_on(&pool, &nodes, &settings, "nodes");
     // One core's seconds on each family's nodes.
     let on = |f: NodeFamily| -> (usize, f64) {
         let of: Vec<f64> = timed
@@ -128,18 +116,10 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
     );
     for level in 1..=atlas.refine_levels {
         let finer = map.refine();
-        let bar = progress_bar(false, finer.len() as u64, 0, "finer nodes");
-        let computed: Vec<_> = pool.install(|| {
-            finer
-                .par_iter()
-                .map(|n| {
-                    let e = node_edges(n, &settings);
-                    bar.inc(1);
-                    (n.key, e)
-                })
-                .collect()
-        });
-        bar.finish_and_clear();
+        let computed: Vec<_> = computed_on(&pool, &finer, &settings, "finer nodes")
+            .into_iter()
+            .map(|x| x.0)
+            .collect();
         nodes_failed += computed.iter().filter(|(_, r)| r.is_err()).count();
         n_nodes += computed.len();
         map.fill(computed);
@@ -167,18 +147,11 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
             r.into_iter().chain(c)
         })
         .collect();
-    let bar = progress_bar(false, own.len() as u64, 0, "families at their samples");
     let at_sample: std::collections::HashMap<NodeKey, Result<NodeEdges, String>> =
-        pool.install(|| {
-            own.par_iter()
-                .map(|n| {
-                    let e = (n.key, node_edges(n, &settings));
-                    bar.inc(1);
-                    e
-                })
-                .collect()
-        });
-    bar.finish_and_clear();
+        computed_on(&pool, &own, &settings, "families at their samples")
+            .into_iter()
+            .map(|x| x.0)
+            .collect();
     let per_sample: Vec<Vec<Row>> = stretches
         .iter()
         .enumerate()
@@ -234,6 +207,33 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
             cost_s: [t_nodes, t_samples, t.elapsed().as_secs_f64()],
         },
     })
+}
+
+/// A node's key and edges (or why they could not be computed).
+type Computed = (NodeKey, Result<NodeEdges, String>);
+
+/// Each node's edges, computed on `pool` under a progress bar named
+/// `what`, with the seconds of one core each took.
+fn computed_on(
+    pool: &rayon::ThreadPool,
+    nodes: &[Node],
+    settings: &drillsweep_model::bifurcation::ContinuationSettings,
+    what: &str,
+) -> Vec<(Computed, f64)> {
+    let bar = progress_bar(false, nodes.len() as u64, 0, what);
+    let out = pool.install(|| {
+        nodes
+            .par_iter()
+            .map(|n| {
+                let t = std::time::Instant::now();
+                let e = node_edges(n, settings);
+                bar.inc(1);
+                ((n.key, e), t.elapsed().as_secs_f64())
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    out
 }
 
 /// A sample's rows from its families' edges (`why`: the reasons a family

@@ -109,15 +109,13 @@ impl Atlas {
     /// The nodes sample `i`'s stencils need (of non-zero weight) that
     /// have not been computed.
     pub fn missing(&self, i: usize) -> Vec<Node> {
-        let mut keys: Vec<NodeKey> = [NodeFamily::Rotation, NodeFamily::Cycles]
+        let keys: Vec<NodeKey> = [NodeFamily::Rotation, NodeFamily::Cycles]
             .into_iter()
             .flat_map(|f| self.stencil(&self.places[i], f, CUBIC))
             .filter(|(k, w)| w.abs() >= 1e-12 && !self.edges.contains_key(k))
             .map(|(k, _)| k)
             .collect();
-        keys.sort_unstable();
-        keys.dedup();
-        keys.into_iter().map(|k| self.node(k)).collect()
+        self.nodes_of(keys)
     }
 
     /// The nodes not computed yet that samples near sample `i` would
@@ -135,7 +133,7 @@ impl Atlas {
                 ..here
             });
         }
-        let mut keys: Vec<NodeKey> = places
+        let keys: Vec<NodeKey> = places
             .iter()
             .flat_map(|pl| {
                 [NodeFamily::Rotation, NodeFamily::Cycles]
@@ -145,9 +143,7 @@ impl Atlas {
             .map(|(k, _)| k)
             .filter(|k| !self.edges.contains_key(k))
             .collect();
-        keys.sort_unstable();
-        keys.dedup();
-        keys.into_iter().map(|k| self.node(k)).collect()
+        self.nodes_of(keys)
     }
 }
 

@@ -36,9 +36,7 @@ impl Atlas {
                 }
             }
         }
-        keys.sort_unstable();
-        keys.dedup();
-        keys.into_iter().map(|k| self.node(k)).collect()
+        self.nodes_of(keys)
     }
 }
 
