@@ -410,6 +410,21 @@ impl Atlas {
         self.nodes_of(keys)
     }
 
+    /// The nodes of one family's stencil about `pl` (of non-zero weight)
+    /// that have not been computed.
+    fn uncomputed<'a>(
+        &'a self,
+        pl: &Place,
+        family: NodeFamily,
+        order: i64,
+        level: i64,
+    ) -> impl Iterator<Item = NodeKey> + 'a {
+        self.stencil_at(pl, family, order, level)
+            .into_iter()
+            .filter(|(k, w)| w.abs() >= 1e-12 && !self.edges.contains_key(k))
+            .map(|(k, _)| k)
+    }
+
     /// The nodes of `keys`, each once, in key order.
     fn nodes_of(&self, mut keys: Vec<NodeKey>) -> Vec<Node> {
         keys.sort_unstable();

@@ -399,7 +399,7 @@ pub fn torus_family(
         .iter()
         .find(|s| s.kind == SpecialKind::Fold)
         .map(|s| s.point.param_value);
-    let near: Vec<&crate::bifurcation::BranchPoint> = fold
+    let mut starts: Vec<&crate::bifurcation::BranchPoint> = fold
         .into_iter()
         .flat_map(|f| {
             TORUS_LEADS.iter().filter_map(move |lead| {
@@ -413,7 +413,6 @@ pub fn torus_family(
             })
         })
         .collect();
-    let mut starts = near;
     starts.extend(cycles.points.iter().find(stable));
     starts.dedup_by(|a, b| a.param_value == b.param_value);
     let mut tori = vec![];

@@ -111,9 +111,7 @@ impl Atlas {
     pub fn missing(&self, i: usize) -> Vec<Node> {
         let keys: Vec<NodeKey> = [NodeFamily::Rotation, NodeFamily::Cycles]
             .into_iter()
-            .flat_map(|f| self.stencil(&self.places[i], f, CUBIC))
-            .filter(|(k, w)| w.abs() >= 1e-12 && !self.edges.contains_key(k))
-            .map(|(k, _)| k)
+            .flat_map(|f| self.uncomputed(&self.places[i], f, CUBIC, 0))
             .collect();
         self.nodes_of(keys)
     }

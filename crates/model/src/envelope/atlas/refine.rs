@@ -16,27 +16,27 @@ impl Atlas {
         let level = self.levels;
         let mut keys: Vec<NodeKey> = Vec::new();
         for pl in &self.places {
-            let shape_changes = |r: Result<(), String>| r.is_err_and(|e| e.contains("changes"));
-            let rot = shape_changes(
-                self.family_of(pl, NodeFamily::Rotation, &NodeEdges::rotation, "", CUBIC, 0)
-                    .map(|_| ()),
-            );
-            let cyc = shape_changes(
-                self.family_of(pl, NodeFamily::Cycles, &NodeEdges::cycles, "", CUBIC, 0)
-                    .map(|_| ()),
-            );
-            for (f, yes) in [(NodeFamily::Rotation, rot), (NodeFamily::Cycles, cyc)] {
-                if yes {
-                    keys.extend(
-                        self.stencil_at(pl, f, 1, level)
-                            .into_iter()
-                            .filter(|(k, w)| w.abs() >= 1e-12 && !self.edges.contains_key(k))
-                            .map(|(k, _)| k),
-                    );
+            for f in [NodeFamily::Rotation, NodeFamily::Cycles] {
+                if self.cubic_changes(pl, f) {
+                    keys.extend(self.uncomputed(pl, f, 1, level));
                 }
             }
         }
         self.nodes_of(keys)
+    }
+
+    /// Whether a family's cubic stencil about `pl` has nodes of
+    /// different shapes.
+    fn cubic_changes(&self, pl: &Place, family: NodeFamily) -> bool {
+        let r = match family {
+            NodeFamily::Rotation => self
+                .family_of(pl, family, &NodeEdges::rotation, "", CUBIC, 0)
+                .map(|_| ()),
+            NodeFamily::Cycles => self
+                .family_of(pl, family, &NodeEdges::cycles, "", CUBIC, 0)
+                .map(|_| ()),
+        };
+        r.is_err_and(|e| e.contains("changes"))
     }
 }
 
