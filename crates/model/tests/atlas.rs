@@ -4,7 +4,7 @@
 
 use drillsweep_model::Params;
 use drillsweep_model::bifurcation::{ContinuationSettings, SpecialKind};
-use drillsweep_model::envelope::atlas::{Atlas, AtlasSettings, node_edges};
+use drillsweep_model::envelope::atlas::{Atlas, AtlasSettings, NodeFamily, node_edges};
 use drillsweep_model::envelope::{Bound, cycle_edges, cycle_family, envelope, fold_flickers};
 use drillsweep_model::reference::with_operating_point;
 
@@ -165,6 +165,9 @@ fn refined_cells_interpolate_where_a_bounce_window_opens_between_the_nodes() {
         .rotation_at(2)
         .expect("interpolated in a refined cell");
     let full = envelope(&samples[2], &settings()).unwrap().edges.rotation;
+    // The nodes follow steady rotation from 10 rpm, below the
+    // Neimark-Sacker point at this WOB, and past the range's top.
+    let r = r.within(20.0, 200.0);
     assert_eq!(r.shape(), full.shape());
     assert!(
         r.cuts
@@ -174,5 +177,78 @@ fn refined_cells_interpolate_where_a_bounce_window_opens_between_the_nodes() {
     );
     for (a, b) in r.cuts.iter().zip(&full.cuts) {
         assert!((a.0 - b.0).abs() < 0.05, "{a:?} {b:?}");
+    }
+}
+
+#[test]
+fn steady_rotation_interpolates_where_a_bounce_window_s_fold_leaves_the_range_between_nodes() {
+    // Volve F-5's string at 2,930-2,990 m, 6.3-14.4 klbf, k_c 5.5e7 to
+    // 6.8e7, over 20-320 rpm: steady rotation's bit-bounce window opens at
+    // a fold of 303 rpm at the lowest k_c and 334 rpm at the highest, so
+    // its fold leaves the range between the nodes. Followed only over the
+    // range, the nodes' shapes differed (the branch stopped at 320 rpm
+    // before the fold) and the sample was computed at its own point;
+    // followed past it, every node has the window and the sample's edges
+    // interpolate: the window's fold at 329.8 rpm, outside the range as
+    // at the sample itself, and the Neimark-Sacker point within 0.01 rpm.
+    let mut base = Params::default();
+    base.bit.radius_m = 0.10795;
+    base.string.bha_outer_diameter_m = 0.17145;
+    base.string.bha_inner_diameter_m = 0.0714375;
+    let f5 = |d: f64, w: f64, k: f64| with_operating_point(&base, d, 20.0, w, k, "shale");
+    let samples = vec![
+        f5(2957.627, 10.251288, 6.5677e7),
+        f5(2930.195, 6.339612, 5.5417e7),
+        f5(2990.0, 14.4224, 6.7750e7),
+    ];
+    let s = ContinuationSettings {
+        to: 320.0,
+        ..settings()
+    };
+    let mut atlas = Atlas::plan(&samples, &AtlasSettings::default(), 20.0, 320.0);
+    let nodes: Vec<_> = atlas
+        .nodes()
+        .into_iter()
+        .filter(|n| n.key.1 == NodeFamily::Rotation)
+        .collect();
+    let computed: Vec<_> = nodes.iter().map(|n| (n.key, node_edges(n, &s))).collect();
+    let first_folds: Vec<f64> = computed
+        .iter()
+        .filter_map(|(_, e)| {
+            let r = e.as_ref().ok()?.rotation()?;
+            r.cuts
+                .iter()
+                .find(|c| c.1 == Bound::Rotation(SpecialKind::Fold))
+                .map(|c| c.0)
+        })
+        .collect();
+    assert_eq!(first_folds.len(), nodes.len(), "every node has the window");
+    assert!(
+        first_folds.iter().any(|&f| f < 320.0) && first_folds.iter().any(|&f| f > 320.0),
+        "{first_folds:?}"
+    );
+    atlas.fill(computed);
+    let r = atlas.rotation_at(0).expect("interpolated");
+    let full = envelope(&samples[0], &s).unwrap().edges.rotation;
+    let fold = r
+        .cuts
+        .iter()
+        .find(|c| c.1 == Bound::Rotation(SpecialKind::Fold))
+        .unwrap()
+        .0;
+    assert!(
+        (fold - 329.79).abs() < 0.05,
+        "the window's fold at {fold} rpm"
+    );
+    // Over the range: the Neimark-Sacker point alone, as at the sample.
+    let over = r.within(20.0, 320.0);
+    assert_eq!(over.shape(), full.shape(), "{over:?}\n{full:?}");
+    assert_eq!(over.shape(), "neimark_sacker");
+    assert!(
+        (over.cuts[0].0 - full.cuts[0].0).abs() < 0.01,
+        "{over:?} {full:?}"
+    );
+    for rpm in [25.0, 100.0, 250.0, 319.0] {
+        assert_eq!(r.state_at(rpm), full.state_at(rpm), "{rpm} rpm");
     }
 }

@@ -33,14 +33,19 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::edges::{Edges, FamilyEdges, RotationState, cycle_edges, intervals, rotation_edges};
-use super::{Interval, cycle_family, range_of, rotation_family};
-use crate::bifurcation::ContinuationSettings;
+use super::Interval;
+use super::edges::{Edges, FamilyEdges, RotationState, common_span, intervals};
 use crate::params::Params;
 use crate::units::{klbf_to_n, n_to_klbf, rpm_to_rad_s};
 
+mod node;
 mod open;
 mod refine;
+
+pub use self::node::{
+    Node, NodeEdges, NodeFamily, NodeKey, ROTATION_ABOVE, ROTATION_BELOW, node_edges,
+    rotation_settings,
+};
 
 /// The lattice spacings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -174,74 +179,8 @@ impl Axis {
     }
 }
 
-/// Which family a node computes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum NodeFamily {
-    /// Steady rotation, at (depth, WOB, k_c).
-    Rotation,
-    /// The stable cycles, at (depth, WOB).
-    Cycles,
-}
-
 /// The interpolation's order in each axis (cubic).
 const CUBIC: i64 = 3;
-
-/// A node: its group, family and lattice index (depth, WOB, k_c) with
-/// its level of refinement (0: the lattice itself; each level halves the
-/// steps, [`Atlas::refine`]; -1: a node at a sample's own point).
-pub type NodeKey = (usize, NodeFamily, [i64; 4]);
-
-/// One node to compute.
-#[derive(Debug, Clone)]
-pub struct Node {
-    /// Its key.
-    pub key: NodeKey,
-    /// The parameters there (the rotary speed at the range's low end).
-    pub params: Params,
-}
-
-/// A node's edges.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub enum NodeEdges {
-    /// Steady rotation's.
-    Rotation(Edges<RotationState>),
-    /// The cycles'.
-    Cycles(Edges<bool>),
-}
-
-impl NodeEdges {
-    /// Steady rotation's edges, if these are.
-    pub fn rotation(&self) -> Option<&Edges<RotationState>> {
-        match self {
-            Self::Rotation(r) => Some(r),
-            Self::Cycles(_) => None,
-        }
-    }
-
-    /// The cycles' edges, if these are.
-    pub fn cycles(&self) -> Option<&Edges<bool>> {
-        match self {
-            Self::Cycles(c) => Some(c),
-            Self::Rotation(_) => None,
-        }
-    }
-}
-
-/// The edges of one node's family, over `settings.from..settings.to`.
-pub fn node_edges(node: &Node, settings: &ContinuationSettings) -> Result<NodeEdges, String> {
-    match node.key.1 {
-        NodeFamily::Rotation => {
-            let rot = rotation_family(&node.params, settings).map_err(|e| e.to_string())?;
-            Ok(NodeEdges::Rotation(rotation_edges(&rot)))
-        }
-        NodeFamily::Cycles => {
-            let (lo, hi) = range_of(settings);
-            let c = cycle_family(&node.params, settings, None).map_err(|e| e.to_string())?;
-            Ok(NodeEdges::Cycles(cycle_edges(c.as_ref(), lo, hi)))
-        }
-    }
-}
 
 #[derive(Debug, Clone)]
 struct Group {
@@ -517,13 +456,25 @@ impl Atlas {
             }
         }
         let first = got[0].0;
+        let cut: Vec<Edges<S>>;
         if let Some((other, _)) = got.iter().find(|(e, _)| !e.same_shape(first)) {
-            return Err(format!(
-                "{name} changes between the nodes about it ({} against {})",
-                first.shape(),
-                other.shape()
-            ));
+            // Along a branch, the shapes may still agree where they decide
+            // the envelope's range: an edge crossing the end of where
+            // steady rotation was followed, outside the range.
+            let all: Vec<&Edges<S>> = got.iter().map(|g| g.0).collect();
+            let Some((l, h)) = common_span(&all, self.lo, self.hi) else {
+                return Err(format!(
+                    "{name} changes between the nodes about it ({} against {})",
+                    first.shape(),
+                    other.shape()
+                ));
+            };
+            cut = all.iter().map(|e| e.within(l, h)).collect();
+            for (g, c) in got.iter_mut().zip(&cut) {
+                g.0 = c;
+            }
         }
+        let first = got[0].0;
         let cuts: Vec<(f64, super::Bound)> = (0..first.cuts.len())
             .map(|c| {
                 let rpm = got.iter().map(|(e, w)| w * e.cuts[c].0).sum();

@@ -66,6 +66,59 @@ impl<S: Copy + PartialEq> Edges<S> {
             && self.cuts.iter().zip(&other.cuts).all(|(a, b)| a.1 == b.1)
     }
 
+    /// Along a branch: the pieces that decide the state at every speed
+    /// from `l` to `h` rpm, as the first and last piece's index. The
+    /// state at a speed is that of the first piece spanning it, so the
+    /// pieces before the branch first reaches `l` hold speeds below `l`
+    /// only, and those after it first passes `h` none that an earlier
+    /// piece does not hold (every fold is a cut, so each piece is
+    /// monotone in speed). Without a path, every piece.
+    fn spanning(&self, l: f64, h: f64) -> (usize, usize) {
+        let n = self.states.len();
+        let Some((start, end)) = self.path else {
+            return (0, n - 1);
+        };
+        let at = |k: usize| match k {
+            0 => start,
+            k if k > self.cuts.len() => end,
+            k => self.cuts[k - 1].0,
+        };
+        let top = |k: usize| at(k).max(at(k + 1));
+        let first = (0..n).find(|&k| top(k) >= l).unwrap_or(0);
+        let last = (first..n).find(|&k| top(k) > h).unwrap_or(n - 1);
+        (first, last)
+    }
+
+    /// Whether `self`'s pieces from `a.0` to `a.1` and `other`'s from
+    /// `b.0` to `b.1` ([`Self::spanning`]) have the same cuts and states.
+    fn same_pieces(&self, a: (usize, usize), other: &Self, b: (usize, usize)) -> bool {
+        self.states[a.0..=a.1] == other.states[b.0..=b.1]
+            && a.1 - a.0 == b.1 - b.0
+            && self.cuts[a.0..a.1]
+                .iter()
+                .zip(&other.cuts[b.0..b.1])
+                .all(|(x, y)| x.1 == y.1)
+    }
+
+    /// Along a branch, only the pieces that decide the state from `l` to
+    /// `h` rpm ([`Self::spanning`]): the same state at every speed of
+    /// `l..=h`, the branch cut short at `l` and `h` where pieces were
+    /// dropped.
+    pub fn within(&self, l: f64, h: f64) -> Self {
+        let (a, b) = self.spanning(l, h);
+        let path = self.path.map(|(start, end)| {
+            (
+                if a > 0 { l } else { start },
+                if b + 1 < self.states.len() { h } else { end },
+            )
+        });
+        Self {
+            cuts: self.cuts[a..b].to_vec(),
+            states: self.states[a..=b].to_vec(),
+            path,
+        }
+    }
+
     /// A name of the shape, for the reason a sample was computed in full:
     /// `hopf,fold_of_cycles`.
     pub fn shape(&self) -> String {
@@ -74,6 +127,103 @@ impl<S: Copy + PartialEq> Edges<S> {
         }
         let names: Vec<&str> = self.cuts.iter().map(|c| c.1.as_str()).collect();
         names.join(",")
+    }
+}
+
+/// Branches' edges that are the same shape from `lo` to `hi` rpm once
+/// each is cut to the pieces that decide it there ([`Edges::within`]):
+/// the speeds `(l, h)` to cut them at, `l` at or below `lo` and `h` at or
+/// above `hi`, as far out as they agree (`None` where no cut agrees, or
+/// the edges are not along a branch). Steady rotation is followed past
+/// the envelope's range (`super::atlas`), so that an edge crossing the
+/// range's end between two nodes is in both; one crossing the end of
+/// where it was followed (a bit-bounce window's fold moving out, as k_c
+/// grows) is then cut off where it does not matter.
+pub fn common_span<S: Copy + PartialEq>(
+    edges: &[&Edges<S>],
+    lo: f64,
+    hi: f64,
+) -> Option<(f64, f64)> {
+    if edges.is_empty() || edges.iter().any(|e| e.path.is_none()) {
+        return None;
+    }
+    // Each one's pieces change only where `l` or `h` passes a cut: one
+    // candidate between each two neighbouring cut speeds.
+    let candidates = |from: f64, to: f64| -> Vec<f64> {
+        let (a, b) = (from.min(to), from.max(to));
+        let mut x: Vec<f64> = edges
+            .iter()
+            .flat_map(|e| e.cuts.iter().map(|c| c.0))
+            .filter(|&x| x > a && x < b)
+            .chain([a, b])
+            .collect();
+        x.sort_by(f64::total_cmp);
+        x.dedup();
+        let mut out = vec![from];
+        out.extend(x.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+        out.push(to);
+        if from > to {
+            out[1..].sort_by(|p, q| q.total_cmp(p));
+        }
+        out
+    };
+    let start = edges
+        .iter()
+        .map(|e| e.path.map_or(lo, |p| p.0.min(p.1)))
+        .fold(lo, f64::min);
+    let end = edges
+        .iter()
+        .map(|e| e.path.map_or(hi, |p| p.0.max(p.1)))
+        .fold(hi, f64::max);
+    for l in candidates(start, lo) {
+        for &h in &candidates(end, hi) {
+            let first = edges[0].spanning(l, h);
+            if edges[1..]
+                .iter()
+                .all(|e| e.same_pieces(e.spanning(l, h), edges[0], first))
+            {
+                return Some((l, h));
+            }
+        }
+    }
+    None
+}
+
+/// Cuts of steady rotation closer than this along its branch are taken as
+/// one point. With the lobes, a bit-bounce window of steady rotation opens
+/// at a non-smooth fold: the branch turns where the orbit grazes the rock,
+/// and the computed fold and grazing point lie 4e-8 to 9e-5 rpm apart in
+/// either order (Volve F-5's string, 2,900-3,700 m, k_c 3e7 to 6.5e7),
+/// which is numerical noise. Taken as they come, the order flips between
+/// neighbouring operating points and the shapes of the nodes about 7,000
+/// of F-5's samples differed on it alone. Merged, both sit at their mean,
+/// in a fixed order, with the state after them on the empty piece between
+/// (an error below 1e-3 rpm, far below the envelope's 0.05 rpm).
+pub const COINCIDENT_RPM: f64 = 1e-3;
+
+/// Runs of neighbouring cuts within [`COINCIDENT_RPM`] of each other as one
+/// point ([`COINCIDENT_RPM`]): at their mean, ordered by kind, the pieces
+/// between them in the state after the run.
+fn merge_coincident<S: Copy>(cuts: &mut [(f64, Bound)], states: &mut [S]) {
+    let mut a = 0;
+    while a < cuts.len() {
+        let mut b = a;
+        while b + 1 < cuts.len() && (cuts[b + 1].0 - cuts[b].0).abs() <= COINCIDENT_RPM {
+            b += 1;
+        }
+        if b > a {
+            let run = &mut cuts[a..=b];
+            let mean = run.iter().map(|c| c.0).sum::<f64>() / run.len() as f64;
+            run.sort_by_key(|c| c.1.as_str());
+            for c in run.iter_mut() {
+                c.0 = mean;
+            }
+            let after = states[b + 1];
+            for s in &mut states[a + 1..=b] {
+                *s = after;
+            }
+        }
+        a = b + 1;
     }
 }
 
@@ -166,11 +316,14 @@ pub fn rotation_edges(rot: &Branch) -> Edges<RotationState> {
             rot.points.get(mid.min(n - 1)).and_then(state)
         })
         .collect();
+    let mut cuts: Vec<(f64, Bound)> = sp
+        .iter()
+        .map(|s| (s.point.param_value, Bound::Rotation(s.kind)))
+        .collect();
+    let mut states: Vec<RotationState> = states;
+    merge_coincident(&mut cuts, &mut states);
     Edges {
-        cuts: sp
-            .iter()
-            .map(|s| (s.point.param_value, Bound::Rotation(s.kind)))
-            .collect(),
+        cuts,
         states,
         path: Some((first.param_value, last.param_value)),
     }
@@ -216,9 +369,28 @@ pub fn cycle_edges(cycles: Option<&Branch>, lo: f64, hi: f64) -> Edges<bool> {
         stable.iter().copied().reduce(f64::max),
     ) {
         let has_fold = b.specials.iter().any(|s| is_fold(&s));
+        // The stable cycles may end at a fold of the branch that reads
+        // stable on both sides (Volve F-5's string at 2,990 m, 6.3 klbf:
+        // the fold at 76.0545 rpm, between two stick onsets), or at a
+        // branch point where the steps collapse just before the fold (at
+        // 2,987 m, 12.7 klbf: 127.7034 rpm, 0.003 rpm below the fold the
+        // nodes about it have), while at the next node the same fold
+        // changes stability: it is the same edge, where a multiplier
+        // leaves the unit circle at 1.
+        let at_a_fold = |x: f64| {
+            b.specials.iter().any(|s| {
+                matches!(s.kind, SpecialKind::Fold | SpecialKind::BranchPoint)
+                    && (s.point.param_value - x).abs() <= COINCIDENT_RPM
+            })
+        };
         for (end, is_fold_end) in [(min, false), (max, true)] {
             if !(is_fold_end && has_fold) {
-                cuts.push((end, Bound::CycleEnd));
+                let kind = if is_fold_end && at_a_fold(end) {
+                    Bound::CycleFold
+                } else {
+                    Bound::CycleEnd
+                };
+                cuts.push((end, kind));
             }
         }
     }
@@ -329,4 +501,116 @@ pub fn intervals(edges: &FamilyEdges, lo: f64, hi: f64) -> Vec<Interval> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const NS: Bound = Bound::Rotation(SpecialKind::NeimarkSacker);
+    const FOLD: Bound = Bound::Rotation(SpecialKind::Fold);
+    const GRAZING: Bound = Bound::Rotation(SpecialKind::Grazing);
+    /// (stable, off the rock) on one piece.
+    const fn on(stable: bool, off: bool) -> RotationState {
+        Some((stable, off))
+    }
+
+    /// A branch's edges from 10 rpm up to `end`.
+    fn branch(cuts: &[(f64, Bound)], states: &[RotationState], end: f64) -> Edges<RotationState> {
+        Edges {
+            cuts: cuts.to_vec(),
+            states: states.to_vec(),
+            path: Some((10.0, end)),
+        }
+    }
+
+    #[test]
+    fn a_fold_and_a_grazing_point_closer_than_the_tolerance_are_one_point_in_either_order() {
+        // A bit-bounce window opening at a non-smooth fold: the computed
+        // fold and grazing point 9e-5 rpm apart, in either order, with the
+        // empty piece between them in whatever state the points gave.
+        let mut a = vec![(21.7, NS), (302.95660, GRAZING), (302.95669, FOLD)];
+        let mut sa = vec![
+            on(false, false),
+            on(true, false),
+            on(false, false),
+            on(false, true),
+        ];
+        let mut b = vec![(21.7, NS), (302.95660, FOLD), (302.95669, GRAZING)];
+        let mut sb = vec![
+            on(false, false),
+            on(true, false),
+            on(true, true),
+            on(false, true),
+        ];
+        merge_coincident(&mut a, &mut sa);
+        merge_coincident(&mut b, &mut sb);
+        assert_eq!((&a, &sa), (&b, &sb));
+        assert!(
+            (a[1].0 - 302.956645).abs() < 1e-9 && a[1].0 == a[2].0,
+            "{a:?}"
+        );
+        // Cuts further apart than the tolerance keep their order.
+        let mut c = vec![(302.9, GRAZING), (302.95, FOLD)];
+        let mut sc = vec![on(true, false), on(true, true), on(false, true)];
+        merge_coincident(&mut c, &mut sc);
+        assert_eq!(c, vec![(302.9, GRAZING), (302.95, FOLD)]);
+        assert_eq!(sc[1], on(true, true));
+    }
+
+    #[test]
+    fn branches_that_differ_only_past_the_range_agree_where_they_decide_it() {
+        // Over 20-320 rpm, steady rotation followed from 10 to 395. In
+        // both, a bit-bounce window's fold lies above 320, so the range
+        // sees only the Neimark-Sacker point; in the second the window's
+        // upper grazing point lies past 395, so its branch ends before it.
+        let states = [
+            on(false, false),
+            on(true, false),
+            on(false, true),
+            on(false, true),
+            on(true, true),
+            on(true, false),
+        ];
+        let a = branch(
+            &[
+                (30.0, NS),
+                (350.0, FOLD),
+                (350.0, GRAZING),
+                (240.0, FOLD),
+                (354.0, GRAZING),
+            ],
+            &states,
+            395.0,
+        );
+        let b = branch(
+            &[(31.0, NS), (392.0, FOLD), (392.0, GRAZING), (290.0, FOLD)],
+            &states[..5],
+            395.0,
+        );
+        assert!(!a.same_shape(&b));
+        let (l, h) = common_span(&[&a, &b], 20.0, 320.0).expect("they agree over the range");
+        assert!(l <= 20.0 && (320.0..350.0).contains(&h), "{l} {h}");
+        let (ca, cb) = (a.within(l, h), b.within(l, h));
+        assert!(ca.same_shape(&cb), "{ca:?} {cb:?}");
+        assert_eq!(ca.cuts, vec![(30.0, NS)]);
+        for rpm in [20.0, 29.0, 31.0, 200.0, 319.0] {
+            assert_eq!(ca.state_at(rpm), a.state_at(rpm), "{rpm}");
+            assert_eq!(cb.state_at(rpm), b.state_at(rpm), "{rpm}");
+        }
+        // A window whose fold is inside the range in one branch and not in
+        // the other changes the range: no cut agrees.
+        let c = branch(
+            &[
+                (30.0, NS),
+                (302.0, FOLD),
+                (302.0, GRAZING),
+                (190.0, FOLD),
+                (309.0, GRAZING),
+            ],
+            &states,
+            395.0,
+        );
+        assert_eq!(common_span(&[&c, &b], 20.0, 320.0), None);
+    }
 }

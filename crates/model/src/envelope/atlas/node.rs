@@ -1,0 +1,119 @@
+//! The nodes of an atlas: what one computes, and how far steady rotation
+//! is followed there.
+
+use serde::{Deserialize, Serialize};
+
+use super::super::edges::{Edges, RotationState, cycle_edges, rotation_edges};
+use super::super::{cycle_family, range_of, rotation_family};
+use crate::bifurcation::ContinuationSettings;
+use crate::params::Params;
+
+/// Which family a node computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NodeFamily {
+    /// Steady rotation, at (depth, WOB, k_c).
+    Rotation,
+    /// The stable cycles, at (depth, WOB).
+    Cycles,
+}
+
+/// A node: its group, family and lattice index (depth, WOB, k_c) with
+/// its level of refinement (0: the lattice itself; each level halves the
+/// steps, [`Atlas::refine`]; -1: a node at a sample's own point).
+pub type NodeKey = (usize, NodeFamily, [i64; 4]);
+
+/// One node to compute.
+#[derive(Debug, Clone)]
+pub struct Node {
+    /// Its key.
+    pub key: NodeKey,
+    /// The parameters there (the rotary speed at the range's low end).
+    pub params: Params,
+}
+
+/// A node's edges.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum NodeEdges {
+    /// Steady rotation's.
+    Rotation(Edges<RotationState>),
+    /// The cycles'.
+    Cycles(Edges<bool>),
+}
+
+impl NodeEdges {
+    /// Steady rotation's edges, if these are.
+    pub fn rotation(&self) -> Option<&Edges<RotationState>> {
+        match self {
+            Self::Rotation(r) => Some(r),
+            Self::Cycles(_) => None,
+        }
+    }
+
+    /// The cycles' edges, if these are.
+    pub fn cycles(&self) -> Option<&Edges<bool>> {
+        match self {
+            Self::Cycles(c) => Some(c),
+            Self::Rotation(_) => None,
+        }
+    }
+}
+
+/// How far past the envelope's range the atlas follows steady rotation:
+/// down to this fraction of the range's low end...
+pub const ROTATION_BELOW: f64 = 0.5;
+/// ...and up by this fraction of the range's span. An edge that crosses
+/// the range's end between two nodes is then in both nodes' edges and
+/// interpolates; one crossing these ends is cut off where it does not
+/// decide the range ([`super::edges::common_span`]). On Volve F-5 (20-350
+/// rpm) the bit-bounce windows of steady rotation open at 220-350 rpm
+/// and grow as the square root of k_c, so a window's fold left the range
+/// between nodes (10 % apart in k_c) at about 3,000 samples.
+pub const ROTATION_ABOVE: f64 = 0.25;
+
+/// The settings steady rotation is followed with at a node: over the
+/// range widened by [`ROTATION_BELOW`] and [`ROTATION_ABOVE`], at the same
+/// steps in rpm as over the range itself (and as many more points).
+pub fn rotation_settings(settings: &ContinuationSettings) -> ContinuationSettings {
+    let (lo, hi) = range_of(settings);
+    let (from, to) = (lo * ROTATION_BELOW, hi + ROTATION_ABOVE * (hi - lo));
+    let widen = (to - from) / (hi - lo);
+    ContinuationSettings {
+        from,
+        to,
+        locate_tol_fraction: settings.locate_tol_fraction / widen,
+        max_points: (2.0 * settings.max_points as f64 * widen).ceil() as usize,
+        ..settings.clone()
+    }
+}
+
+impl Node {
+    /// Whether it is a sample's own (`Atlas::at_sample`), not a node of
+    /// the lattice.
+    pub fn at_sample(&self) -> bool {
+        self.key.2[3] < 0
+    }
+}
+
+/// The edges of one node's family, over `settings.from..settings.to`
+/// (steady rotation's on the lattice over [`rotation_settings`]' wider
+/// range: a sample's own are not interpolated, and are followed over the
+/// range as a full envelope's are).
+pub fn node_edges(node: &Node, settings: &ContinuationSettings) -> Result<NodeEdges, String> {
+    match node.key.1 {
+        NodeFamily::Rotation => {
+            let s = if node.at_sample() {
+                settings.clone()
+            } else {
+                rotation_settings(settings)
+            };
+            let rot = rotation_family(&node.params, &s).map_err(|e| e.to_string())?;
+            Ok(NodeEdges::Rotation(rotation_edges(&rot)))
+        }
+        NodeFamily::Cycles => {
+            let (lo, hi) = range_of(settings);
+            let c = cycle_family(&node.params, settings, None).map_err(|e| e.to_string())?;
+            Ok(NodeEdges::Cycles(cycle_edges(c.as_ref(), lo, hi)))
+        }
+    }
+}
