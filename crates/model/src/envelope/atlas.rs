@@ -179,8 +179,24 @@ impl Axis {
     }
 }
 
-/// The interpolation's order in each axis (cubic).
-const CUBIC: i64 = 3;
+/// The interpolation's order in each axis (depth, WOB, k_c).
+type Orders = [i64; 3];
+
+/// Cubic in every axis: the interpolation where the stencil's nodes agree.
+const CUBIC: Orders = [3; 3];
+
+/// Where they do not: cubic in two axes or one and linear in the others,
+/// the first whose nodes agree (an edge that moves with one axis only,
+/// as the Neimark-Sacker point with WOB, stays cubic in it), then linear.
+const MIXED: [Orders; 7] = [
+    [3, 3, 1],
+    [3, 1, 3],
+    [1, 3, 3],
+    [3, 1, 1],
+    [1, 3, 1],
+    [1, 1, 3],
+    [1; 3],
+];
 
 #[derive(Debug, Clone)]
 struct Group {
@@ -302,7 +318,7 @@ impl Atlas {
 
     /// The stencil of one family at a sample: node keys and weights
     /// (Lagrange of `order` in each axis).
-    fn stencil(&self, pl: &Place, family: NodeFamily, order: i64) -> Vec<(NodeKey, f64)> {
+    fn stencil(&self, pl: &Place, family: NodeFamily, order: Orders) -> Vec<(NodeKey, f64)> {
         self.stencil_at(pl, family, order, 0)
     }
 
@@ -311,15 +327,15 @@ impl Atlas {
         &self,
         pl: &Place,
         family: NodeFamily,
-        order: i64,
+        order: Orders,
         level: i64,
     ) -> Vec<(NodeKey, f64)> {
         let gi = pl.group[family.index()];
         let g = &self.groups[family.index()][gi];
-        let ds = g.depth.stencil_at(pl.depth_m, order, level);
-        let ws = g.wob.stencil_at(pl.wob_klbf, order, level);
+        let ds = g.depth.stencil_at(pl.depth_m, order[0], level);
+        let ws = g.wob.stencil_at(pl.wob_klbf, order[1], level);
         let ks = match family {
-            NodeFamily::Rotation => g.kc.stencil_at(pl.k_c, order, level),
+            NodeFamily::Rotation => g.kc.stencil_at(pl.k_c, order[2], level),
             NodeFamily::Cycles => vec![(0, 1.0)],
         };
         let mut out = Vec::with_capacity(ds.len() * ws.len() * ks.len());
@@ -355,7 +371,7 @@ impl Atlas {
         &'a self,
         pl: &Place,
         family: NodeFamily,
-        order: i64,
+        order: Orders,
         level: i64,
     ) -> impl Iterator<Item = NodeKey> + 'a {
         self.stencil_at(pl, family, order, level)
@@ -401,9 +417,10 @@ impl Atlas {
     /// One family's interpolated edges at a sample: cubic, or, where the
     /// cubic stencil's nodes differ in shape, linear between the corners
     /// of its cell on the finest level of refinement whose corners are
-    /// computed ([`Atlas::refine`]; the lattice itself without), where
-    /// those corners agree (a node of zero weight, the sample on a node,
-    /// does not count).
+    /// computed ([`Atlas::refine`]), where those corners agree; on the
+    /// lattice itself, cubic in as many axes as agree ([`MIXED`]), down
+    /// to linear (a node of zero weight, the sample on a node, does not
+    /// count).
     fn family<S: Copy + PartialEq>(
         &self,
         sample: &Place,
@@ -418,17 +435,17 @@ impl Atlas {
         if !e.contains("changes") {
             return Err(e);
         }
-        for level in (0..=self.levels).rev() {
-            match self.family_of(sample, family, &pick, name, 1, level) {
-                Err(m) if level > 0 && m.contains("not computed") => continue,
+        for level in (1..=self.levels).rev() {
+            match self.family_of(sample, family, &pick, name, [1; 3], level) {
+                Err(m) if m.contains("not computed") => continue,
                 Ok(x) => return Ok(x),
-                Err(_) if level > 0 => {
-                    return Err(format!("{e}, and in its cell halved {level} times"));
-                }
-                Err(_) => return Err(e),
+                Err(_) => return Err(format!("{e}, and in its cell halved {level} times")),
             }
         }
-        Err(e)
+        MIXED
+            .iter()
+            .find_map(|&o| self.family_of(sample, family, &pick, name, o, 0).ok())
+            .ok_or(e)
     }
 
     fn family_of<S: Copy + PartialEq>(
@@ -437,7 +454,7 @@ impl Atlas {
         family: NodeFamily,
         pick: &impl Fn(&NodeEdges) -> Option<&Edges<S>>,
         name: &str,
-        order: i64,
+        order: Orders,
         level: i64,
     ) -> Result<Edges<S>, String> {
         let st = self.stencil_at(sample, family, order, level);
@@ -597,7 +614,7 @@ mod tests {
         assert_eq!((ax.value(0), ax.value(6)), (2.0, 20.0));
         let f = |x: f64| 0.3 * x * x * x - 2.0 * x * x + x - 7.0;
         for x in [2.0, 2.5, 7.1, 13.3, 19.9, 20.0] {
-            let st = ax.stencil(x, CUBIC);
+            let st = ax.stencil(x, 3);
             assert_eq!(st.len(), 4);
             assert!(st.iter().all(|(i, _)| (0..=6).contains(i)));
             let v: f64 = st.iter().map(|(i, w)| w * f(ax.value(*i))).sum();
@@ -609,7 +626,7 @@ mod tests {
         }
         // One value: one node, weight one.
         let one = Axis::new([5.0, 5.0].into_iter(), 3.0, false);
-        assert_eq!(one.stencil(5.0, CUBIC), vec![(0, 1.0)]);
+        assert_eq!(one.stencil(5.0, 3), vec![(0, 1.0)]);
         // Linear: the two nodes about x.
         let st = ax.stencil(7.1, 1);
         assert_eq!(st.iter().map(|s| s.0).collect::<Vec<_>>(), vec![1, 2]);

@@ -213,7 +213,10 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
 type Computed = (NodeKey, Result<NodeEdges, String>);
 
 /// Each node's edges, computed on `pool` under a progress bar named
-/// `what`, with the seconds of one core each took.
+/// `what`, with the seconds of one core each took. The cycles' nodes
+/// (seconds each, steady rotation's a tenth of that) are started first
+/// and handed out one at a time, so that the cheap ones fill in beside
+/// them rather than a costly one being left to run alone at the end.
 fn computed_on(
     pool: &rayon::ThreadPool,
     nodes: &[Node],
@@ -221,9 +224,12 @@ fn computed_on(
     what: &str,
 ) -> Vec<(Computed, f64)> {
     let bar = progress_bar(false, nodes.len() as u64, 0, what);
+    let mut costly_first: Vec<&Node> = nodes.iter().collect();
+    costly_first.sort_by_key(|n| n.key.1 != NodeFamily::Cycles);
     let out = pool.install(|| {
-        nodes
+        costly_first
             .par_iter()
+            .with_max_len(1)
             .map(|n| {
                 let t = std::time::Instant::now();
                 let e = node_edges(n, settings);

@@ -161,7 +161,7 @@ mod tests {
         );
         assert!(ax.value(ax.last) <= 1e4 && ax.value(ax.last) + 3.0 > 1e4);
         // A stencil near the bottom shifts up rather than below the bound.
-        let st = ax.stencil(2.0, CUBIC);
+        let st = ax.stencil(2.0, 3);
         assert_eq!(
             st.iter().map(|s| s.0).collect::<Vec<_>>(),
             vec![-1, 0, 1, 2]

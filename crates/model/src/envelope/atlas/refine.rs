@@ -18,7 +18,7 @@ impl Atlas {
         for pl in &self.places {
             for f in [NodeFamily::Rotation, NodeFamily::Cycles] {
                 if self.cubic_changes(pl, f) {
-                    keys.extend(self.uncomputed(pl, f, 1, level));
+                    keys.extend(self.uncomputed(pl, f, [1; 3], level));
                 }
             }
         }
