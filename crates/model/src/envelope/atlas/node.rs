@@ -60,7 +60,9 @@ impl NodeEdges {
 }
 
 /// How far past the envelope's range the atlas follows steady rotation:
-/// down to this fraction of the range's low end...
+/// down to this fraction of the range's low end (so that a
+/// Neimark-Sacker point crossing it between nodes is in both; the
+/// slowest speeds cost the most, each orbit the longest)...
 pub const ROTATION_BELOW: f64 = 0.8;
 /// ...and up by this fraction of the range's span. An edge that crosses
 /// the range's end between two nodes is then in both nodes' edges and
@@ -75,12 +77,12 @@ pub const ROTATION_ABOVE: f64 = 0.25;
 /// range widened by [`ROTATION_BELOW`] and [`ROTATION_ABOVE`], special
 /// points located as closely, with room for twice as many points a unit
 /// of range. The continuation scales the state by its size at the
-/// branch's start, which grows with the speed, so the start at half the
-/// speed takes steps of about 1.1 rpm where the range's own start took
+/// branch's start, which grows with the speed, so a start at half the
+/// speed took steps of about 1.1 rpm where the range's own start took
 /// 1.9 (at 1800 m). Scaling the steps back up (`ds` and `ds_max` doubled)
 /// cost less but missed folds: on Volve F-5 2,890 samples were computed
 /// at the sample instead of 2,207, their nodes differing by a fold the
-/// larger steps passed over.
+/// larger steps passed over. From 0.8 of the low end, 1,357 were.
 pub fn rotation_settings(settings: &ContinuationSettings) -> ContinuationSettings {
     let (lo, hi) = range_of(settings);
     let (from, to) = (lo * ROTATION_BELOW, hi + ROTATION_ABOVE * (hi - lo));
