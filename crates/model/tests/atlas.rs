@@ -22,6 +22,16 @@ fn at(depth_m: f64, wob_klbf: f64, k_c: f64) -> Params {
     with_operating_point(&Params::default(), depth_m, 20.0, wob_klbf, k_c, "shale")
 }
 
+/// The default parameters with Volve F-5's 8 1/2 in bit and 6 3/4 in x
+/// 2 13/16 in collars (sweeps/volve-f5-samples.toml).
+fn volve_f5() -> Params {
+    let mut base = Params::default();
+    base.bit.radius_m = 0.10795;
+    base.string.bha_outer_diameter_m = 0.17145;
+    base.string.bha_inner_diameter_m = 0.0714375;
+    base
+}
+
 #[test]
 fn cycle_edges_do_not_depend_on_k_c() {
     // Without lobes the axial equation does not see the rotation: on the
@@ -98,10 +108,7 @@ fn a_fold_whose_neighbours_stability_flickers_is_still_the_edge() {
     // the edge was taken at the branch's return to the Hopf point (29.63
     // rpm): 90 rpm off. Such a branch is continued again at rtol 1e-10,
     // where `continue` puts the fold at 119.9424 rpm.
-    let mut base = Params::default();
-    base.bit.radius_m = 0.10795;
-    base.string.bha_outer_diameter_m = 0.17145;
-    base.string.bha_inner_diameter_m = 0.0714375;
+    let base = volve_f5();
     let p = with_operating_point(&base, 3440.171, 20.0, 11.600141, 5.4614e7, "shale");
     let s = ContinuationSettings {
         to: 350.0,
@@ -191,10 +198,7 @@ fn steady_rotation_interpolates_where_a_bounce_window_s_fold_leaves_the_range_be
     // followed past it, every node has the window and the sample's edges
     // interpolate: the window's fold at 329.8 rpm, outside the range as
     // at the sample itself, and the Neimark-Sacker point within 0.01 rpm.
-    let mut base = Params::default();
-    base.bit.radius_m = 0.10795;
-    base.string.bha_outer_diameter_m = 0.17145;
-    base.string.bha_inner_diameter_m = 0.0714375;
+    let base = volve_f5();
     let f5 = |d: f64, w: f64, k: f64| with_operating_point(&base, d, 20.0, w, k, "shale");
     let samples = vec![
         f5(2957.627, 10.251288, 6.5677e7),
