@@ -47,9 +47,7 @@ impl<S: Copy + PartialEq> Edges<S> {
         match self.path {
             None => Some(self.states[self.cuts.partition_point(|c| c.0 < rpm)]),
             Some((start, end)) => {
-                let mut ends = vec![start];
-                ends.extend(self.cuts.iter().map(|c| c.0));
-                ends.push(end);
+                let ends = self.ends(start, end);
                 ends.windows(2)
                     .position(|w| w[0].min(w[1]) <= rpm && rpm <= w[0].max(w[1]))
                     .map(|k| self.states[k])
@@ -61,9 +59,17 @@ impl<S: Copy + PartialEq> Edges<S> {
     /// then each cut of one is the same bifurcation as the other's, and
     /// their speeds can be interpolated.
     pub fn same_shape(&self, other: &Self) -> bool {
-        self.states == other.states
-            && self.cuts.len() == other.cuts.len()
-            && self.cuts.iter().zip(&other.cuts).all(|(a, b)| a.1 == b.1)
+        self.same_pieces((0, self.cuts.len()), other, (0, other.cuts.len()))
+    }
+
+    /// Along a branch from `start` to `end` rpm: where each piece begins
+    /// and ends (piece `k` from `ends[k]` to `ends[k + 1]`).
+    fn ends(&self, start: f64, end: f64) -> Vec<f64> {
+        let mut ends = Vec::with_capacity(self.cuts.len() + 2);
+        ends.push(start);
+        ends.extend(self.cuts.iter().map(|c| c.0));
+        ends.push(end);
+        ends
     }
 
     /// Along a branch: the pieces that decide the state at every speed
@@ -78,12 +84,8 @@ impl<S: Copy + PartialEq> Edges<S> {
         let Some((start, end)) = self.path else {
             return (0, n - 1);
         };
-        let at = |k: usize| match k {
-            0 => start,
-            k if k > self.cuts.len() => end,
-            k => self.cuts[k - 1].0,
-        };
-        let top = |k: usize| at(k).max(at(k + 1));
+        let ends = self.ends(start, end);
+        let top = |k: usize| ends[k].max(ends[k + 1]);
         let first = (0..n).find(|&k| top(k) >= l).unwrap_or(0);
         let last = (first..n).find(|&k| top(k) > h).unwrap_or(n - 1);
         (first, last)
