@@ -162,7 +162,7 @@ fn refined_cells_interpolate_where_a_bounce_window_opens_between_the_nodes() {
     let nodes = atlas.nodes();
     compute(&mut atlas, nodes);
     let e = atlas.rotation_at(2).unwrap_err();
-    assert!(e.contains("changes"), "{e}");
+    assert!(e.is_change(), "{e}");
     for _ in 0..4 {
         let finer = atlas.refine();
         assert!(!finer.is_empty());

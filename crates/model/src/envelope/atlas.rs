@@ -33,19 +33,23 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use self::axis::Axis;
 use super::Interval;
 use super::edges::{Edges, FamilyEdges, RotationState, common_span, intervals};
 use crate::params::Params;
 use crate::units::{klbf_to_n, n_to_klbf, rpm_to_rad_s};
 
+mod axis;
 mod node;
 mod open;
 mod refine;
+mod why;
 
 pub use self::node::{
     Node, NodeEdges, NodeFamily, NodeKey, ROTATION_ABOVE, ROTATION_BELOW, node_edges,
     rotation_settings,
 };
+pub use self::why::StencilError;
 
 /// The lattice spacings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -91,103 +95,33 @@ impl AtlasSettings {
     }
 }
 
-/// One axis of a lattice: nodes `first..=last` at `origin + i step` (in
-/// ln where `log`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Axis {
-    origin: f64,
-    step: f64,
-    first: i64,
-    last: i64,
-    log: bool,
-}
-
-impl Axis {
-    fn new(values: impl Iterator<Item = f64> + Clone, step: f64, log: bool) -> Self {
-        let t = |v: f64| if log { v.ln() } else { v };
-        let lo = values.clone().map(t).fold(f64::INFINITY, f64::min);
-        let hi = values.map(t).fold(f64::NEG_INFINITY, f64::max);
-        // Whole cells from the lowest sample to the highest, no wider than
-        // `step`: the end nodes are the samples' extremes.
-        let last = ((hi - lo) / step - 1e-9).ceil().max(0.0) as i64;
-        Self {
-            origin: lo,
-            step: if last > 0 {
-                (hi - lo) / last as f64
-            } else {
-                step
-            },
-            first: 0,
-            last,
-            log,
-        }
-    }
-
-    /// An axis through `at` every `step`, its nodes covering `lo..=hi`
-    /// (in the axis's own values): for samples not known in advance.
-    fn through(at: f64, step: f64, lo: f64, hi: f64, log: bool) -> Self {
-        let t = |v: f64| if log { v.ln() } else { v };
-        let origin = t(at);
-        // Nodes inside `lo..=hi` only, at least the one at `at`.
-        let first = (((t(lo) - origin) / step) + 1e-9).ceil().min(0.0) as i64;
-        let last = (((t(hi) - origin) / step) - 1e-9).floor().max(0.0) as i64;
-        Self {
-            origin,
-            step,
-            first,
-            last,
-            log,
-        }
-    }
-
-    fn value(&self, i: i64) -> f64 {
-        self.value_at(i, 0)
-    }
-
-    /// Node `i` of the axis refined `level` times (each halves the step).
-    fn value_at(&self, i: i64, level: i64) -> f64 {
-        let u = self.origin + i as f64 * self.step / (1i64 << level) as f64;
-        if self.log { u.exp() } else { u }
-    }
-
-    /// The `order + 1` nodes about `x` (fewer where the axis has fewer)
-    /// and their Lagrange weights.
-    #[cfg(test)]
-    fn stencil(&self, x: f64, order: i64) -> Vec<(i64, f64)> {
-        self.stencil_at(x, order, 0)
-    }
-
-    /// [`Axis::stencil`] on the axis refined `level` times.
-    fn stencil_at(&self, x: f64, order: i64, level: i64) -> Vec<(i64, f64)> {
-        let scale = 1i64 << level;
-        let (first, last) = (self.first * scale, self.last * scale);
-        let u = ((if self.log { x.ln() } else { x }) - self.origin) / (self.step / scale as f64);
-        let width = (last - first + 1).min(order + 1);
-        let start = (u.floor() as i64 - (width - 1) / 2).clamp(first, last + 1 - width);
-        let nodes: Vec<i64> = (start..start + width).collect();
-        nodes
-            .iter()
-            .map(|&i| {
-                let w = nodes
-                    .iter()
-                    .filter(|&&j| j != i)
-                    .map(|&j| (u - j as f64) / (i - j) as f64)
-                    .product();
-                (i, w)
-            })
-            .collect()
-    }
-}
-
 /// The interpolation's order in each axis (depth, WOB, k_c).
 type Orders = [i64; 3];
 
 /// Cubic in every axis: the interpolation where the stencil's nodes agree.
 const CUBIC: Orders = [3; 3];
 
-/// Where they do not: cubic in two axes or one and linear in the others,
-/// the first whose nodes agree (an edge that moves with one axis only,
-/// as the Neimark-Sacker point with WOB, stays cubic in it), then linear.
+/// Shifts of a stencil's nodes along each axis (depth, WOB, k_c).
+type Shift = [i64; 3];
+
+/// Where the cubic stencil's nodes do not agree: the cubic stencils shifted
+/// by one node along one axis, then two, then all three, fewest first. An
+/// edge that leaves the range or meets another on one side of the sample
+/// (the Neimark-Sacker point reaching zero speed below 4 klbf on Volve
+/// F-5) is then left out, and the sample is still interpolated cubically
+/// from the other side.
+fn shifts() -> impl Iterator<Item = Shift> {
+    (1..=3).flat_map(|n| {
+        (0..27)
+            .map(|c: i64| [c % 3 - 1, (c / 3) % 3 - 1, c / 9 - 1])
+            .filter(move |s| s.iter().filter(|&&x| x != 0).count() == n)
+    })
+}
+
+/// Where none of those agrees either: cubic in two axes or one and linear
+/// in the others, the first whose nodes agree (an edge that moves with one
+/// axis only, as the Neimark-Sacker point with WOB, stays cubic in it),
+/// then linear.
 const MIXED: [Orders; 7] = [
     [3, 3, 1],
     [3, 1, 3],
@@ -330,12 +264,24 @@ impl Atlas {
         order: Orders,
         level: i64,
     ) -> Vec<(NodeKey, f64)> {
+        self.shifted(pl, family, order, level, [0; 3])
+    }
+
+    /// [`Atlas::stencil_at`] with its nodes shifted ([`Axis::shifted`]).
+    fn shifted(
+        &self,
+        pl: &Place,
+        family: NodeFamily,
+        order: Orders,
+        level: i64,
+        shift: Shift,
+    ) -> Vec<(NodeKey, f64)> {
         let gi = pl.group[family.index()];
         let g = &self.groups[family.index()][gi];
-        let ds = g.depth.stencil_at(pl.depth_m, order[0], level);
-        let ws = g.wob.stencil_at(pl.wob_klbf, order[1], level);
+        let ds = g.depth.shifted(pl.depth_m, order[0], level, shift[0]);
+        let ws = g.wob.shifted(pl.wob_klbf, order[1], level, shift[1]);
         let ks = match family {
-            NodeFamily::Rotation => g.kc.stencil_at(pl.k_c, order[2], level),
+            NodeFamily::Rotation => g.kc.shifted(pl.k_c, order[2], level, shift[2]),
             NodeFamily::Cycles => vec![(0, 1.0)],
         };
         let mut out = Vec::with_capacity(ds.len() * ws.len() * ks.len());
@@ -418,33 +364,59 @@ impl Atlas {
     /// cubic stencil's nodes differ in shape, linear between the corners
     /// of its cell on the finest level of refinement whose corners are
     /// computed ([`Atlas::refine`]), where those corners agree; on the
-    /// lattice itself, cubic in as many axes as agree ([`MIXED`]), down
-    /// to linear (a node of zero weight, the sample on a node, does not
-    /// count).
+    /// lattice itself, cubic with the nodes shifted by one ([`shifts`]),
+    /// then cubic in as many axes as agree ([`MIXED`]), down to linear (a
+    /// node of zero weight, the sample on a node, does not count).
     fn family<S: Copy + PartialEq>(
         &self,
         sample: &Place,
         family: NodeFamily,
         pick: impl Fn(&NodeEdges) -> Option<&Edges<S>>,
-        name: &str,
-    ) -> Result<Edges<S>, String> {
-        let cubic = self.family_of(sample, family, &pick, name, CUBIC, 0);
+        name: &'static str,
+    ) -> Result<Edges<S>, StencilError> {
+        let cubic = self.family_of(sample, family, &pick, name, CUBIC, 0, [0; 3]);
         let Err(e) = cubic else {
             return cubic;
         };
-        if !e.contains("changes") {
+        if !e.is_change() {
             return Err(e);
         }
         for level in (1..=self.levels).rev() {
-            match self.family_of(sample, family, &pick, name, [1; 3], level) {
-                Err(m) if m.contains("not computed") => continue,
+            match self.family_of(sample, family, &pick, name, [1; 3], level, [0; 3]) {
+                Err(StencilError::NotComputed { .. }) => continue,
                 Ok(x) => return Ok(x),
-                Err(_) => return Err(format!("{e}, and in its cell halved {level} times")),
+                Err(_) => {
+                    let StencilError::Changes {
+                        family,
+                        first,
+                        other,
+                        ..
+                    } = e
+                    else {
+                        unreachable!("a change, checked above")
+                    };
+                    return Err(StencilError::Changes {
+                        family,
+                        first,
+                        other,
+                        halved: Some(level),
+                    });
+                }
             }
         }
-        MIXED
-            .iter()
-            .find_map(|&o| self.family_of(sample, family, &pick, name, o, 0).ok())
+        // The cycles have no k_c axis to shift along.
+        shifts()
+            .filter(|s| family == NodeFamily::Rotation || s[2] == 0)
+            .find_map(|s| {
+                self.family_of(sample, family, &pick, name, CUBIC, 0, s)
+                    .ok()
+            })
+            .or_else(|| {
+                MIXED.iter().find_map(|&o| {
+                    self.family_of(sample, family, &pick, name, o, 0, [0; 3])
+                        .ok()
+                })
+            })
             .ok_or(e)
     }
 
@@ -453,11 +425,12 @@ impl Atlas {
         sample: &Place,
         family: NodeFamily,
         pick: &impl Fn(&NodeEdges) -> Option<&Edges<S>>,
-        name: &str,
+        name: &'static str,
         order: Orders,
         level: i64,
-    ) -> Result<Edges<S>, String> {
-        let st = self.stencil_at(sample, family, order, level);
+        shift: Shift,
+    ) -> Result<Edges<S>, StencilError> {
+        let st = self.shifted(sample, family, order, level, shift);
         let mut got: Vec<(&Edges<S>, f64)> = Vec::with_capacity(st.len());
         for (key, w) in &st {
             if w.abs() < 1e-12 {
@@ -466,10 +439,15 @@ impl Atlas {
             match self.edges.get(key) {
                 Some(Ok(e)) => match pick(e) {
                     Some(e) => got.push((e, *w)),
-                    None => return Err(format!("{name}: a node of the wrong family")),
+                    None => return Err(StencilError::WrongFamily { family: name }),
                 },
-                Some(Err(e)) => return Err(format!("{name}: a node failed: {e}")),
-                None => return Err(format!("{name}: a node was not computed")),
+                Some(Err(e)) => {
+                    return Err(StencilError::NodeFailed {
+                        family: name,
+                        why: e.clone(),
+                    });
+                }
+                None => return Err(StencilError::NotComputed { family: name }),
             }
         }
         let first = got[0].0;
@@ -480,11 +458,12 @@ impl Atlas {
             // steady rotation was followed, outside the range.
             let all: Vec<&Edges<S>> = got.iter().map(|g| g.0).collect();
             let Some((l, h)) = common_span(&all, self.lo, self.hi) else {
-                return Err(format!(
-                    "{name} changes between the nodes about it ({} against {})",
-                    first.shape(),
-                    other.shape()
-                ));
+                return Err(StencilError::Changes {
+                    family: name,
+                    first: first.shape(),
+                    other: other.shape(),
+                    halved: None,
+                });
             };
             cut = all.iter().map(|e| e.within(l, h)).collect();
             for (g, c) in got.iter_mut().zip(&cut) {
@@ -501,7 +480,7 @@ impl Atlas {
         // In speed order, a family's cuts stay so (their order along a
         // branch may change in speed).
         if first.path.is_none() && cuts.windows(2).any(|w| w[1].0 < w[0].0) {
-            return Err(format!("{name}: interpolated edges out of order"));
+            return Err(StencilError::OutOfOrder { family: name });
         }
         let path = first.path.map(|_| {
             let at = |f: fn(&(f64, f64)) -> f64| {
@@ -520,11 +499,11 @@ impl Atlas {
 
     /// Steady rotation's interpolated edges at sample `i`, or why they
     /// cannot be.
-    pub fn rotation_at(&self, i: usize) -> Result<Edges<RotationState>, String> {
+    pub fn rotation_at(&self, i: usize) -> Result<Edges<RotationState>, StencilError> {
         self.rotation_of(&self.places[i])
     }
 
-    fn rotation_of(&self, pl: &Place) -> Result<Edges<RotationState>, String> {
+    fn rotation_of(&self, pl: &Place) -> Result<Edges<RotationState>, StencilError> {
         self.family(
             pl,
             NodeFamily::Rotation,
@@ -534,11 +513,11 @@ impl Atlas {
     }
 
     /// The cycles' interpolated edges at sample `i`, or why they cannot be.
-    pub fn cycles_at(&self, i: usize) -> Result<Edges<bool>, String> {
+    pub fn cycles_at(&self, i: usize) -> Result<Edges<bool>, StencilError> {
         self.cycles_of(&self.places[i])
     }
 
-    fn cycles_of(&self, pl: &Place) -> Result<Edges<bool>, String> {
+    fn cycles_of(&self, pl: &Place) -> Result<Edges<bool>, StencilError> {
         self.family(
             pl,
             NodeFamily::Cycles,
@@ -584,7 +563,7 @@ impl Atlas {
 
     /// The intervals at sample `i`'s depth and k_c with another WOB
     /// (inside [`Atlas::wob_span`]), interpolated, or why they cannot be.
-    pub fn at_wob(&self, i: usize, wob_klbf: f64) -> Result<Vec<Interval>, String> {
+    pub fn at_wob(&self, i: usize, wob_klbf: f64) -> Result<Vec<Interval>, StencilError> {
         let pl = Place {
             wob_klbf,
             ..self.places[i]
@@ -608,33 +587,15 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_stencil_reproduces_cubics_and_stays_inside_the_nodes() {
-        let ax = Axis::new([2.0, 20.0].into_iter(), 3.2, false);
-        assert_eq!(ax.last, 6);
-        assert_eq!((ax.value(0), ax.value(6)), (2.0, 20.0));
-        let f = |x: f64| 0.3 * x * x * x - 2.0 * x * x + x - 7.0;
-        for x in [2.0, 2.5, 7.1, 13.3, 19.9, 20.0] {
-            let st = ax.stencil(x, 3);
-            assert_eq!(st.len(), 4);
-            assert!(st.iter().all(|(i, _)| (0..=6).contains(i)));
-            let v: f64 = st.iter().map(|(i, w)| w * f(ax.value(*i))).sum();
-            assert!(
-                (v - f(x)).abs() < 1e-9 * f(x).abs().max(1.0),
-                "{x}: {v} vs {}",
-                f(x)
-            );
-        }
-        // One value: one node, weight one.
-        let one = Axis::new([5.0, 5.0].into_iter(), 3.0, false);
-        assert_eq!(one.stencil(5.0, 3), vec![(0, 1.0)]);
-        // Linear: the two nodes about x.
-        let st = ax.stencil(7.1, 1);
-        assert_eq!(st.iter().map(|s| s.0).collect::<Vec<_>>(), vec![1, 2]);
-        // In ln: evenly spaced ratios of at most 1.1, the ends the extremes.
-        let lg = Axis::new([1e7, 2e7].into_iter(), 0.1f64.ln_1p(), true);
-        let r = lg.value(1) / lg.value(0);
-        assert!(r <= 1.1 && r > 1.05, "{r}");
-        assert!((lg.value(2) / lg.value(1) - r).abs() < 1e-12);
-        assert!((lg.value(0) - 1e7).abs() < 1e-3 && (lg.value(lg.last) - 2e7).abs() < 1e-3);
+    fn shifts_come_fewest_axes_first_and_each_once() {
+        let all: Vec<Shift> = shifts().collect();
+        assert_eq!(all.len(), 26);
+        let moved = |s: &Shift| s.iter().filter(|&&x| x != 0).count();
+        assert!(all[..6].iter().all(|s| moved(s) == 1), "{all:?}");
+        assert!(all.windows(2).all(|w| moved(&w[0]) <= moved(&w[1])));
+        let mut sorted = all.clone();
+        sorted.sort_unstable();
+        sorted.dedup();
+        assert_eq!(sorted.len(), 26);
     }
 }

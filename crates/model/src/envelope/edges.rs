@@ -196,12 +196,18 @@ pub fn common_span<S: Copy + PartialEq>(
 /// at a non-smooth fold: the branch turns where the orbit grazes the rock,
 /// and the computed fold and grazing point lie 4e-8 to 9e-5 rpm apart in
 /// either order (Volve F-5's string, 2,900-3,700 m, k_c 3e7 to 6.5e7),
-/// which is numerical noise. Taken as they come, the order flips between
-/// neighbouring operating points and the shapes of the nodes about 7,000
-/// of F-5's samples differed on it alone. Merged, both sit at their mean,
-/// in a fixed order, with the state after them on the empty piece between
-/// (an error below 1e-3 rpm, far below the envelope's 0.05 rpm).
-pub const COINCIDENT_RPM: f64 = 1e-3;
+/// which is numerical noise. At low WOB the orbit grazes just before the
+/// fold (2e-3 rpm at 4.3 klbf, 3,310 m, k_c 6.3e7), a sliver of bouncing
+/// steady rotation no envelope can use. Taken as they come, the order
+/// flips between neighbouring operating points: the shapes of the nodes
+/// about 7,000 of F-5's samples differed on the noise alone (at 1e-3 rpm),
+/// and, on the sliver, stencils fell back to linear in WOB (a Neimark-
+/// Sacker point 0.09 rpm off at 25 rpm, against 0.008 rpm cubic). Merged,
+/// the cuts sit at their mean, in a fixed order, with the state after them
+/// on the pieces between: an edge moves by at most half this, and a piece
+/// narrower than this is dropped, both five times below the envelope's
+/// 0.05 rpm.
+pub const COINCIDENT_RPM: f64 = 1e-2;
 
 /// Runs of neighbouring cuts within [`COINCIDENT_RPM`] of each other as one
 /// point ([`COINCIDENT_RPM`]): at their mean, ordered by kind, the pieces
@@ -552,6 +558,14 @@ mod tests {
             (a[1].0 - 302.956645).abs() < 1e-9 && a[1].0 == a[2].0,
             "{a:?}"
         );
+        // At low WOB the orbit grazes 2e-3 rpm before the fold (4.3 klbf,
+        // 3,310 m, k_c 6.3e7): a sliver of bouncing rotation, merged too.
+        let mut d = vec![(310.3040, GRAZING), (310.3060, FOLD)];
+        let mut sd = vec![on(true, false), on(true, true), on(false, true)];
+        merge_coincident(&mut d, &mut sd);
+        assert_eq!((d[0].1, d[1].1), (FOLD, GRAZING));
+        assert!((d[0].0 - 310.305).abs() < 1e-9 && d[0].0 == d[1].0);
+        assert_eq!(sd[1], on(false, true));
         // Cuts further apart than the tolerance keep their order.
         let mut c = vec![(302.9, GRAZING), (302.95, FOLD)];
         let mut sc = vec![on(true, false), on(true, true), on(false, true)];

@@ -463,7 +463,10 @@ impl Follower<'_> {
     /// Sample `k`'s families interpolated, or why they cannot be.
     fn interpolated(&self, k: usize) -> (Result<RotEdges, String>, Result<Edges<bool>, String>) {
         match &self.seen[k].place {
-            Ok(i) => (self.map.rotation_at(*i), self.map.cycles_at(*i)),
+            Ok(i) => (
+                self.map.rotation_at(*i).map_err(String::from),
+                self.map.cycles_at(*i).map_err(String::from),
+            ),
             Err(e) => (Err(e.clone()), Err(e.clone())),
         }
     }

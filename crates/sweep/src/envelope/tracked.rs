@@ -284,8 +284,8 @@ pub(crate) fn sample_rows(
 
 /// A family's edges at a sample: interpolated where the atlas could, else
 /// computed at the sample (`own`), the reason kept in `why`.
-pub(crate) fn own_or<S: Clone>(
-    interpolated: &Result<Edges<S>, String>,
+pub(crate) fn own_or<S: Clone, E: std::fmt::Display>(
+    interpolated: &Result<Edges<S>, E>,
     own: Option<&Result<NodeEdges, String>>,
     why: &mut Vec<String>,
     pick: impl Fn(&NodeEdges) -> Option<&Edges<S>>,

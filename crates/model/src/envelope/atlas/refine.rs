@@ -30,13 +30,29 @@ impl Atlas {
     fn cubic_changes(&self, pl: &Place, family: NodeFamily) -> bool {
         let r = match family {
             NodeFamily::Rotation => self
-                .family_of(pl, family, &NodeEdges::rotation, "", CUBIC, 0)
+                .family_of(
+                    pl,
+                    family,
+                    &NodeEdges::rotation,
+                    "steady rotation",
+                    CUBIC,
+                    0,
+                    [0; 3],
+                )
                 .map(|_| ()),
             NodeFamily::Cycles => self
-                .family_of(pl, family, &NodeEdges::cycles, "", CUBIC, 0)
+                .family_of(
+                    pl,
+                    family,
+                    &NodeEdges::cycles,
+                    "the stick-slip cycles",
+                    CUBIC,
+                    0,
+                    [0; 3],
+                )
                 .map(|_| ()),
         };
-        r.is_err_and(|e| e.contains("changes"))
+        r.is_err_and(|e| e.is_change())
     }
 }
 

@@ -1,0 +1,152 @@
+//! One axis of an atlas's lattice and its Lagrange stencils.
+
+/// One axis of a lattice: nodes `first..=last` at `origin + i step` (in
+/// ln where `log`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Axis {
+    pub(super) origin: f64,
+    pub(super) step: f64,
+    pub(super) first: i64,
+    pub(super) last: i64,
+    pub(super) log: bool,
+}
+
+impl Axis {
+    pub(super) fn new(values: impl Iterator<Item = f64> + Clone, step: f64, log: bool) -> Self {
+        let t = |v: f64| if log { v.ln() } else { v };
+        let lo = values.clone().map(t).fold(f64::INFINITY, f64::min);
+        let hi = values.map(t).fold(f64::NEG_INFINITY, f64::max);
+        // Whole cells from the lowest sample to the highest, no wider than
+        // `step`: the end nodes are the samples' extremes.
+        let last = ((hi - lo) / step - 1e-9).ceil().max(0.0) as i64;
+        Self {
+            origin: lo,
+            step: if last > 0 {
+                (hi - lo) / last as f64
+            } else {
+                step
+            },
+            first: 0,
+            last,
+            log,
+        }
+    }
+
+    /// An axis through `at` every `step`, its nodes covering `lo..=hi`
+    /// (in the axis's own values): for samples not known in advance.
+    pub(super) fn through(at: f64, step: f64, lo: f64, hi: f64, log: bool) -> Self {
+        let t = |v: f64| if log { v.ln() } else { v };
+        let origin = t(at);
+        // Nodes inside `lo..=hi` only, at least the one at `at`.
+        let first = (((t(lo) - origin) / step) + 1e-9).ceil().min(0.0) as i64;
+        let last = (((t(hi) - origin) / step) - 1e-9).floor().max(0.0) as i64;
+        Self {
+            origin,
+            step,
+            first,
+            last,
+            log,
+        }
+    }
+
+    pub(super) fn value(&self, i: i64) -> f64 {
+        self.value_at(i, 0)
+    }
+
+    /// Node `i` of the axis refined `level` times (each halves the step).
+    pub(super) fn value_at(&self, i: i64, level: i64) -> f64 {
+        let u = self.origin + i as f64 * self.step / (1i64 << level) as f64;
+        if self.log { u.exp() } else { u }
+    }
+
+    /// The `order + 1` nodes about `x` (fewer where the axis has fewer)
+    /// and their Lagrange weights.
+    #[cfg(test)]
+    pub(super) fn stencil(&self, x: f64, order: i64) -> Vec<(i64, f64)> {
+        self.stencil_at(x, order, 0)
+    }
+
+    /// [`Axis::stencil`] on the axis refined `level` times.
+    #[cfg(test)]
+    pub(super) fn stencil_at(&self, x: f64, order: i64, level: i64) -> Vec<(i64, f64)> {
+        self.shifted(x, order, level, 0)
+    }
+
+    /// [`Axis::stencil_at`] with its nodes `shift` places along, as far as
+    /// the cell about `x` stays inside them (a cubic's by one: `x` then
+    /// lies in its first or last cell, still interpolated, never
+    /// extrapolated).
+    pub(super) fn shifted(&self, x: f64, order: i64, level: i64, shift: i64) -> Vec<(i64, f64)> {
+        let scale = 1i64 << level;
+        let (first, last) = (self.first * scale, self.last * scale);
+        let u = ((if self.log { x.ln() } else { x }) - self.origin) / (self.step / scale as f64);
+        let width = (last - first + 1).min(order + 1);
+        let shift = shift.clamp((2 - width + (width - 1) / 2).min(0), (width - 1) / 2);
+        let start = (u.floor() as i64 - (width - 1) / 2 + shift).clamp(first, last + 1 - width);
+        let nodes: Vec<i64> = (start..start + width).collect();
+        nodes
+            .iter()
+            .map(|&i| {
+                let w = nodes
+                    .iter()
+                    .filter(|&&j| j != i)
+                    .map(|&j| (u - j as f64) / (i - j) as f64)
+                    .product();
+                (i, w)
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_stencil_reproduces_cubics_and_stays_inside_the_nodes() {
+        let ax = Axis::new([2.0, 20.0].into_iter(), 3.2, false);
+        assert_eq!(ax.last, 6);
+        assert_eq!((ax.value(0), ax.value(6)), (2.0, 20.0));
+        let f = |x: f64| 0.3 * x * x * x - 2.0 * x * x + x - 7.0;
+        for x in [2.0, 2.5, 7.1, 13.3, 19.9, 20.0] {
+            let st = ax.stencil(x, 3);
+            assert_eq!(st.len(), 4);
+            assert!(st.iter().all(|(i, _)| (0..=6).contains(i)));
+            let v: f64 = st.iter().map(|(i, w)| w * f(ax.value(*i))).sum();
+            assert!(
+                (v - f(x)).abs() < 1e-9 * f(x).abs().max(1.0),
+                "{x}: {v} vs {}",
+                f(x)
+            );
+        }
+        // Shifted by one either way: still a cubic's nodes about x, still
+        // exact on the cubic; a linear stencil cannot shift (it would
+        // extrapolate).
+        for x in [8.5, 11.3, 13.3] {
+            let centred = ax.stencil(x, 3);
+            for shift in [-1, 1] {
+                let st = ax.shifted(x, 3, 0, shift);
+                assert_eq!(st[0].0, centred[0].0 + shift, "{x} {shift}");
+                let (a, b) = (ax.value(st[0].0), ax.value(st[3].0));
+                assert!(a <= x && x <= b, "{x} {shift}: {a}..{b}");
+                let v: f64 = st.iter().map(|(i, w)| w * f(ax.value(*i))).sum();
+                assert!((v - f(x)).abs() < 1e-9 * f(x).abs().max(1.0), "{x}: {v}");
+            }
+            assert_eq!(ax.shifted(x, 1, 0, 1), ax.stencil(x, 1));
+        }
+        // At the axis's ends a shift is as far as the nodes go.
+        assert_eq!(ax.shifted(2.5, 3, 0, -1), ax.stencil(2.5, 3));
+        // One value: one node, weight one.
+        let one = Axis::new([5.0, 5.0].into_iter(), 3.0, false);
+        assert_eq!(one.stencil(5.0, 3), vec![(0, 1.0)]);
+        // Linear: the two nodes about x.
+        let st = ax.stencil(7.1, 1);
+        assert_eq!(st.iter().map(|s| s.0).collect::<Vec<_>>(), vec![1, 2]);
+        // In ln: evenly spaced ratios of at most 1.1, the ends the extremes.
+        let lg = Axis::new([1e7, 2e7].into_iter(), 0.1f64.ln_1p(), true);
+        let r = lg.value(1) / lg.value(0);
+        assert!(r <= 1.1 && r > 1.05, "{r}");
+        assert!((lg.value(2) / lg.value(1) - r).abs() < 1e-12);
+        assert!((lg.value(0) - 1e7).abs() < 1e-3 && (lg.value(lg.last) - 2e7).abs() < 1e-3);
+    }
+}
