@@ -496,6 +496,12 @@ fn envelope_at_every_sample_of_the_sample_well_matches_full_envelopes() {
         f64s(&v, "max_edge_diff_rpm").iter().all(|x| *x < 0.05),
         "{v:?}"
     );
+    // Each names the edge that differs most, an edge of steady rotation or
+    // of the cycles (never the range's end, which both share).
+    assert!(
+        strs(&v, "worst_edge").iter().all(|b| *b != "range"),
+        "{v:?}"
+    );
     // The rig's 176.4 rpm at 1591-1610 m is within a few rpm of the
     // grazing edge of the bit-bounce window there, at every sample.
     let z = f64s(&o, "depth_m");

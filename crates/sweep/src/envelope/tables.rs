@@ -57,6 +57,8 @@ pub fn verify_frame(v: &[Verified]) -> Result<DataFrame> {
             column_of("class_full", v, |r| r.class_full),
             column_of("same_intervals", v, |r| r.same_intervals),
             column_of("max_edge_diff_rpm", v, |r| r.max_edge_diff_rpm),
+            column_of("worst_edge", v, |r| r.worst_edge),
+            column_of("difference", v, |r| r.difference.clone()),
             column_of("error", v, |r| r.error.clone()),
             column_of("check_points", v, |r| r.check_points),
             column_of("check_disagreements", v, |r| r.check_disagreements),

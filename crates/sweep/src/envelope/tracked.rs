@@ -38,6 +38,10 @@ pub struct Verified {
     /// With the same intervals, the largest difference of an interval's
     /// end, rpm.
     pub max_edge_diff_rpm: Option<f64>,
+    /// With the same intervals, what bounds the end that differs most.
+    pub worst_edge: Option<&'static str>,
+    /// With different intervals, how they differ ([`difference`]).
+    pub difference: Option<String>,
     /// Why the full envelope failed.
     pub error: Option<String>,
     /// The full envelope's census check points, and of them those that
@@ -282,6 +286,30 @@ pub(crate) fn sample_rows(
     }
 }
 
+/// How a tracked sample's intervals differ from the full envelope's: the
+/// full one's unsettled stretch (its continuation lost the branch, so the
+/// reference itself is short there), or both sequences of bounds.
+fn difference(tracked: &[Interval], full: &[Interval]) -> String {
+    let unsettled = |v: &[Interval]| {
+        v.iter()
+            .find(|i| i.class == EnvelopeClass::Unsettled)
+            .map(|i| i.rpm_from)
+    };
+    let bounds = |v: &[Interval]| {
+        v.iter()
+            .map(|i| format!("{}@{:.2}", i.bound_to.as_str(), i.rpm_to))
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    match (unsettled(tracked), unsettled(full)) {
+        (None, Some(at)) => format!(
+            "the full envelope is unsettled from {at:.2} rpm (tracked: {})",
+            bounds(tracked)
+        ),
+        _ => format!("tracked {} against full {}", bounds(tracked), bounds(full)),
+    }
+}
+
 /// A family's edges at a sample: interpolated where the atlas could, else
 /// computed at the sample (`own`), the reason kept in `why`.
 pub(crate) fn own_or<S: Clone, E: std::fmt::Display>(
@@ -397,16 +425,19 @@ fn verify(
                             && x.bound_from == y.bound_from
                             && x.bound_to == y.bound_to
                     });
-                let diff = same.then(|| {
-                    a.iter()
-                        .zip(&b)
-                        .map(|(x, y)| {
-                            (x.rpm_from - y.rpm_from)
-                                .abs()
-                                .max((x.rpm_to - y.rpm_to).abs())
-                        })
-                        .fold(0.0, f64::max)
-                });
+                let worst = same
+                    .then(|| {
+                        a.iter()
+                            .zip(&b)
+                            .flat_map(|(x, y)| {
+                                [
+                                    ((x.rpm_from - y.rpm_from).abs(), x.bound_from),
+                                    ((x.rpm_to - y.rpm_to).abs(), x.bound_to),
+                                ]
+                            })
+                            .max_by(|p, q| p.0.total_cmp(&q.0))
+                    })
+                    .flatten();
                 Verified {
                     pair: i as u32,
                     depth_m: o.depth_m,
@@ -414,7 +445,9 @@ fn verify(
                     class_tracked: class_at(rig, &a),
                     class_full: class_at(rig, &b),
                     same_intervals: same,
-                    max_edge_diff_rpm: diff,
+                    max_edge_diff_rpm: worst.map(|w| w.0).or(same.then_some(0.0)),
+                    worst_edge: worst.map(|w| w.1.as_str()),
+                    difference: (!same).then(|| difference(&a, &b)),
                     error: full.iter().find_map(|r| r.error.clone()),
                     check_points: full.iter().filter(|r| r.check_agrees.is_some()).count() as u32,
                     check_disagreements: full
