@@ -233,7 +233,8 @@ impl Atlas {
                     Group {
                         base: samples[m[0]].clone(),
                         depth: Axis::new(at(|p| p.depth_m), settings.depth_step_m, false),
-                        wob: Axis::new(at(|p| p.wob_klbf), settings.wob_step_klbf, false),
+                        wob: Axis::new(at(|p| p.wob_klbf), settings.wob_step_klbf, false)
+                            .weighed_in_ln(),
                         kc: Axis::new(at(|p| p.k_c), settings.kc_step_rel.ln_1p(), true),
                     }
                 })
@@ -471,9 +472,20 @@ impl Atlas {
             }
         }
         let first = got[0].0;
+        // The edges' speeds interpolated in their logarithm: along WOB (its
+        // weights in ln WOB) the Neimark-Sacker point and the fold of
+        // cycles are power laws, and along ln k_c a bounce window's speed
+        // grows as sqrt(k_c), a line in ln rpm.
         let cuts: Vec<(f64, super::Bound)> = (0..first.cuts.len())
             .map(|c| {
-                let rpm = got.iter().map(|(e, w)| w * e.cuts[c].0).sum();
+                let rpm = if got.iter().all(|(e, _)| e.cuts[c].0 > 0.0) {
+                    got.iter()
+                        .map(|(e, w)| w * e.cuts[c].0.ln())
+                        .sum::<f64>()
+                        .exp()
+                } else {
+                    got.iter().map(|(e, w)| w * e.cuts[c].0).sum()
+                };
                 (rpm, first.cuts[c].1)
             })
             .collect();

@@ -1,7 +1,10 @@
 //! One axis of an atlas's lattice and its Lagrange stencils.
 
 /// One axis of a lattice: nodes `first..=last` at `origin + i step` (in
-/// ln where `log`).
+/// ln where `log`). Its Lagrange weights are in the nodes' values, or in
+/// their logarithms where `log` or `weights_in_ln` (nodes evenly spaced in
+/// the value, weighed in its logarithm: WOB, along which the edges are
+/// power laws).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Axis {
     pub(super) origin: f64,
@@ -9,6 +12,7 @@ pub(super) struct Axis {
     pub(super) first: i64,
     pub(super) last: i64,
     pub(super) log: bool,
+    pub(super) weights_in_ln: bool,
 }
 
 impl Axis {
@@ -29,6 +33,16 @@ impl Axis {
             first: 0,
             last,
             log,
+            weights_in_ln: false,
+        }
+    }
+
+    /// The same nodes, weighed in the logarithm of their values (where
+    /// every node is positive; in the values where not).
+    pub(super) fn weighed_in_ln(self) -> Self {
+        Self {
+            weights_in_ln: true,
+            ..self
         }
     }
 
@@ -46,6 +60,7 @@ impl Axis {
             first,
             last,
             log,
+            weights_in_ln: false,
         }
     }
 
@@ -84,13 +99,26 @@ impl Axis {
         let shift = shift.clamp((2 - width + (width - 1) / 2).min(0), (width - 1) / 2);
         let start = (u.floor() as i64 - (width - 1) / 2 + shift).clamp(first, last + 1 - width);
         let nodes: Vec<i64> = (start..start + width).collect();
+        // The coordinates the weights are taken in: the index (evenly
+        // spaced in the value, or in its ln where `log`), or the ln of the
+        // nodes' values.
+        let ln_of = |i: i64| self.value_at(i, level).ln();
+        let in_ln = self.weights_in_ln
+            && !self.log
+            && x > 0.0
+            && nodes.iter().all(|&i| self.value_at(i, level) > 0.0);
+        let (at, coord): (f64, Box<dyn Fn(i64) -> f64>) = if in_ln {
+            (x.ln(), Box::new(ln_of))
+        } else {
+            (u, Box::new(|i| i as f64))
+        };
         nodes
             .iter()
             .map(|&i| {
                 let w = nodes
                     .iter()
                     .filter(|&&j| j != i)
-                    .map(|&j| (u - j as f64) / (i - j) as f64)
+                    .map(|&j| (at - coord(j)) / (coord(i) - coord(j)))
                     .product();
                 (i, w)
             })
@@ -136,6 +164,21 @@ mod tests {
         }
         // At the axis's ends a shift is as far as the nodes go.
         assert_eq!(ax.shifted(2.5, 3, 0, -1), ax.stencil(2.5, 3));
+        // Weighed in ln x, the log of a power law interpolates exactly
+        // (the Neimark-Sacker point and the fold of cycles along WOB);
+        // weighed in x it does not.
+        let lw = ax.weighed_in_ln();
+        let g = |x: f64| (3.0 * x.powf(0.7)).ln();
+        for x in [2.5, 8.5, 13.3] {
+            let at = |a: &Axis| -> f64 {
+                a.shifted(x, 3, 0, 0)
+                    .iter()
+                    .map(|(i, w)| w * g(a.value(*i)))
+                    .sum()
+            };
+            assert!((at(&lw) - g(x)).abs() < 1e-12, "{x}: {}", at(&lw) - g(x));
+            assert!((at(&ax) - g(x)).abs() > 1e-6, "{x}");
+        }
         // One value: one node, weight one.
         let one = Axis::new([5.0, 5.0].into_iter(), 3.0, false);
         assert_eq!(one.stencil(5.0, 3), vec![(0, 1.0)]);

@@ -65,7 +65,8 @@ impl Atlas {
                         // The depths are known in advance (a well's
                         // plan): nodes at both ends, as a batch run's.
                         depth: Axis::new([b[0].0, b[0].1].into_iter(), st.depth_step_m, false),
-                        wob: Axis::through(wob, st.wob_step_klbf, b[1].0, b[1].1, false),
+                        wob: Axis::through(wob, st.wob_step_klbf, b[1].0, b[1].1, false)
+                            .weighed_in_ln(),
                         kc: Axis::through(k_c, st.kc_step_rel.ln_1p(), b[2].0, b[2].1, true),
                     });
                     gs.len() - 1
