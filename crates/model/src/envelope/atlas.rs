@@ -386,23 +386,7 @@ impl Atlas {
             match self.family_of(sample, family, &pick, name, [1; 3], level, [0; 3]) {
                 Err(StencilError::NotComputed { .. }) => continue,
                 Ok(x) => return Ok(x),
-                Err(_) => {
-                    let StencilError::Changes {
-                        family,
-                        first,
-                        other,
-                        ..
-                    } = e
-                    else {
-                        unreachable!("a change, checked above")
-                    };
-                    return Err(StencilError::Changes {
-                        family,
-                        first,
-                        other,
-                        halved: Some(level),
-                    });
-                }
+                Err(_) => return Err(e.halved(level)),
             }
         }
         // The cycles have no k_c axis to shift along.

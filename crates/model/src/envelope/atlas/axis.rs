@@ -107,11 +107,8 @@ impl Axis {
             && !self.log
             && x > 0.0
             && nodes.iter().all(|&i| self.value_at(i, level) > 0.0);
-        let (at, coord): (f64, Box<dyn Fn(i64) -> f64>) = if in_ln {
-            (x.ln(), Box::new(ln_of))
-        } else {
-            (u, Box::new(|i| i as f64))
-        };
+        let coord = |i: i64| if in_ln { ln_of(i) } else { i as f64 };
+        let at = if in_ln { x.ln() } else { u };
         nodes
             .iter()
             .map(|&i| {

@@ -49,6 +49,25 @@ impl StencilError {
     pub fn is_change(&self) -> bool {
         matches!(self, Self::Changes { .. })
     }
+
+    /// The same error, saying the sample's cell was halved `level` times
+    /// (a change only; any other error as it is).
+    pub fn halved(self, level: i64) -> Self {
+        match self {
+            Self::Changes {
+                family,
+                first,
+                other,
+                ..
+            } => Self::Changes {
+                family,
+                first,
+                other,
+                halved: Some(level),
+            },
+            e => e,
+        }
+    }
 }
 
 impl fmt::Display for StencilError {
