@@ -357,11 +357,15 @@ fn the_envelope_takes_the_stable_tori_s_end_from_a_start_near_the_flat_fold() {
     let (end, kind) = stable_torus_end(&e.tori).expect("the tori's end");
     assert_eq!(kind, SpecialKind::NormalStability);
     assert!((end - 132.206).abs() < 0.01, "{end}");
-    // The start: the stable flat cycle 5 % below the flat fold, not the
+    // The start: the last stable flat cycle at least 5 % below the flat
+    // fold (the cycles' points are 2 to 6 rpm apart there), not the
     // range's low end.
     let along: Vec<&Branch> = e.tori.iter().filter(|b| b.param != "s0_m").collect();
     let start = along[0].points[0].param_value;
-    assert!((125.0..=136.2367 * 0.95).contains(&start), "{start}");
+    assert!(
+        (136.2367 * 0.9..=136.2367 * 0.95).contains(&start),
+        "{start}"
+    );
     // The interval the tori bound: bistable up to their end, smooth past it.
     let k = e
         .intervals

@@ -24,9 +24,13 @@
 //!   it) / max_newton)^2)`, at most `ds_max`; a failed corrector, or a
 //!   tangent turning by more than `max_turn_rad`, halves `ds` and retries,
 //!   and the branch ends below `ds_min` with that reason. A turn that
-//!   persists down to `64 ds_min` is accepted as a corner of the branch
-//!   (the regularised friction bends the cycle family sharply where it
-//!   starts to stick). Simple, with no
+//!   half the step does not shrink (to more than `UNRESOLVED_TURN` of
+//!   it: a curvature's turn halves with the step), or that persists down
+//!   to `64 ds_min`, is accepted as a corner of the branch (the
+//!   regularised friction bends the cycle family sharply where it starts
+//!   to stick; on Volve F-5's string at 3,310 m, 10 klbf, the cycles from
+//!   20 rpm turned by 1.0-1.15 rad a step at every step from 0.01 down to
+//!   3e-5, and took 25 points to pass 0.6 rpm). Simple, with no
 //!   tuning per problem, and it has carried the branches of this model
 //!   through their folds (docs/continuation.md).
 //! - **Events**: each test function of the problem, and the parameter
@@ -506,6 +510,11 @@ pub fn continuation_with_tangent<P: Problem>(
     RawBranch::no_start("the first step off the bifurcation did not converge")
 }
 
+/// A turn refused at one step and found again at half the step, to more
+/// than this fraction of it, is not the branch's curvature (which halves
+/// with the step) but a corner.
+const UNRESOLVED_TURN: f64 = 0.75;
+
 fn continue_from<P: Problem>(core: &Core<'_, P>, first: Corrected, ds0: f64) -> RawBranch<P::Info> {
     let s = core.s;
     let mut points = Vec::new();
@@ -516,6 +525,8 @@ fn continue_from<P: Problem>(core: &Core<'_, P>, first: Corrected, ds0: f64) -> 
         Err(why) => return RawBranch::no_start(why),
     }
     let mut ds = ds0.min(s.ds_max);
+    // The turn of the step last refused for its turn at this point.
+    let mut rejected_turn: Option<f64> = None;
     let end = loop {
         if points.len() >= s.max_points {
             break End::MaxPoints;
@@ -529,16 +540,25 @@ fn continue_from<P: Problem>(core: &Core<'_, P>, first: Corrected, ds0: f64) -> 
             break End::Range;
         }
         let z_pred = &cur.z + ds * &cur.tau;
+        let mut turned = None;
         let step = core.correct(&z_pred, &cur.tau, Some(&cur.z)).and_then(|c| {
             let turn = c.tau.dot(&cur.tau).clamp(-1.0, 1.0).acos();
-            // A turn that persists at a step this small is a corner of the
-            // branch (the steep regularised friction), not a jump.
-            if turn > s.max_turn_rad && (ds > 64.0 * s.ds_min || turn > 2.0) {
+            // A turn that persists at a step this small, or that half the
+            // step did not shrink and that goes on the same way in the
+            // parameter (not a fold turning within the step), is a corner
+            // of the branch (the steep regularised friction), not a jump.
+            let n = core.sc.n;
+            let same_way = c.tau[n] * cur.tau[n] > 0.0;
+            let corner = ds <= 64.0 * s.ds_min
+                || (same_way && rejected_turn.is_some_and(|t: f64| turn > UNRESOLVED_TURN * t));
+            if turn > s.max_turn_rad && (!corner || turn > 2.0) {
+                turned = Some(turn);
                 return Err(format!("tangent turned by {turn:.3} rad"));
             }
             let pt = core.point(&c)?;
             Ok((c, pt))
         });
+        rejected_turn = turned;
         let (c, pt) = match step {
             Ok(x) => x,
             Err(why) => {

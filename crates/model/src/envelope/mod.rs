@@ -28,13 +28,14 @@
 use serde::{Deserialize, Serialize};
 
 use crate::bifurcation::{
-    Branch, ContinuationError, ContinuationSettings, Family, ParamAxis, SpecialKind,
-    cycle_from_run, cycles_from_hopf, steady_rotation, tori_from_cycle,
+    Branch, ContinuationError, ContinuationSettings, Family, ParamAxis, SpecialKind, SpecialPoint,
+    cycle_from_run, cycle_from_state, cycles_from_hopf, steady_rotation, tori_from_cycle,
 };
 
 pub mod atlas;
 pub mod edges;
 
+use self::edges::COINCIDENT_RPM;
 pub use self::edges::{FamilyEdges, classify, cycle_edges, intervals, rotation_edges, torus_edges};
 use crate::params::Params;
 use crate::simulate::{Case, InitialState, simulate};
@@ -220,16 +221,28 @@ const TIGHT_NEWTON_TOL: f64 = 1e-8;
 /// no change of stability and the edge was taken 90 rpm lower. A clean
 /// fold flips once.
 pub fn fold_flickers(b: &Branch) -> bool {
+    flickering_fold(b).is_some()
+}
+
+/// The first fold of `b` beside which stability flickers
+/// ([`fold_flickers`]).
+fn flickering_fold(b: &Branch) -> Option<&SpecialPoint> {
     b.specials
         .iter()
         .filter(|s| s.kind == SpecialKind::Fold)
-        .any(|s| {
+        .find(|s| {
             let lo = s.after_index.saturating_sub(3);
             let hi = (s.after_index + 4).min(b.points.len());
             let w = &b.points[lo.min(hi)..hi];
             w.windows(2).filter(|p| p[0].stable != p[1].stable).count() >= 2
         })
 }
+
+/// How far below a flickering fold the cycles are continued again at the
+/// tighter tolerance, rpm: the branch below is kept as it was (its
+/// stability is read cleanly away from the fold), so only its last
+/// stretch is paid for twice.
+const TIGHT_FROM_BELOW_RPM: f64 = 1.0;
 
 /// The stable stick-slip cycles of `base` without its lobes (`s0 = 0`)
 /// from the settings' low end (None: no cycle to start from). `rotation`
@@ -243,16 +256,110 @@ pub fn cycle_family(
     rotation: Option<&Branch>,
 ) -> Result<Option<Branch>, ContinuationError> {
     let first = cycle_family_at(base, settings, rotation)?;
-    if settings.rtol > TIGHT_RTOL && first.as_ref().is_some_and(fold_flickers) {
-        let tight = ContinuationSettings {
-            rtol: TIGHT_RTOL,
-            newton_tol: TIGHT_NEWTON_TOL.min(settings.newton_tol),
-            ..settings.clone()
-        };
-        return cycle_family_at(base, &tight, rotation);
+    let Some(fold) = first
+        .as_ref()
+        .filter(|_| settings.rtol > TIGHT_RTOL)
+        .and_then(flickering_fold)
+    else {
+        return Ok(first);
+    };
+    let tight = ContinuationSettings {
+        rtol: TIGHT_RTOL,
+        newton_tol: TIGHT_NEWTON_TOL.min(settings.newton_tol),
+        ..settings.clone()
+    };
+    let b = first.as_ref().expect("a flickering fold is on a branch");
+    if let Some(spliced) = tight_near_fold(base, &tight, b, fold)? {
+        return Ok(Some(spliced));
     }
-    Ok(first)
+    cycle_family_at(base, &tight, rotation)
 }
+
+/// `b` continued again at the `tight` settings from its last point at
+/// least [`TIGHT_FROM_BELOW_RPM`] below its flickering `fold` (and
+/// outside the points [`fold_flickers`] looks at), its points and special
+/// points up to there kept. None where there is no such point, or the
+/// branch from it does not start there or does not end normally.
+fn tight_near_fold(
+    base: &Params,
+    tight: &ContinuationSettings,
+    b: &Branch,
+    fold: &SpecialPoint,
+) -> Result<Option<Branch>, ContinuationError> {
+    let below = fold.point.param_value - TIGHT_FROM_BELOW_RPM;
+    let last = fold.after_index.saturating_sub(4);
+    let Some(k) = (1..=last.min(b.points.len() - 1))
+        .rev()
+        .find(|&j| b.points[j].param_value <= below)
+    else {
+        return Ok(None);
+    };
+    let at = &b.points[k];
+    let mut flat = base.clone();
+    flat.formation.s0_m = 0.0;
+    let (_, hi) = range_of(tight);
+    let from_k = ContinuationSettings {
+        from: at.param_value,
+        ..wide_of(tight, hi)
+    };
+    let [x, v, theta, _] = at.state;
+    let rest = cycle_from_state(
+        &flat,
+        &ParamAxis::rpm(),
+        &from_k,
+        [x, v, theta],
+        at.period_s,
+    )?;
+    let starts_there = rest
+        .points
+        .first()
+        .is_some_and(|p| (p.param_value - at.param_value).abs() <= COINCIDENT_RPM);
+    // Near the fold the corrector can fail where the branch from the low
+    // end passed (default string at 1600 m, 14 klbf): the whole branch
+    // is continued again then.
+    if rest.family != Family::Cycle || !starts_there || !rest.ended_normally {
+        return Ok(None);
+    }
+    let mut points = b.points[..k].to_vec();
+    points.extend(rest.points);
+    let mut specials: Vec<SpecialPoint> = b
+        .specials
+        .iter()
+        .filter(|s| s.after_index < k)
+        .cloned()
+        .collect();
+    specials.extend(rest.specials.into_iter().map(|s| SpecialPoint {
+        after_index: s.after_index + k,
+        ..s
+    }));
+    Ok(Some(Branch {
+        points,
+        specials,
+        ..rest
+    }))
+}
+
+/// The settings the stick-slip cycles are followed with: up from the
+/// settings' low end to twice `hi` (so that a fold beyond the range's top
+/// still closes the branch), ending at their fold.
+fn wide_of(settings: &ContinuationSettings, hi: f64) -> ContinuationSettings {
+    let (lo, _) = range_of(settings);
+    ContinuationSettings {
+        from: lo,
+        to: 2.0 * hi,
+        stop_at_fold: true,
+        ds_max: CYCLE_DS_MAX_FACTOR * settings.ds_max,
+        ..settings.clone()
+    }
+}
+
+/// The stick-slip cycles' largest step, in units of the settings' own.
+/// Their branch is smooth from the low end to just below its fold, where
+/// the corrector, not the step limit, sets the steps: on Volve F-5's
+/// string at 3,310 m, 1.5-28.5 klbf (rtol 1e-8), twice the step took 17.5
+/// s against 25.1 s over eight nodes, 10 to 45 % fewer points, every fold
+/// within 3e-4 rpm of the one at the settings' step.
+const CYCLE_DS_MAX_FACTOR: f64 = 2.0;
 
 /// [`cycle_family`] at the settings' own tolerance.
 fn cycle_family_at(
@@ -276,12 +383,7 @@ fn cycle_family_at(
     // stick-slip, the family born at the Hopf point instead. The cycles
     // are followed over a wider range than the envelope's (up to twice its
     // top) so that a fold beyond the top still closes the branch.
-    let wide = ContinuationSettings {
-        from: lo,
-        to: 2.0 * hi,
-        stop_at_fold: true,
-        ..up.clone()
-    };
+    let wide = wide_of(&up, hi);
     let p0 = axis
         .params_at(&flat, lo)
         .map_err(ContinuationError::Param)?;
