@@ -24,13 +24,9 @@
 //!   it) / max_newton)^2)`, at most `ds_max`; a failed corrector, or a
 //!   tangent turning by more than `max_turn_rad`, halves `ds` and retries,
 //!   and the branch ends below `ds_min` with that reason. A turn that
-//!   half the step does not shrink (to more than `UNRESOLVED_TURN` of
-//!   it: a curvature's turn halves with the step), or that persists down
-//!   to `64 ds_min`, is accepted as a corner of the branch (the
-//!   regularised friction bends the cycle family sharply where it starts
-//!   to stick; on Volve F-5's string at 3,310 m, 10 klbf, the cycles from
-//!   20 rpm turned by 1.0-1.15 rad a step at every step from 0.01 down to
-//!   3e-5, and took 25 points to pass 0.6 rpm). Simple, with no
+//!   half the step does not shrink (`UNRESOLVED_TURN`), or that persists
+//!   down to `64 ds_min`, is a corner of the branch (the regularised
+//!   friction bends the cycles sharply where they stick). Simple, with no
 //!   tuning per problem, and it has carried the branches of this model
 //!   through their folds (docs/continuation.md).
 //! - **Events**: each test function of the problem, and the parameter
@@ -512,7 +508,8 @@ pub fn continuation_with_tangent<P: Problem>(
 
 /// A turn refused at one step and found again at half the step, to more
 /// than this fraction of it, is not the branch's curvature (which halves
-/// with the step) but a corner.
+/// with the step) but a corner: on Volve F-5's string at 3,310 m, 10 klbf
+/// the cycles turned by 1.0-1.15 rad at every step from 0.01 to 3e-5.
 const UNRESOLVED_TURN: f64 = 0.75;
 
 fn continue_from<P: Problem>(core: &Core<'_, P>, first: Corrected, ds0: f64) -> RawBranch<P::Info> {
@@ -525,8 +522,7 @@ fn continue_from<P: Problem>(core: &Core<'_, P>, first: Corrected, ds0: f64) -> 
         Err(why) => return RawBranch::no_start(why),
     }
     let mut ds = ds0.min(s.ds_max);
-    // The turn of the step last refused for its turn at this point.
-    let mut rejected_turn: Option<f64> = None;
+    let mut rejected_turn: Option<f64> = None; // the last refused turn here
     let end = loop {
         if points.len() >= s.max_points {
             break End::MaxPoints;
@@ -543,12 +539,10 @@ fn continue_from<P: Problem>(core: &Core<'_, P>, first: Corrected, ds0: f64) -> 
         let mut turned = None;
         let step = core.correct(&z_pred, &cur.tau, Some(&cur.z)).and_then(|c| {
             let turn = c.tau.dot(&cur.tau).clamp(-1.0, 1.0).acos();
-            // A turn that persists at a step this small, or that half the
-            // step did not shrink and that goes on the same way in the
-            // parameter (not a fold turning within the step), is a corner
-            // of the branch (the steep regularised friction), not a jump.
-            let n = core.sc.n;
-            let same_way = c.tau[n] * cur.tau[n] > 0.0;
+            // A corner, not a jump: a turn that persists at a step this
+            // small, or that half the step did not shrink with the
+            // parameter going on the same way (not a fold within the step).
+            let same_way = c.tau[core.sc.n] * cur.tau[core.sc.n] > 0.0;
             let corner = ds <= 64.0 * s.ds_min
                 || (same_way && rejected_turn.is_some_and(|t: f64| turn > UNRESOLVED_TURN * t));
             if turn > s.max_turn_rad && (!corner || turn > 2.0) {
@@ -632,74 +626,4 @@ fn continue_from<P: Problem>(core: &Core<'_, P>, first: Corrected, ds0: f64) -> 
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The fold x^2 + p = 0 (a parabola turning at p = 0) and a test
-    /// function x - 0.5 (zero at p = -0.25).
-    struct Parabola;
-
-    impl Problem for Parabola {
-        type Info = f64;
-        fn dim(&self) -> usize {
-            1
-        }
-        fn scales(&self) -> (DVector<f64>, f64) {
-            (DVector::from_element(1, 1.0), 1.0)
-        }
-        fn residual_scales(&self) -> DVector<f64> {
-            DVector::from_element(1, 1.0)
-        }
-        fn eval(&self, u: &DVector<f64>, p: f64) -> Result<Eval, String> {
-            Ok(Eval {
-                f: DVector::from_element(1, u[0] * u[0] + p),
-                f_u: DMatrix::from_element(1, 1, 2.0 * u[0]),
-                f_p: DVector::from_element(1, 1.0),
-            })
-        }
-        fn info(&self, u: &DVector<f64>, _p: f64) -> Result<f64, String> {
-            Ok(u[0])
-        }
-        fn tests(&self, info: &f64) -> Vec<f64> {
-            vec![info - 0.5]
-        }
-    }
-
-    #[test]
-    fn a_fold_and_a_test_zero_are_located_to_the_tolerance() {
-        let s = PalcSettings {
-            ds: 0.05,
-            ds_min: 1e-6,
-            ds_max: 0.1,
-            max_points: 500,
-            p_min: -1.0,
-            p_max: 0.5,
-            newton_tol: 1e-12,
-            max_newton: 8,
-            max_turn_rad: 0.5,
-            locate_tol: 1e-9,
-            stop_at_fold: false,
-            stop_at_stability_loss: false,
-        };
-        // From x = -1 at p = -1, increasing p: through the fold at p = 0
-        // to the upper half, then x = 0.5 at p = -0.25, until p < -1.
-        let b = continuation(&Parabola, &DVector::from_element(1, -1.0), -1.0, 1.0, &s);
-        assert_eq!(b.end, End::Range);
-        let fold: Vec<_> = b.events.iter().filter(|e| e.event == Event::Fold).collect();
-        assert_eq!(fold.len(), 1);
-        assert!(fold[0].converged);
-        assert!(fold[0].point.p.abs() < 1e-8, "fold at {}", fold[0].point.p);
-        let t: Vec<_> = b
-            .events
-            .iter()
-            .filter(|e| e.event == Event::Test(0))
-            .collect();
-        assert_eq!(t.len(), 1);
-        assert!((t[0].point.p + 0.25).abs() < 1e-8, "{}", t[0].point.p);
-        assert!((t[0].point.u[0] - 0.5).abs() < 1e-8);
-        // Every point on the parabola.
-        for pt in &b.points {
-            assert!((pt.u[0] * pt.u[0] + pt.p).abs() < 1e-12);
-        }
-    }
-}
+mod tests;

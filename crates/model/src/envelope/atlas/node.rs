@@ -83,6 +83,10 @@ pub const ROTATION_ABOVE: f64 = 0.25;
 /// cost less but missed folds: on Volve F-5 2,890 samples were computed
 /// at the sample instead of 2,207, their nodes differing by a fold the
 /// larger steps passed over. From 0.8 of the low end, 1,357 were.
+/// Doubling `ds_max` alone (2026-12-24, after the 0.01 rpm merge, the
+/// shifted stencils and ln rpm) took the rotation nodes from 101 to 76 s
+/// of one core, but 2,942 samples were computed at the sample instead of
+/// 675 (175 s against 37 s): the steps stay.
 pub fn rotation_settings(settings: &ContinuationSettings) -> ContinuationSettings {
     let (lo, hi) = range_of(settings);
     let (from, to) = (lo * ROTATION_BELOW, hi + ROTATION_ABOVE * (hi - lo));
@@ -99,7 +103,7 @@ pub fn rotation_settings(settings: &ContinuationSettings) -> ContinuationSetting
 impl Node {
     /// Whether it is a sample's own (`Atlas::at_sample`), not a node of
     /// the lattice.
-    pub fn at_sample(&self) -> bool {
+    pub fn is_samples_own(&self) -> bool {
         self.key.2[3] < 0
     }
 }
@@ -111,7 +115,7 @@ impl Node {
 pub fn node_edges(node: &Node, settings: &ContinuationSettings) -> Result<NodeEdges, String> {
     match node.key.1 {
         NodeFamily::Rotation => {
-            let s = if node.at_sample() {
+            let s = if node.is_samples_own() {
                 settings.clone()
             } else {
                 rotation_settings(settings)
