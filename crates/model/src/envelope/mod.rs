@@ -35,7 +35,6 @@ use crate::bifurcation::{
 pub mod atlas;
 pub mod edges;
 
-use self::edges::COINCIDENT_RPM;
 pub use self::edges::{FamilyEdges, classify, cycle_edges, intervals, rotation_edges, torus_edges};
 use crate::params::Params;
 use crate::simulate::{Case, InitialState, simulate};
@@ -256,10 +255,10 @@ pub fn cycle_family(
     rotation: Option<&Branch>,
 ) -> Result<Option<Branch>, ContinuationError> {
     let first = cycle_family_at(base, settings, rotation)?;
-    let Some(fold) = first
+    let Some((b, fold)) = first
         .as_ref()
         .filter(|_| settings.rtol > TIGHT_RTOL)
-        .and_then(flickering_fold)
+        .and_then(|b| flickering_fold(b).map(|f| (b, f)))
     else {
         return Ok(first);
     };
@@ -268,7 +267,6 @@ pub fn cycle_family(
         newton_tol: TIGHT_NEWTON_TOL.min(settings.newton_tol),
         ..settings.clone()
     };
-    let b = first.as_ref().expect("a flickering fold is on a branch");
     if let Some(spliced) = tight_near_fold(base, &tight, b, fold)? {
         return Ok(Some(spliced));
     }
@@ -279,7 +277,8 @@ pub fn cycle_family(
 /// least [`TIGHT_FROM_BELOW_RPM`] below its flickering `fold` (and
 /// outside the points [`fold_flickers`] looks at), its points and special
 /// points up to there kept. None where there is no such point, or the
-/// branch from it does not start there or does not end normally.
+/// branch from it does not end normally (its first point is corrected at
+/// that point's speed).
 fn tight_near_fold(
     base: &Params,
     tight: &ContinuationSettings,
@@ -295,29 +294,22 @@ fn tight_near_fold(
         return Ok(None);
     };
     let at = &b.points[k];
-    let mut flat = base.clone();
-    flat.formation.s0_m = 0.0;
-    let (_, hi) = range_of(tight);
     let from_k = ContinuationSettings {
         from: at.param_value,
-        ..wide_of(tight, hi)
+        ..wide_of(tight)
     };
     let [x, v, theta, _] = at.state;
     let rest = cycle_from_state(
-        &flat,
+        &without_lobes(base),
         &ParamAxis::rpm(),
         &from_k,
         [x, v, theta],
         at.period_s,
     )?;
-    let starts_there = rest
-        .points
-        .first()
-        .is_some_and(|p| (p.param_value - at.param_value).abs() <= COINCIDENT_RPM);
     // Near the fold the corrector can fail where the branch from the low
     // end passed (default string at 1600 m, 14 klbf): the whole branch
     // is continued again then.
-    if rest.family != Family::Cycle || !starts_there || !rest.ended_normally {
+    if !rest.ended_normally {
         return Ok(None);
     }
     let mut points = b.points[..k].to_vec();
@@ -339,11 +331,19 @@ fn tight_near_fold(
     }))
 }
 
+/// `base` without its lobes (`s0 = 0`): the autonomous system whose
+/// cycles stand for the lobed stick-slip.
+fn without_lobes(base: &Params) -> Params {
+    let mut flat = base.clone();
+    flat.formation.s0_m = 0.0;
+    flat
+}
+
 /// The settings the stick-slip cycles are followed with: up from the
-/// settings' low end to twice `hi` (so that a fold beyond the range's top
-/// still closes the branch), ending at their fold.
-fn wide_of(settings: &ContinuationSettings, hi: f64) -> ContinuationSettings {
-    let (lo, _) = range_of(settings);
+/// settings' low end to twice their top (so that a fold beyond the range's
+/// top still closes the branch), ending at their fold.
+fn wide_of(settings: &ContinuationSettings) -> ContinuationSettings {
+    let (lo, hi) = range_of(settings);
     ContinuationSettings {
         from: lo,
         to: 2.0 * hi,
@@ -375,15 +375,14 @@ fn cycle_family_at(
         ..settings.clone()
     };
     // The cycles of the autonomous system.
-    let mut flat = base.clone();
-    flat.formation.s0_m = 0.0;
+    let flat = without_lobes(base);
     // The stable stick-slip branch: continued up from the attractor a run
     // from rest settles on at the low end (stick-slip is what a start from
     // rest finds at low speed) to its fold; where that run is not periodic
     // stick-slip, the family born at the Hopf point instead. The cycles
     // are followed over a wider range than the envelope's (up to twice its
     // top) so that a fold beyond the top still closes the branch.
-    let wide = wide_of(&up, hi);
+    let wide = wide_of(&up);
     let p0 = axis
         .params_at(&flat, lo)
         .map_err(ContinuationError::Param)?;

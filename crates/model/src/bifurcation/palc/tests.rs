@@ -2,11 +2,14 @@
 
 use super::*;
 
-/// The fold x^2 + p = 0 (a parabola turning at p = 0) and a test
-/// function x - 0.5 (zero at p = -0.25).
-struct Parabola;
+/// A scalar problem `f(u, p) = 0` given by `f`, `df/du` and `df/dp` at
+/// `(u, p)`, with test functions of `u`.
+struct Scalar {
+    f: fn(f64, f64) -> [f64; 3],
+    tests: fn(f64) -> Vec<f64>,
+}
 
-impl Problem for Parabola {
+impl Problem for Scalar {
     type Info = f64;
     fn dim(&self) -> usize {
         1
@@ -18,19 +21,37 @@ impl Problem for Parabola {
         DVector::from_element(1, 1.0)
     }
     fn eval(&self, u: &DVector<f64>, p: f64) -> Result<Eval, String> {
+        let [f, f_u, f_p] = (self.f)(u[0], p);
         Ok(Eval {
-            f: DVector::from_element(1, u[0] * u[0] + p),
-            f_u: DMatrix::from_element(1, 1, 2.0 * u[0]),
-            f_p: DVector::from_element(1, 1.0),
+            f: DVector::from_element(1, f),
+            f_u: DMatrix::from_element(1, 1, f_u),
+            f_p: DVector::from_element(1, f_p),
         })
     }
     fn info(&self, u: &DVector<f64>, _p: f64) -> Result<f64, String> {
         Ok(u[0])
     }
     fn tests(&self, info: &f64) -> Vec<f64> {
-        vec![info - 0.5]
+        (self.tests)(*info)
     }
 }
+
+/// The fold u^2 + p = 0 (a parabola turning at p = 0) and a test
+/// function u - 0.5 (zero at p = -0.25).
+const PARABOLA: Scalar = Scalar {
+    f: |u, p| [u * u + p, 2.0 * u, 1.0],
+    tests: |u| vec![u - 0.5],
+};
+
+/// A kink of width 1e-9: `u = sqrt(p^2 + 1e-18) / 2`, a turn of 2
+/// atan(1/2) = 0.93 rad at p = 0 that no step above 1e-9 resolves.
+const KINK: Scalar = Scalar {
+    f: |u, p| {
+        let r = (p * p + 1e-18).sqrt();
+        [u - 0.5 * r, 1.0, -0.5 * p / r]
+    },
+    tests: |_| vec![],
+};
 
 #[test]
 fn a_fold_and_a_test_zero_are_located_to_the_tolerance() {
@@ -50,7 +71,7 @@ fn a_fold_and_a_test_zero_are_located_to_the_tolerance() {
     };
     // From x = -1 at p = -1, increasing p: through the fold at p = 0
     // to the upper half, then x = 0.5 at p = -0.25, until p < -1.
-    let b = continuation(&Parabola, &DVector::from_element(1, -1.0), -1.0, 1.0, &s);
+    let b = continuation(&PARABOLA, &DVector::from_element(1, -1.0), -1.0, 1.0, &s);
     assert_eq!(b.end, End::Range);
     let fold: Vec<_> = b.events.iter().filter(|e| e.event == Event::Fold).collect();
     assert_eq!(fold.len(), 1);
@@ -67,37 +88,6 @@ fn a_fold_and_a_test_zero_are_located_to_the_tolerance() {
     // Every point on the parabola.
     for pt in &b.points {
         assert!((pt.u[0] * pt.u[0] + pt.p).abs() < 1e-12);
-    }
-}
-
-/// A kink of width 1e-9: `u = sqrt(p^2 + 1e-18) / 2`, a turn of 2
-/// atan(1/2) = 0.93 rad at p = 0 that no step above 1e-9 resolves.
-struct Kink;
-
-impl Problem for Kink {
-    type Info = f64;
-    fn dim(&self) -> usize {
-        1
-    }
-    fn scales(&self) -> (DVector<f64>, f64) {
-        (DVector::from_element(1, 1.0), 1.0)
-    }
-    fn residual_scales(&self) -> DVector<f64> {
-        DVector::from_element(1, 1.0)
-    }
-    fn eval(&self, u: &DVector<f64>, p: f64) -> Result<Eval, String> {
-        let r = (p * p + 1e-18).sqrt();
-        Ok(Eval {
-            f: DVector::from_element(1, u[0] - 0.5 * r),
-            f_u: DMatrix::from_element(1, 1, 1.0),
-            f_p: DVector::from_element(1, -0.5 * p / r),
-        })
-    }
-    fn info(&self, u: &DVector<f64>, _p: f64) -> Result<f64, String> {
-        Ok(u[0])
-    }
-    fn tests(&self, _info: &f64) -> Vec<f64> {
-        vec![]
     }
 }
 
@@ -121,7 +111,7 @@ fn a_corner_whose_turn_the_halved_step_does_not_shrink_is_passed_at_once() {
         stop_at_fold: false,
         stop_at_stability_loss: false,
     };
-    let b = continuation(&Kink, &DVector::from_element(1, 0.5), -1.0, 1.0, &s);
+    let b = continuation(&KINK, &DVector::from_element(1, 0.5), -1.0, 1.0, &s);
     assert_eq!(b.end, End::Range);
     assert!(b.points.len() < 40, "{} points", b.points.len());
     // Past the kink, and every point on the branch.

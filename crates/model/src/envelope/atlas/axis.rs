@@ -102,20 +102,20 @@ impl Axis {
         // The coordinates the weights are taken in: the index (evenly
         // spaced in the value, or in its ln where `log`), or the ln of the
         // nodes' values.
-        let ln_of = |i: i64| self.value_at(i, level).ln();
-        let in_ln = self.weights_in_ln
-            && !self.log
-            && x > 0.0
-            && nodes.iter().all(|&i| self.value_at(i, level) > 0.0);
-        let coord = |i: i64| if in_ln { ln_of(i) } else { i as f64 };
-        let at = if in_ln { x.ln() } else { u };
+        let values: Vec<f64> = nodes.iter().map(|&i| self.value_at(i, level)).collect();
+        let in_ln = self.weights_in_ln && !self.log && x > 0.0 && values.iter().all(|&v| v > 0.0);
+        let (coords, at): (Vec<f64>, f64) = if in_ln {
+            (values.iter().map(|v| v.ln()).collect(), x.ln())
+        } else {
+            (nodes.iter().map(|&i| i as f64).collect(), u)
+        };
         nodes
             .iter()
-            .map(|&i| {
-                let w = nodes
-                    .iter()
-                    .filter(|&&j| j != i)
-                    .map(|&j| (at - coord(j)) / (coord(i) - coord(j)))
+            .enumerate()
+            .map(|(a, &i)| {
+                let w = (0..coords.len())
+                    .filter(|&b| b != a)
+                    .map(|b| (at - coords[b]) / (coords[a] - coords[b]))
                     .product();
                 (i, w)
             })
