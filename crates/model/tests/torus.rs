@@ -354,7 +354,7 @@ fn the_envelope_takes_the_stable_tori_s_end_from_a_start_near_the_flat_fold() {
         ..ContinuationSettings::default()
     };
     let e = envelope_with(&lobed(100.0), &settings, StickSlipEdge::Torus).unwrap();
-    let (end, kind) = stable_torus_end(&e.tori).expect("the tori's end");
+    let (end, kind) = stable_torus_end(&e.tori, Some(136.2367)).expect("the tori's end");
     assert_eq!(kind, SpecialKind::NormalStability);
     assert!((end - 132.206).abs() < 0.01, "{end}");
     // The start: the last stable flat cycle at least 5 % below the flat

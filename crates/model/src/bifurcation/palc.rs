@@ -62,6 +62,17 @@ pub trait Problem {
     fn residual_scales(&self) -> DVector<f64>;
     /// The residual and its Jacobian.
     fn eval(&self, u: &DVector<f64>, p: f64) -> Result<Eval, String>;
+    /// [`Problem::eval`] with, where the problem has it from the same work
+    /// (a shooting's flows), what is known of the point, equal to
+    /// [`Problem::info`] there: the corrector keeps the last one, so that a
+    /// converged point is not integrated again.
+    fn eval_with_info(
+        &self,
+        u: &DVector<f64>,
+        p: f64,
+    ) -> Result<(Eval, Option<Self::Info>), String> {
+        Ok((self.eval(u, p)?, None))
+    }
     /// What is known of a converged point.
     fn info(&self, u: &DVector<f64>, p: f64) -> Result<Self::Info, String>;
     /// The test functions at a point (always the same number, in order).
@@ -284,10 +295,12 @@ struct Core<'a, P: Problem> {
     s: &'a PalcSettings,
 }
 
-/// A corrected point in scaled coordinates with its tangent.
-struct Corrected {
+/// A corrected point in scaled coordinates with its tangent (and what is
+/// known of it, where its last evaluation gave it).
+struct Corrected<I> {
     z: DVector<f64>,
     tau: DVector<f64>,
+    info: Option<I>,
     iterations: usize,
 }
 
@@ -309,20 +322,21 @@ impl<'a, P: Problem> Core<'a, P> {
         z_pred: &DVector<f64>,
         tau: &DVector<f64>,
         from: Option<&DVector<f64>>,
-    ) -> Result<Corrected, String> {
+    ) -> Result<Corrected<P::Info>, String> {
         let n = self.sc.n;
-        let eval = |z: &DVector<f64>| -> Result<(DVector<f64>, DMatrix<f64>, f64), String> {
+        type Evaluated<I> = (DVector<f64>, DMatrix<f64>, f64, Option<I>);
+        let eval = |z: &DVector<f64>| -> Result<Evaluated<P::Info>, String> {
             let (u, p) = self.sc.unscale(z);
-            let e = self.prob.eval(&u, p)?;
+            let (e, info) = self.prob.eval_with_info(&u, p)?;
             let r = self.sc.residual(&e);
             let res = r.amax();
             if !res.is_finite() {
                 return Err("non-finite residual".to_owned());
             }
-            Ok((r, self.sc.jac(&e), res))
+            Ok((r, self.sc.jac(&e), res, info))
         };
         let mut z = z_pred.clone();
-        let (mut r, mut a, mut res) = eval(&z)?;
+        let (mut r, mut a, mut res, _) = eval(&z)?;
         for it in 1..=self.s.max_newton {
             let mut m = DMatrix::zeros(n + 1, n + 1);
             m.view_mut((0, 0), (n, n + 1)).copy_from(&a);
@@ -343,7 +357,7 @@ impl<'a, P: Problem> Core<'a, P> {
                     _ => break None,
                 }
             };
-            let Some((zt, (rt, at, rest))) = trial else {
+            let Some((zt, (rt, at, rest, it_info))) = trial else {
                 return Err("Newton step failed".to_owned());
             };
             z = zt;
@@ -362,6 +376,7 @@ impl<'a, P: Problem> Core<'a, P> {
                 return Ok(Corrected {
                     z,
                     tau: t,
+                    info: it_info,
                     iterations: it,
                 });
             }
@@ -372,9 +387,12 @@ impl<'a, P: Problem> Core<'a, P> {
         ))
     }
 
-    fn point(&self, c: &Corrected) -> Result<RawPoint<P::Info>, String> {
+    fn point(&self, c: &Corrected<P::Info>) -> Result<RawPoint<P::Info>, String> {
         let (u, p) = self.sc.unscale(&c.z);
-        let info = self.prob.info(&u, p)?;
+        let info = match &c.info {
+            Some(i) => i.clone(),
+            None => self.prob.info(&u, p)?,
+        };
         let tests = self.prob.tests(&info);
         let stable_hint = self.prob.stable(&info);
         Ok(RawPoint {
@@ -512,7 +530,11 @@ pub fn continuation_with_tangent<P: Problem>(
 /// the cycles turned by 1.0-1.15 rad at every step from 0.01 to 3e-5.
 const UNRESOLVED_TURN: f64 = 0.75;
 
-fn continue_from<P: Problem>(core: &Core<'_, P>, first: Corrected, ds0: f64) -> RawBranch<P::Info> {
+fn continue_from<P: Problem>(
+    core: &Core<'_, P>,
+    first: Corrected<P::Info>,
+    ds0: f64,
+) -> RawBranch<P::Info> {
     let s = core.s;
     let mut points = Vec::new();
     let mut events = Vec::new();

@@ -384,6 +384,16 @@ impl Problem for Forced {
     }
 
     fn eval(&self, u: &DVector<f64>, p: f64) -> Result<Eval, String> {
+        Ok(self.eval_with_info(u, p)?.0)
+    }
+
+    /// The flow of the residual is the flow [`Forced::flow_at`] gives (the
+    /// parameter's derivative column does not enter the steps' control).
+    fn eval_with_info(
+        &self,
+        u: &DVector<f64>,
+        p: f64,
+    ) -> Result<(Eval, Option<OrbitInfo>), String> {
         let sys = self.setup.sys(p)?;
         let dp = self.setup.dp();
         let sys_p = self.setup.sys(p + dp)?;
@@ -403,28 +413,49 @@ impl Problem for Forced {
         let dt_dp = (self.period(&sys_p) - t) / dp;
         let fp = fl.dp.expect("asked for") + fl.f_end * dt_dp;
         let r = fl.y - y0;
-        Ok(Eval {
+        let e = Eval {
             f: DVector::from_fn(4, |i, _| r[i]),
             f_u: DMatrix::from_fn(4, 4, |r, c| fl.m[(r, c)] - if r == c { 1.0 } else { 0.0 }),
             f_p: DVector::from_fn(4, |i, _| fp[i]),
-        })
+        };
+        Ok((e, Some(forced_info(&fl, t, y0))))
     }
 
     fn info(&self, u: &DVector<f64>, p: f64) -> Result<OrbitInfo, String> {
         let (fl, period_s) = self.flow_at(u, p)?;
-        Ok(OrbitInfo {
-            multipliers: fl.m.complex_eigenvalues().iter().copied().collect(),
-            trivial: None,
-            period_s,
-            stats: fl.stats,
-            state: to_state(u),
-            eigenvalues: vec![],
-            torus: None,
-        })
+        Ok(forced_info(&fl, period_s, to_state(u)))
     }
 
     fn tests(&self, info: &OrbitInfo) -> Vec<f64> {
         orbit_tests(info, self.setup.tol.stick_speed_rad_s)
+    }
+}
+
+/// What a forced orbit's flow `fl` over its period from `y0` says of it.
+fn forced_info(fl: &Flow, period_s: f64, y0: State) -> OrbitInfo {
+    OrbitInfo {
+        multipliers: fl.m.complex_eigenvalues().iter().copied().collect(),
+        trivial: None,
+        period_s,
+        stats: fl.stats,
+        state: y0,
+        eigenvalues: vec![],
+        torus: None,
+    }
+}
+
+/// A cycle's multipliers (the monodromy `m` of its segments' product) and
+/// its statistics.
+fn cycle_info(m: &Matrix4<f64>, stats: OrbitStats, period_s: f64, y0: State) -> OrbitInfo {
+    let (mu, k) = trivial_index(m);
+    OrbitInfo {
+        multipliers: mu,
+        trivial: Some(k),
+        period_s,
+        stats,
+        state: y0,
+        eigenvalues: vec![],
+        torus: None,
     }
 }
 
@@ -548,6 +579,17 @@ impl Problem for Cycle {
     }
 
     fn eval(&self, u: &DVector<f64>, p: f64) -> Result<Eval, String> {
+        Ok(self.eval_with_info(u, p)?.0)
+    }
+
+    /// The segments' flows are those [`Problem::info`] integrates (the
+    /// parameter's derivative column does not enter the steps' control),
+    /// their monodromies multiplied in the same order.
+    fn eval_with_info(
+        &self,
+        u: &DVector<f64>,
+        p: f64,
+    ) -> Result<(Eval, Option<OrbitInfo>), String> {
         let setup = &self.setup;
         let n = self.segments;
         let dim = 4 * n;
@@ -571,6 +613,8 @@ impl Problem for Cycle {
                 Some(3 + 4 * (k - 1) + i)
             }
         };
+        let mut m = Matrix4::identity();
+        let mut stats: Option<OrbitStats> = None;
         for k in 0..n {
             let fl = flow(
                 &sys,
@@ -581,6 +625,11 @@ impl Problem for Cycle {
                 &setup.tol,
             )
             .map_err(|e| e.to_string())?;
+            m = fl.m * m;
+            stats = Some(match stats {
+                None => fl.stats,
+                Some(s) => s.merge(&fl.stats),
+            });
             let next = (k + 1) % n;
             let r = fl.y - nodes[next];
             let mut fp = fl.dp.expect("asked for");
@@ -606,7 +655,8 @@ impl Problem for Cycle {
                 f_u[(row, dim - 1)] = fl.f_end[i] / n as f64;
             }
         }
-        Ok(Eval { f, f_u, f_p })
+        let info = cycle_info(&m, stats.expect("one segment at least"), t, nodes[0]);
+        Ok((Eval { f, f_u, f_p }, Some(info)))
     }
 
     fn info(&self, u: &DVector<f64>, p: f64) -> Result<OrbitInfo, String> {
@@ -625,16 +675,12 @@ impl Problem for Cycle {
                 Some(s) => s.merge(&fl.stats),
             });
         }
-        let (mu, k) = trivial_index(&m);
-        Ok(OrbitInfo {
-            multipliers: mu,
-            trivial: Some(k),
-            period_s: t,
-            stats: stats.expect("one segment at least"),
-            state: nodes[0],
-            eigenvalues: vec![],
-            torus: None,
-        })
+        Ok(cycle_info(
+            &m,
+            stats.expect("one segment at least"),
+            t,
+            nodes[0],
+        ))
     }
 
     fn tests(&self, info: &OrbitInfo) -> Vec<f64> {

@@ -344,6 +344,96 @@ impl Torus {
         Ok(pick(&outs, &a) - pick(&outs, &z) * x)
     }
 
+    /// The circle's Fourier tail, refused past `tail_tol`.
+    fn check_tail(&self, u: &DVector<f64>) -> Result<f64, String> {
+        let tail = self.tail(u);
+        if tail > self.tail_tol {
+            return Err(format!(
+                "the invariant circle's Fourier tail {tail:.2e} passed {:.0e} (a resonance, or the torus breaking or losing smoothness)",
+                self.tail_tol
+            ));
+        }
+        Ok(tail)
+    }
+
+    /// What is known of the circle `u` from its returns' flows `locals`
+    /// (one per point, [`Torus::local`]): its normal stability, rotation,
+    /// size and statistics; refused where its tail passes `tail_tol`.
+    fn info_of(
+        &self,
+        sys: &DrillString,
+        u: &DVector<f64>,
+        locals: &[Local],
+    ) -> Result<OrbitInfo, String> {
+        let tail = self.check_tail(u)?;
+        let (m, b, n) = (self.points, self.block(), self.dim());
+        let rho = u[n - 1];
+        let mut stats: Option<OrbitStats> = None;
+        let mut big = DMatrix::zeros(4 * m, 4 * m);
+        let (back, _) = self.shift(-rho);
+        let mut jacs = Vec::with_capacity(m);
+        for l in locals {
+            stats = Some(match stats {
+                None => l.stats,
+                Some(s) => s.merge(&l.stats),
+            });
+            jacs.push(self.return_jacobian(l)?);
+        }
+        for j in 0..m {
+            for (q, dr) in jacs.iter().enumerate() {
+                let wq = back[(j, q)];
+                if wq == 0.0 {
+                    continue;
+                }
+                for i in 0..4 {
+                    for c in 0..4 {
+                        big[(4 * j + i, 4 * q + c)] = wq * dr[(i, c)];
+                    }
+                }
+            }
+        }
+        let mut mods: Vec<f64> = big.complex_eigenvalues().iter().map(|z| z.norm()).collect();
+        // The circle's own direction: the M values nearest the unit circle.
+        mods.sort_by(|a, b| a.ln().abs().total_cmp(&b.ln().abs()));
+        let tangential = mods[..m].iter().copied().fold(0.0, f64::max);
+        let mut normal: Vec<f64> = mods[m..].to_vec();
+        normal.sort_by(|a, b| b.total_cmp(a));
+        let mut multipliers = vec![Complex::new(tangential, 0.0)];
+        multipliers.extend(normal.chunks(m).map(|g| Complex::new(g[0], 0.0)));
+        let ts = sys.surface_period_s();
+        let stats = stats.expect("one point at least");
+        // The statistics cover every return once: a circuit of the circle
+        // of total time sum T_j; the times stuck and off the rock as shares
+        // of it are those of the torus (to the discretisation).
+        let total: f64 = (0..m).map(|j| u[j * b + 4]).sum();
+        let period = rho * ts / (2.0 * PI);
+        let scale = period / total;
+        let stats = OrbitStats {
+            stick_time_s: stats.stick_time_s * scale,
+            bounce_time_s: stats.bounce_time_s * scale,
+            ..stats
+        };
+        Ok(OrbitInfo {
+            multipliers,
+            trivial: Some(0),
+            period_s: period,
+            stats,
+            state: State::new(u[0], u[1], u[2], sys.omega_rad_s),
+            eigenvalues: vec![],
+            torus: Some(TorusInfo {
+                surface_periods_per_return: rho / (2.0 * PI),
+                size: self.size(u),
+                fourier_tail: tail,
+                circle: (0..m)
+                    .map(|j| {
+                        let o = j * b;
+                        [u[o], u[o + 1], u[o + 2], self.s(j) + u[o + 3]]
+                    })
+                    .collect(),
+            }),
+        })
+    }
+
     /// The circle's Fourier tail: the largest, over the components in the
     /// case's natural scales, of the summed moduli of its modes above
     /// two thirds of the degree.
@@ -430,6 +520,16 @@ impl Problem for Torus {
     }
 
     fn eval(&self, u: &DVector<f64>, p: f64) -> Result<Eval, String> {
+        Ok(self.eval_with_info(u, p)?.0)
+    }
+
+    /// The returns' flows are those [`Problem::info`] integrates (the
+    /// parameter's derivative column does not enter the steps' control).
+    fn eval_with_info(
+        &self,
+        u: &DVector<f64>,
+        p: f64,
+    ) -> Result<(Eval, Option<OrbitInfo>), String> {
         let sys = self.setup.sys(p)?;
         let dp = self.setup.dp();
         let sys_p = self.setup.sys(p + dp)?;
@@ -440,6 +540,7 @@ impl Problem for Torus {
         let mut f_u = DMatrix::zeros(n, n);
         let mut f_p = DVector::zeros(n);
         let last = 4 * (self.segments - 1);
+        let mut locals = Vec::with_capacity(m);
         for j in 0..m {
             let o = j * b;
             let l = self.local(&sys, Some((&sys_p, dp)), u, j)?;
@@ -460,86 +561,20 @@ impl Problem for Torus {
             f_u[(o + b - 1, n - 1)] -= 1.0;
             f[n - 1] += u[o + 3] / m as f64;
             f_u[(n - 1, o + 3)] = 1.0 / m as f64;
+            locals.push(l);
         }
-        Ok(Eval { f, f_u, f_p })
+        // Where the point would be refused, info says why.
+        let info = self.info_of(&sys, u, &locals).ok();
+        Ok((Eval { f, f_u, f_p }, info))
     }
 
     fn info(&self, u: &DVector<f64>, p: f64) -> Result<OrbitInfo, String> {
-        let tail = self.tail(u);
-        if tail > self.tail_tol {
-            return Err(format!(
-                "the invariant circle's Fourier tail {tail:.2e} passed {:.0e} (a resonance, or the torus breaking or losing smoothness)",
-                self.tail_tol
-            ));
-        }
         let sys = self.setup.sys(p)?;
-        let (m, b, n) = (self.points, self.block(), self.dim());
-        let rho = u[n - 1];
-        let mut stats: Option<OrbitStats> = None;
-        let mut big = DMatrix::zeros(4 * m, 4 * m);
-        let (back, _) = self.shift(-rho);
-        let mut jacs = Vec::with_capacity(m);
-        for j in 0..m {
-            let l = self.local(&sys, None, u, j)?;
-            stats = Some(match stats {
-                None => l.stats,
-                Some(s) => s.merge(&l.stats),
-            });
-            jacs.push(self.return_jacobian(&l)?);
-        }
-        for j in 0..m {
-            for (q, dr) in jacs.iter().enumerate() {
-                let wq = back[(j, q)];
-                if wq == 0.0 {
-                    continue;
-                }
-                for i in 0..4 {
-                    for c in 0..4 {
-                        big[(4 * j + i, 4 * q + c)] = wq * dr[(i, c)];
-                    }
-                }
-            }
-        }
-        let mut mods: Vec<f64> = big.complex_eigenvalues().iter().map(|z| z.norm()).collect();
-        // The circle's own direction: the M values nearest the unit circle.
-        mods.sort_by(|a, b| a.ln().abs().total_cmp(&b.ln().abs()));
-        let tangential = mods[..m].iter().copied().fold(0.0, f64::max);
-        let mut normal: Vec<f64> = mods[m..].to_vec();
-        normal.sort_by(|a, b| b.total_cmp(a));
-        let mut multipliers = vec![Complex::new(tangential, 0.0)];
-        multipliers.extend(normal.chunks(m).map(|g| Complex::new(g[0], 0.0)));
-        let ts = sys.surface_period_s();
-        let stats = stats.expect("one point at least");
-        // The statistics cover every return once: a circuit of the circle
-        // of total time sum T_j; the times stuck and off the rock as shares
-        // of it are those of the torus (to the discretisation).
-        let total: f64 = (0..m).map(|j| u[j * b + 4]).sum();
-        let period = rho * ts / (2.0 * PI);
-        let scale = period / total;
-        let stats = OrbitStats {
-            stick_time_s: stats.stick_time_s * scale,
-            bounce_time_s: stats.bounce_time_s * scale,
-            ..stats
-        };
-        Ok(OrbitInfo {
-            multipliers,
-            trivial: Some(0),
-            period_s: period,
-            stats,
-            state: State::new(u[0], u[1], u[2], sys.omega_rad_s),
-            eigenvalues: vec![],
-            torus: Some(TorusInfo {
-                surface_periods_per_return: rho / (2.0 * PI),
-                size: self.size(u),
-                fourier_tail: tail,
-                circle: (0..m)
-                    .map(|j| {
-                        let o = j * b;
-                        [u[o], u[o + 1], u[o + 2], self.s(j) + u[o + 3]]
-                    })
-                    .collect(),
-            }),
-        })
+        self.check_tail(u)?;
+        let locals = (0..self.points)
+            .map(|j| self.local(&sys, None, u, j))
+            .collect::<Result<Vec<_>, _>>()?;
+        self.info_of(&sys, u, &locals)
     }
 
     fn tests(&self, info: &OrbitInfo) -> Vec<f64> {

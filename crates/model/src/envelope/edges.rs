@@ -426,8 +426,8 @@ pub fn cycle_edges(cycles: Option<&Branch>, lo: f64, hi: f64) -> Edges<bool> {
 /// 20,000 s run stays on a stable stick-slip torus: docs/census.md). Where
 /// the tori show no end, or the flat cycles no fold to move, `flat` as it
 /// is.
-pub fn torus_edges(flat: Edges<bool>, tori: &[Branch]) -> Edges<bool> {
-    let Some((fold, _)) = super::stable_torus_end(tori) else {
+pub fn torus_edges(flat: Edges<bool>, tori: &[Branch], flat_fold: Option<f64>) -> Edges<bool> {
+    let Some((fold, _)) = super::stable_torus_end(tori, flat_fold) else {
         return flat;
     };
     // The flat fold the tori's stands for: the nearest one.

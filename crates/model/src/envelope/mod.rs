@@ -456,7 +456,7 @@ pub fn envelope_with(
     };
     let edges = FamilyEdges {
         rotation: rotation_edges(&rotation),
-        cycles: torus_edges(flat, &tori),
+        cycles: torus_edges(flat, &tori, cycles.as_ref().and_then(first_fold)),
     };
     Ok(Envelope {
         intervals: intervals(&edges, lo, hi),
@@ -473,6 +473,20 @@ pub fn envelope_with(
 /// 1.2e8, so 5 % starts below it and 15 % is the next try where the first
 /// start lies in a resonance or past the tori's end.
 pub const TORUS_LEADS: [f64; 2] = [0.05, 0.15];
+
+/// A loss of the tori's normal stability is taken as where stick-slip ends
+/// only within this fraction of the flat fold's speed below it (the
+/// farthest of [`TORUS_LEADS`]). Stick-slip ends where the stable torus
+/// meets the unstable one, at their fold; the loss seen just before it is
+/// that fold (at 1800 m, 10 klbf: 0.006 rpm before). A loss away from any
+/// fold is a bifurcation of the torus into another stick-slip motion, or
+/// the grouping of its multipliers failing near a resonance, and says
+/// nothing of where stick-slip ends: at 1800 m, 18 klbf, k_c 1.09e7 the
+/// tori from 20 rpm lost it at 47.43 rpm (a normal modulus from 0.85 to
+/// 1.08 within 0.6 rpm), 78 % below the flat fold (211.43 rpm), while a
+/// census at 123.7 rpm finds stick-slip (2026-12-24). The measured ends
+/// lie 0.04 to 6 % below the flat fold (docs/envelope.md).
+pub const TORUS_LOSS_WITHIN: f64 = 0.15;
 
 /// The lobed model's stick-slip tori of `base`, continued from a stable
 /// point of its flat cycles up to twice the range's top (as the cycles),
@@ -495,11 +509,7 @@ pub fn torus_family(
 ) -> Result<Vec<Branch>, ContinuationError> {
     let (lo, hi) = range_of(settings);
     let stable = |p: &&crate::bifurcation::BranchPoint| p.stable && p.param_value >= lo;
-    let fold = cycles
-        .specials
-        .iter()
-        .find(|s| s.kind == SpecialKind::Fold)
-        .map(|s| s.point.param_value);
+    let fold = first_fold(cycles);
     let mut starts: Vec<&crate::bifurcation::BranchPoint> = fold
         .into_iter()
         .flat_map(|f| {
@@ -517,6 +527,7 @@ pub fn torus_family(
     starts.extend(cycles.points.iter().find(stable));
     starts.dedup_by(|a, b| a.param_value == b.param_value);
     let mut tori = vec![];
+    let ends = |t: &[Branch]| stable_torus_end(t, fold).is_some();
     for start in starts {
         let up = ContinuationSettings {
             from: start.param_value,
@@ -531,11 +542,20 @@ pub fn torus_family(
             [start.state[0], start.state[1], start.state[2]],
             start.period_s,
         )?;
-        if stable_torus_end(&tori).is_some() {
+        if ends(&tori) {
             break;
         }
     }
     Ok(tori)
+}
+
+/// The speed of the first fold of the flat cycles `cycles`, rpm.
+fn first_fold(cycles: &Branch) -> Option<f64> {
+    cycles
+        .specials
+        .iter()
+        .find(|s| s.kind == SpecialKind::Fold)
+        .map(|s| s.point.param_value)
 }
 
 /// Where the stable tori of `tori` ([`torus_family`]) end along the speed
@@ -543,8 +563,11 @@ pub fn torus_family(
 /// first point where that piece's tori go from stable to unstable (a
 /// normal modulus through 1), with which of the two it is. None where the last
 /// piece shows neither (it ends at a resonance it does not get past, at a
-/// breakdown, or at the most pieces).
-pub fn stable_torus_end(tori: &[Branch]) -> Option<(f64, SpecialKind)> {
+/// breakdown, or at the most pieces), and where its loss of stability lies
+/// more than [`TORUS_LOSS_WITHIN`] below the flat cycles' fold
+/// `flat_fold`, rpm (None: no flat fold, no such loss taken).
+pub fn stable_torus_end(tori: &[Branch], flat_fold: Option<f64>) -> Option<(f64, SpecialKind)> {
+    let near_fold = |rpm: f64| flat_fold.is_some_and(|f| rpm >= f * (1.0 - TORUS_LOSS_WITHIN));
     let last = tori.iter().rev().find(|b| b.param != "s0_m")?;
     last.specials.iter().find_map(|s| {
         let lost = || {
@@ -554,8 +577,13 @@ pub fn stable_torus_end(tori: &[Branch]) -> Option<(f64, SpecialKind)> {
         };
         match s.kind {
             SpecialKind::Fold => Some((s.point.param_value, s.kind)),
-            SpecialKind::NormalStability if lost() => Some((s.point.param_value, s.kind)),
+            SpecialKind::NormalStability if lost() && near_fold(s.point.param_value) => {
+                Some((s.point.param_value, s.kind))
+            }
             _ => None,
         }
     })
 }
+
+#[cfg(test)]
+mod tests;
