@@ -5,8 +5,11 @@
 use drillsweep_model::Params;
 use drillsweep_model::bifurcation::{ContinuationSettings, SpecialKind};
 use drillsweep_model::envelope::atlas::{Atlas, AtlasSettings, NodeFamily, node_edges};
-use drillsweep_model::envelope::{Bound, cycle_edges, cycle_family, envelope, fold_flickers};
+use drillsweep_model::envelope::{
+    Bound, cycle_edges, cycle_family, envelope, fold_flickers, rotation_edges, rotation_family,
+};
 use drillsweep_model::reference::with_operating_point;
+use drillsweep_model::units::rpm_to_rad_s;
 
 fn settings() -> ContinuationSettings {
     ContinuationSettings {
@@ -255,4 +258,84 @@ fn steady_rotation_interpolates_where_a_bounce_window_s_fold_leaves_the_range_be
     for rpm in [25.0, 100.0, 250.0, 319.0] {
         assert_eq!(r.state_at(rpm), full.state_at(rpm), "{rpm} rpm");
     }
+}
+
+#[test]
+fn a_sample_whose_nodes_differ_above_a_speed_is_followed_from_there_only() {
+    // Volve F-5 at 3,295.0 m, 12.77 klbf, k_c 2.22e7, over 20-350 rpm:
+    // some of its steady-rotation nodes have a bit-bounce window (fold,
+    // grazing, fold, grazing) inside where they are followed and some
+    // past it, so it is computed at the sample (whose window's first fold
+    // is at 188.5 rpm); all agree on the Neimark-Sacker point. Below a speed halfway between that point and
+    // the nodes' lowest window speed its edges are interpolated, and the
+    // sample's own branch is followed from there: joined, they are the
+    // branch from the range's low end, the same shape, every cut within
+    // 1e-3 rpm (the location tolerance; the slow half of the branch,
+    // which costs most, is not followed).
+    // The lattice is F-5's: its samples' extremes in depth, WOB and k_c.
+    let f5 = |d: f64, w: f64, k: f64| with_operating_point(&volve_f5(), d, 20.0, w, k, "unknown");
+    let samples = [
+        f5(3295.001, 12.769148, 2.2212e7),
+        f5(2829.001, 1.50622, 6e6),
+        f5(3791.999, 32.732183, 1.2072e8),
+    ];
+    let sample = samples[0].clone();
+    let s = ContinuationSettings {
+        to: 350.0,
+        ..settings()
+    };
+    let mut atlas = Atlas::plan(&samples, &AtlasSettings::default(), 20.0, 350.0);
+    let nodes: Vec<_> = atlas
+        .nodes()
+        .into_iter()
+        .filter(|n| n.key.1 == NodeFamily::Rotation)
+        .collect();
+    // On two threads (each node about 0.1 s).
+    let half = nodes.len().div_ceil(2);
+    let computed: Vec<_> = std::thread::scope(|sc| {
+        let parts: Vec<_> = nodes
+            .chunks(half)
+            .map(|c| {
+                sc.spawn(|| {
+                    c.iter()
+                        .map(|n| (n.key, node_edges(n, &s)))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        parts.into_iter().flat_map(|h| h.join().unwrap()).collect()
+    });
+    atlas.fill(computed);
+    let e = atlas.rotation_at(0).unwrap_err();
+    assert!(e.is_change(), "{e}");
+    let (low, split) = atlas
+        .rotation_below(0)
+        .expect("nodes that agree below a speed");
+    assert_eq!(low.shape(), "neimark_sacker");
+    assert!(split > 1.5 * low.cuts[0].0 && split < 350.0, "{split}");
+    let mut own = atlas.at_sample(0, NodeFamily::Rotation, &sample);
+    own.params.operating.omega_mr_rad_s = rpm_to_rad_s(split);
+    let upper = node_edges(&own, &s).unwrap();
+    let upper = upper.rotation().unwrap();
+    assert!(upper.path.unwrap().0 >= split - 1e-9, "{upper:?}");
+    let joined = low
+        .joined(upper, split)
+        .expect("the same state at the split");
+    let full = rotation_edges(&rotation_family(&sample, &s).unwrap());
+    assert_eq!(
+        full.shape(),
+        "neimark_sacker,fold,grazing,fold,grazing",
+        "{full:?}"
+    );
+    assert_eq!(joined.shape(), full.shape(), "{joined:?}\n{full:?}");
+    assert_eq!(joined.states, full.states);
+    for (a, b) in joined.cuts.iter().zip(&full.cuts) {
+        assert!((a.0 - b.0).abs() < 1e-3, "{a:?} {b:?}");
+    }
+    // A branch that does not continue the state below the split, or that
+    // reaches below it, is not joined.
+    let mut other = upper.clone();
+    other.states[0] = Some((false, true));
+    assert!(low.joined(&other, split).is_none());
+    assert!(low.joined(upper, upper.cuts[0].0 + 1.0).is_none());
 }

@@ -43,12 +43,14 @@ mod axis;
 mod node;
 mod open;
 mod refine;
+mod split;
 mod why;
 
 pub use self::node::{
     Node, NodeEdges, NodeFamily, NodeKey, ROTATION_ABOVE, ROTATION_BELOW, node_edges,
     rotation_settings,
 };
+pub use self::split::SPLIT_ROOM;
 pub use self::why::StencilError;
 
 /// The lattice spacings.
@@ -455,42 +457,7 @@ impl Atlas {
                 g.0 = c;
             }
         }
-        let first = got[0].0;
-        // The edges' speeds interpolated in their logarithm: along WOB (its
-        // weights in ln WOB) the Neimark-Sacker point and the fold of
-        // cycles are power laws, and along ln k_c a bounce window's speed
-        // grows as sqrt(k_c), a line in ln rpm.
-        let cuts: Vec<(f64, super::Bound)> = (0..first.cuts.len())
-            .map(|c| {
-                let rpm = if got.iter().all(|(e, _)| e.cuts[c].0 > 0.0) {
-                    got.iter()
-                        .map(|(e, w)| w * e.cuts[c].0.ln())
-                        .sum::<f64>()
-                        .exp()
-                } else {
-                    got.iter().map(|(e, w)| w * e.cuts[c].0).sum()
-                };
-                (rpm, first.cuts[c].1)
-            })
-            .collect();
-        // In speed order, a family's cuts stay so (their order along a
-        // branch may change in speed).
-        if first.path.is_none() && cuts.windows(2).any(|w| w[1].0 < w[0].0) {
-            return Err(StencilError::OutOfOrder { family: name });
-        }
-        let path = first.path.map(|_| {
-            let at = |f: fn(&(f64, f64)) -> f64| {
-                got.iter()
-                    .map(|(e, w)| w * e.path.as_ref().map_or(0.0, f))
-                    .sum()
-            };
-            (at(|p| p.0), at(|p| p.1))
-        });
-        Ok(Edges {
-            cuts,
-            states: first.states.clone(),
-            path,
-        })
+        blend(&got, name)
     }
 
     /// Steady rotation's interpolated edges at sample `i`, or why they
@@ -576,6 +543,50 @@ impl Atlas {
     pub fn is_empty(&self) -> bool {
         self.places.is_empty()
     }
+}
+
+/// The edges interpolated from `got` (one family's edges at the nodes of
+/// a stencil, all of one shape, with their weights).
+fn blend<S: Copy + PartialEq>(
+    got: &[(&Edges<S>, f64)],
+    name: &'static str,
+) -> Result<Edges<S>, StencilError> {
+    let first = got[0].0;
+    // The edges' speeds interpolated in their logarithm: along WOB (its
+    // weights in ln WOB) the Neimark-Sacker point and the fold of
+    // cycles are power laws, and along ln k_c a bounce window's speed
+    // grows as sqrt(k_c), a line in ln rpm.
+    let cuts: Vec<(f64, super::Bound)> = (0..first.cuts.len())
+        .map(|c| {
+            let rpm = if got.iter().all(|(e, _)| e.cuts[c].0 > 0.0) {
+                got.iter()
+                    .map(|(e, w)| w * e.cuts[c].0.ln())
+                    .sum::<f64>()
+                    .exp()
+            } else {
+                got.iter().map(|(e, w)| w * e.cuts[c].0).sum()
+            };
+            (rpm, first.cuts[c].1)
+        })
+        .collect();
+    // In speed order, a family's cuts stay so (their order along a
+    // branch may change in speed).
+    if first.path.is_none() && cuts.windows(2).any(|w| w[1].0 < w[0].0) {
+        return Err(StencilError::OutOfOrder { family: name });
+    }
+    let path = first.path.map(|_| {
+        let at = |f: fn(&(f64, f64)) -> f64| {
+            got.iter()
+                .map(|(e, w)| w * e.path.as_ref().map_or(0.0, f))
+                .sum()
+        };
+        (at(|p| p.0), at(|p| p.1))
+    });
+    Ok(Edges {
+        cuts,
+        states: first.states.clone(),
+        path,
+    })
 }
 
 #[cfg(test)]

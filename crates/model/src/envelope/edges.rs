@@ -121,6 +121,29 @@ impl<S: Copy + PartialEq> Edges<S> {
         }
     }
 
+    /// These edges, along a branch up to `split` rpm, followed by
+    /// `upper`'s, a branch from `split` on: None where the states at the
+    /// junction differ, or `upper` reaches below `split` (its cuts would
+    /// belong below it).
+    pub fn joined(&self, upper: &Self, split: f64) -> Option<Self> {
+        if self.states.last() != upper.states.first()
+            || upper.cuts.iter().any(|c| c.0 < split)
+            || upper
+                .path
+                .is_some_and(|p| p.0.min(p.1) < split - 1e-9 * split)
+        {
+            return None;
+        }
+        let mut out = self.clone();
+        out.cuts.extend_from_slice(&upper.cuts);
+        out.states.extend_from_slice(&upper.states[1..]);
+        out.path = match (self.path, upper.path) {
+            (Some(a), Some(b)) => Some((a.0, b.1)),
+            _ => None,
+        };
+        Some(out)
+    }
+
     /// A name of the shape, for the reason a sample was computed in full:
     /// `hopf,fold_of_cycles`.
     pub fn shape(&self) -> String {

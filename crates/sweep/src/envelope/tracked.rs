@@ -11,9 +11,9 @@ use drillsweep_model::census::SplitMix64;
 use drillsweep_model::envelope::atlas::{
     Atlas, AtlasSettings, Node, NodeEdges, NodeFamily, NodeKey, node_edges,
 };
-use drillsweep_model::envelope::edges::Edges;
+use drillsweep_model::envelope::edges::{Edges, RotationState};
 use drillsweep_model::envelope::{Bound, EnvelopeClass, Interval};
-use drillsweep_model::units::n_to_klbf;
+use drillsweep_model::units::{n_to_klbf, rpm_to_rad_s};
 use rayon::prelude::*;
 
 use super::pairs::{Method, Row, pair, settings_of};
@@ -140,34 +140,75 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
     // the sample itself where they do not (in parallel, as the nodes).
     let rot: Vec<_> = (0..samples.len()).map(|i| map.rotation_at(i)).collect();
     let cyc: Vec<_> = (0..samples.len()).map(|i| map.cycles_at(i)).collect();
+    // Where steady rotation's nodes differ only above some speed, the
+    // sample's own branch from there (`Atlas::rotation_below`).
+    let below: Vec<_> = rot
+        .iter()
+        .enumerate()
+        .map(|(i, r)| match r {
+            Err(e) if e.is_change() => map.rotation_below(i),
+            _ => None,
+        })
+        .collect();
     let own: Vec<Node> = (0..samples.len())
         .flat_map(|i| {
-            let r = rot[i]
-                .is_err()
-                .then(|| map.at_sample(i, NodeFamily::Rotation, &samples[i]));
+            let r = rot[i].is_err().then(|| {
+                let mut n = map.at_sample(i, NodeFamily::Rotation, &samples[i]);
+                if let Some((_, split)) = &below[i] {
+                    n.params.operating.omega_mr_rad_s = rpm_to_rad_s(*split);
+                }
+                n
+            });
             let c = cyc[i]
                 .is_err()
                 .then(|| map.at_sample(i, NodeFamily::Cycles, &samples[i]));
             r.into_iter().chain(c)
         })
         .collect();
-    let at_sample: std::collections::HashMap<NodeKey, Result<NodeEdges, String>> =
+    let mut at_sample: std::collections::HashMap<NodeKey, Result<NodeEdges, String>> =
         computed_on(&pool, &own, &settings, "families at their samples")
             .into_iter()
             .map(|x| x.0)
             .collect();
+    // A sample's branch from its split joined to the edges below it, and
+    // the branch from the range's low end where they do not join.
+    let key = |i: usize| map.sample_key(i, NodeFamily::Rotation);
+    let joined: Vec<Option<Edges<RotationState>>> = below
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            let (low, split) = b.as_ref()?;
+            let upper = at_sample.get(&key(i))?.as_ref().ok()?.rotation()?;
+            low.joined(upper, *split)
+        })
+        .collect();
+    let again: Vec<Node> = (0..samples.len())
+        .filter(|&i| below[i].is_some() && joined[i].is_none())
+        .map(|i| map.at_sample(i, NodeFamily::Rotation, &samples[i]))
+        .collect();
+    at_sample.extend(
+        computed_on(&pool, &again, &settings, "steady rotation at its samples")
+            .into_iter()
+            .map(|x| x.0),
+    );
     let per_sample: Vec<Vec<Row>> = stretches
         .iter()
         .enumerate()
         .map(|(i, s)| {
             let fam = |f: NodeFamily| at_sample.get(&map.sample_key(i, f));
             let mut why = Vec::new();
-            let rotation = own_or(
-                &rot[i],
-                fam(NodeFamily::Rotation),
-                &mut why,
-                NodeEdges::rotation,
-            );
+            let rotation = match (&joined[i], &rot[i], &below[i]) {
+                (Some(j), Err(w), Some((_, split))) => {
+                    why.push(format!("{w}: computed at the sample from {split:.1} rpm"));
+                    Ok(j.clone())
+                }
+                _ => own_or(
+                    &rot[i],
+                    fam(NodeFamily::Rotation),
+                    &mut why,
+                    NodeEdges::rotation,
+                ),
+            };
             let cycles = own_or(
                 &cyc[i],
                 fam(NodeFamily::Cycles),
@@ -183,10 +224,12 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
         .count();
     let t_samples = t.elapsed().as_secs_f64();
     eprintln!(
-        "{}: {} samples interpolated, {full} with a family computed at the sample ({} computations), in {t_samples:.1} s",
+        "{}: {} samples interpolated, {full} with a family computed at the sample ({} computations, {} of steady rotation from above the speeds its nodes agree below, {} of them again from the range's low end), in {t_samples:.1} s",
         job.name,
         per_sample.len() - full,
-        own.len()
+        own.len() + again.len(),
+        below.iter().filter(|b| b.is_some()).count(),
+        again.len()
     );
     let wob_down: Vec<Option<(f64, Bound)>> = pool.install(|| {
         stretches

@@ -7,6 +7,7 @@ use super::super::edges::{Edges, RotationState, cycle_edges, rotation_edges};
 use super::super::{cycle_family, range_of, rotation_family};
 use crate::bifurcation::ContinuationSettings;
 use crate::params::Params;
+use crate::units::rad_s_to_rpm;
 
 /// Which family a node computes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -116,7 +117,20 @@ pub fn node_edges(node: &Node, settings: &ContinuationSettings) -> Result<NodeEd
     match node.key.1 {
         NodeFamily::Rotation => {
             let s = if node.is_samples_own() {
-                settings.clone()
+                // From the node's own speed: the range's low end, or the
+                // speed below which the sample's edges are interpolated
+                // (`Atlas::rotation_below`).
+                let (lo, hi) = range_of(settings);
+                let rpm = rad_s_to_rpm(node.params.operating.omega_mr_rad_s);
+                ContinuationSettings {
+                    from: if rpm > lo * (1.0 + 1e-9) {
+                        rpm.min(hi)
+                    } else {
+                        lo
+                    },
+                    to: hi,
+                    ..settings.clone()
+                }
             } else {
                 rotation_settings(settings)
             };
