@@ -60,8 +60,11 @@ pub trait Problem {
     fn scales(&self) -> (DVector<f64>, f64);
     /// Scales of the residual's components (length n).
     fn residual_scales(&self) -> DVector<f64>;
-    /// The residual and its Jacobian.
-    fn eval(&self, u: &DVector<f64>, p: f64) -> Result<Eval, String>;
+    /// The residual and its Jacobian. A problem gives this or
+    /// [`Problem::eval_with_info`] (each defaults to the other).
+    fn eval(&self, u: &DVector<f64>, p: f64) -> Result<Eval, String> {
+        Ok(self.eval_with_info(u, p)?.0)
+    }
     /// [`Problem::eval`] with, where the problem has it from the same work
     /// (a shooting's flows), what is known of the point, equal to
     /// [`Problem::info`] there: the corrector keeps the last one, so that a

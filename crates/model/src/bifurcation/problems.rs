@@ -383,10 +383,6 @@ impl Problem for Forced {
         self.scales().0
     }
 
-    fn eval(&self, u: &DVector<f64>, p: f64) -> Result<Eval, String> {
-        Ok(self.eval_with_info(u, p)?.0)
-    }
-
     /// The flow of the residual is the flow [`Forced::flow_at`] gives (the
     /// parameter's derivative column does not enter the steps' control).
     fn eval_with_info(
@@ -576,10 +572,6 @@ impl Problem for Cycle {
     fn residual_scales(&self) -> DVector<f64> {
         let (s, _) = self.setup.state_scale();
         DVector::from_fn(4 * self.segments, |i, _| s[i % 4])
-    }
-
-    fn eval(&self, u: &DVector<f64>, p: f64) -> Result<Eval, String> {
-        Ok(self.eval_with_info(u, p)?.0)
     }
 
     /// The segments' flows are those [`Problem::info`] integrates (the

@@ -519,10 +519,6 @@ impl Problem for Torus {
         })
     }
 
-    fn eval(&self, u: &DVector<f64>, p: f64) -> Result<Eval, String> {
-        Ok(self.eval_with_info(u, p)?.0)
-    }
-
     /// The returns' flows are those [`Problem::info`] integrates (the
     /// parameter's derivative column does not enter the steps' control).
     fn eval_with_info(
