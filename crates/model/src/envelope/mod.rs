@@ -533,6 +533,8 @@ pub fn torus_family(
             from: start.param_value,
             to: 2.0 * hi,
             stop_at_fold: true,
+            rtol: settings.rtol.min(TIGHT_RTOL),
+            newton_tol: settings.newton_tol.min(TIGHT_NEWTON_TOL),
             ..settings.clone()
         };
         tori = tori_from_cycle(
