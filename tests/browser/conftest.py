@@ -63,7 +63,8 @@ def folders(tmp_path_factory):
                "--param", "rpm", "--from", "20", "--to", "200", "--second", "wob_klbf=6:10:2",
                "--out", t / "continuation")
     drillsweep("envelope", "--depth-m", "1700:1800:2", "--wob-klbf", "4:12:3", "--kc-n-per-m", "1.09e7",
-               "--rpm", "20:200", "--check-starts", "2", "--out", t / "envelope")
+               "--rpm", "20:200", "--check-starts", "2", "--stick-slip-edge", "flat-cycles",
+               "--out", t / "envelope")
     tiled_envelope(main, t / "big", BIG_SAMPLES)
     return {"main": main, "census": t / "census", "grid": t / "grid",
             "continuation": t / "continuation", "envelope": t / "envelope", "big": t / "big"}

@@ -19,8 +19,9 @@ fn envelope_classes_are_checked_by_censuses_and_bad_input_is_refused() {
     );
     let e = read(&d.join("e/envelope.parquet"));
     let class = strs(&e, "class");
-    // Stick-slip only below the Neimark-Sacker point, bistable up to the
-    // fold of cycles, smooth drilling above (docs/envelope.md).
+    // Stick-slip only below the Neimark-Sacker point, bistable up to where
+    // the lobed model's stable stick-slip tori end (the default at a given
+    // depth), smooth drilling above (docs/envelope.md).
     assert_eq!(
         class,
         ["stick_slip_only", "bistable", "smooth_only"],
@@ -31,8 +32,10 @@ fn envelope_classes_are_checked_by_censuses_and_bad_input_is_refused() {
     assert_eq!(from[0], 20.0);
     assert_eq!(to[2], 200.0);
     assert!((to[0] - 33.13).abs() < 0.05, "{}", to[0]);
-    assert!((to[1] - 136.24).abs() < 0.05, "{}", to[1]);
-    assert_eq!(strs(&e, "bound_to")[1], "fold_of_cycles");
+    assert!((to[1] - 132.21).abs() < 0.02, "{}", to[1]);
+    assert_eq!(strs(&e, "bound_to")[1], "torus_end");
+    let m = std::fs::read_to_string(d.join("e/manifest.json")).unwrap();
+    assert!(m.contains(r#""stick_slip_edge": "torus""#), "{m}");
     let agrees: Vec<Option<bool>> = e
         .column("check_agrees")
         .unwrap()
@@ -103,30 +106,32 @@ fn envelope_stick_slip_edge_from_the_tori_lies_below_the_flat_fold_and_says_so()
     // 1800 m, 10 klbf, k_c 1.09e7: the flat cycles fold at 136.24 rpm, the
     // lobed model's tori at 132.21 (docs/continuation.md, "Tori").
     let d = tmp("envelope-torus");
-    let at = |edge: &'static str, out: &'static str| {
-        at_1800m(
+    let at = |edge: Option<&'static str>, out: &'static str| {
+        let mut a = at_1800m(
             "envelope",
             &[
                 "--rpm",
                 "125:140",
                 "--check-starts",
                 "0",
-                "--stick-slip-edge",
-                edge,
                 "--out",
                 out,
                 "--no-plot",
             ],
-        )
+        );
+        if let Some(e) = edge {
+            a.extend(["--stick-slip-edge", e]);
+        }
+        a
     };
     let edge = |out: &str| {
         let e = read(&d.join(out).join("envelope.parquet"));
         assert_eq!(strs(&e, "class"), ["bistable", "smooth_only"], "{e:?}");
         (f64s(&e, "rpm_to")[0], strs(&e, "bound_to")[0].to_owned())
     };
-    for (flag, out) in [("flat-cycles", "f"), ("torus", "t")] {
-        ok(&at(flag, out), &d);
-    }
+    ok(&at(Some("flat-cycles"), "f"), &d);
+    // At a given depth the default (`auto`) is the tori.
+    ok(&at(None, "t"), &d);
     let (flat, flat_bound) = edge("f");
     let (torus, torus_bound) = edge("t");
     assert_eq!(flat_bound, "fold_of_cycles");
@@ -171,6 +176,10 @@ fn envelope_along_the_sample_well_places_the_rigs_speed_in_it() {
         ],
         &d,
     );
+    // Along a well's log the default (`auto`) is the flat cycles' fold,
+    // which the tracked envelope interpolates.
+    let m = std::fs::read_to_string(d.join("w/manifest.json")).unwrap();
+    assert!(m.contains(r#""stick_slip_edge": "flat_cycles""#), "{m}");
     let o = read(&d.join("w/operating.parquet"));
     assert_eq!(
         o.height(),
@@ -351,6 +360,8 @@ fn an_envelope_killed_and_resumed_equals_an_uninterrupted_one() {
             "1.09e7",
             "--check-starts",
             "0",
+            "--stick-slip-edge",
+            "flat-cycles",
             "--threads",
             "1",
             "--no-plot",
@@ -440,6 +451,9 @@ fn rerun_as_one(d: &Path, o: &DataFrame, e: &DataFrame, k: usize) -> (DataFrame,
             &lset,
             "--check-starts",
             "0",
+            // A log's rows stand on the flat cycles (`auto` along a well).
+            "--stick-slip-edge",
+            "flat-cycles",
             "--out",
             &out,
             "--no-plot",

@@ -528,7 +528,15 @@ fn a_full_disk_fails_naming_the_file_and_a_rerun_with_space_succeeds() {
     let env = |out: &str| -> Vec<String> {
         at_1800m(
             "envelope",
-            &["--check-starts", "0", "--no-plot", "--out", out],
+            &[
+                "--check-starts",
+                "0",
+                "--stick-slip-edge",
+                "flat-cycles",
+                "--no-plot",
+                "--out",
+                out,
+            ],
         )
         .into_iter()
         .map(String::from)

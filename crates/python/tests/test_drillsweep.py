@@ -198,6 +198,10 @@ def test_envelope_equals_cli_envelope(tmp_path):
     assert_frame_equal(r.envelope, pl.read_parquet(out / "envelope.parquet"))
     assert set(r.envelope["class"].unique()) <= {"smooth_only", "bistable", "stick_slip_only", "bit_bounce",
                                                  "stick_slip_and_bit_bounce", "unsettled"}
+    # At given depths the stick-slip edge is where the lobed model's tori
+    # end (default "auto"): 92.13 and 132.21 rpm (docs/envelope.md).
+    ends = r.envelope.filter(pl.col("bound_to") == "torus_end").sort("f_b_klbf")["rpm_to"].to_list()
+    assert [round(e, 1) for e in ends] == [92.1, 132.2], r.envelope
 
 
 def test_envelope_at_every_sample_of_a_well_equals_cli(tmp_path):

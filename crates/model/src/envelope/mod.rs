@@ -113,9 +113,10 @@ pub enum Bound {
 #[serde(rename_all = "snake_case")]
 pub enum StickSlipEdge {
     /// The fold of the stick-slip cycles of the same case without its
-    /// lobes. **Default**: 3.5 s of one core a sample, and what the tracked
-    /// envelope along a log interpolates; at 1800 m, 10 klbf, k_c 1.09e7
-    /// it lies 4.0 rpm above the tori's end (docs/envelope.md).
+    /// lobes: 3.5 s of one core a sample, and what the tracked envelope
+    /// along a log interpolates (the command line's default along a
+    /// well's log); at 1800 m, 10 klbf, k_c 1.09e7 it lies 4.0 rpm above
+    /// the tori's end (docs/envelope.md).
     #[default]
     FlatCycles,
     /// Where the lobed model's stable stick-slip tori end (their fold, or
@@ -123,7 +124,8 @@ pub enum StickSlipEdge {
     /// from a flat cycle below the flat fold ([`torus_family`]; 10 to 35 s a sample at 1800 m, 6 to 16
     /// klbf, 4 minutes at 14 klbf); the flat fold where the tori show
     /// none (they end at a breakdown, or at the most pieces), and the
-    /// table's `bound` says which.
+    /// table's `bound` says which. The command line's default at given
+    /// depths.
     Torus,
 }
 

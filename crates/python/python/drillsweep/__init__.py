@@ -445,10 +445,12 @@ def envelope(
     intervals of ``smooth_only``, ``bistable``, ``stick_slip_only``,
     ``bit_bounce``..., each checked by a census of ``check_starts`` random
     starts (default 8; at every sample: at the ``verify_samples`` samples
-    computed in full as well). ``stick_slip_edge="torus"`` takes the
-    stick-slip edge from the lobed model's tori (``bound_to`` then says
-    ``torus_end``) instead of the flat
-    cycles (``"flat_cycles"``, the default; not with a tracked envelope).
+    computed in full as well). The stick-slip edge comes from the lobed
+    model's own stick-slip tori (``stick_slip_edge="torus"``; ``bound_to``
+    then says ``torus_end``, or ``fold_of_cycles`` where they show no end;
+    not with a tracked envelope) or from the flat cycles' fold
+    (``"flat_cycles"``, fast); the default ``"auto"`` takes the tori at
+    given depths and the flat cycles along a well's log.
     ``node_refine_levels=N`` halves the tracked envelope's cells N times
     where their nodes differ in shape (``--node-refine-levels``). ``shard=(k, n)`` computes shard
     k of n as ``envelope --shard k/n`` and writes it to the folder ``out``
@@ -460,8 +462,8 @@ def envelope(
         raise ValueError(f"rpm={rpm!r}: expected (A, B), the range searched in rpm")
     if method is not None and method not in ("tracked", "full"):
         raise ValueError(f"method={method!r}: expected 'tracked' or 'full'")
-    if stick_slip_edge is not None and stick_slip_edge not in ("flat_cycles", "torus"):
-        raise ValueError(f"stick_slip_edge={stick_slip_edge!r}: expected 'flat_cycles' or 'torus'")
+    if stick_slip_edge is not None and stick_slip_edge not in ("auto", "flat_cycles", "torus"):
+        raise ValueError(f"stick_slip_edge={stick_slip_edge!r}: expected 'auto', 'flat_cycles' or 'torus'")
     args = _args(
         scalars=dict(well=well, every_m=every_m, at_depth_m=at_depth_m, kc_n_per_m=kc_n_per_m, params=params,
                      check_starts=check_starts, name=name, threads=threads, method=method,

@@ -29,6 +29,10 @@ pub(crate) enum MethodFlag {
 /// `--stick-slip-edge`.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum EdgeFlag {
+    /// `torus` for an envelope at given depths (`--depth-m`, `--at-depth-m`),
+    /// `flat-cycles` along a well's log (its samples, `--every-m`,
+    /// `--per-stretch`), whose rows are the tracked envelope's.
+    Auto,
     /// The fold of the same case's cycles without its lobes (s0 = 0).
     FlatCycles,
     /// Where the lobed model's stable stick-slip tori end (10 to 35 s a pair
@@ -36,11 +40,14 @@ pub(crate) enum EdgeFlag {
     Torus,
 }
 
-impl From<EdgeFlag> for StickSlipEdge {
-    fn from(f: EdgeFlag) -> Self {
-        match f {
-            EdgeFlag::FlatCycles => Self::FlatCycles,
-            EdgeFlag::Torus => Self::Torus,
+impl EdgeFlag {
+    /// The edge it asks for: `along_log` for an envelope along a well's
+    /// log (not at one of its depths).
+    fn resolve(self, along_log: bool) -> StickSlipEdge {
+        match self {
+            Self::Auto if along_log => StickSlipEdge::FlatCycles,
+            Self::Auto | Self::Torus => StickSlipEdge::Torus,
+            Self::FlatCycles => StickSlipEdge::FlatCycles,
         }
     }
 }
@@ -110,13 +117,13 @@ pub(crate) struct EnvelopeArgs {
     /// Override one parameter: `--set mu_e=0.8`. Repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
-    /// Where the stick-slip edge comes from with a lobed surface:
-    /// `flat-cycles` (the fold of the cycles without the lobes; fast) or
-    /// `torus` (where the lobed model's own stable stick-slip tori end:
-    /// their fold or their loss of normal stability; the flat fold where
-    /// they show neither; `bound_to` says which). Not with a tracked
-    /// envelope.
-    #[arg(long, value_enum, default_value = "flat-cycles")]
+    /// Where the stick-slip edge comes from with a lobed surface: `torus`
+    /// (where the lobed model's own stable stick-slip tori end: their fold
+    /// or their loss of normal stability; the flat fold where they show
+    /// neither; `bound_to` says which; not with a tracked envelope),
+    /// `flat-cycles` (the fold of the cycles without the lobes; fast), or
+    /// `auto`: `torus` at given depths, `flat-cycles` along a well's log.
+    #[arg(long, value_enum, default_value = "auto")]
     stick_slip_edge: EdgeFlag,
     /// Random starts of the census at the middle of each interval (0: no
     /// check points).
@@ -287,6 +294,9 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
         kc_step_rel: a.node_kc_step.unwrap_or(defaults.kc_step_rel),
         refine_levels: a.node_refine_levels.unwrap_or(defaults.refine_levels),
     });
+    let edge = a
+        .stick_slip_edge
+        .resolve(a.well.is_some() && a.at_depth_m.is_none());
     let job = Job {
         name: a.name.clone(),
         params: params.clone(),
@@ -298,7 +308,7 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
         well,
         tracked,
         verify_samples: a.verify_samples,
-        stick_slip_edge: a.stick_slip_edge.into(),
+        stick_slip_edge: edge,
     };
     if a.follow {
         job.check_settings()?;
@@ -314,7 +324,7 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
         "method": samples.then_some(if tracked.is_some() { "tracked" } else { "full" }),
         "atlas": tracked, "verify_samples": a.verify_samples, "rpm_searched": [from, to],
         "follow": a.follow,
-        "stick_slip_edge": StickSlipEdge::from(a.stick_slip_edge).as_str(),
+        "stick_slip_edge": edge.as_str(),
     });
     Ok((job, resolved))
 }
