@@ -394,7 +394,10 @@ def test_shards_written_and_merged_equal_one_run(tmp_path):
 
 
 def test_envelope_shards_merged_equal_one_run(tmp_path):
-    kw = dict(depth_m=1800, wob_klbf=[6, 10, 14], kc_n_per_m=1.09e7, rpm=(20, 200), check_starts=0)
+    # The flat cycles' edge: the tori take minutes at 14 klbf, and shards
+    # are what this checks.
+    kw = dict(depth_m=1800, wob_klbf=[6, 10, 14], kc_n_per_m=1.09e7, rpm=(20, 200), check_starts=0,
+              stick_slip_edge="flat_cycles")
     whole = drillsweep.envelope(**kw)
     folders = [tmp_path / f"e-{k}" for k in range(2)]
     for k, f in enumerate(folders):
