@@ -54,6 +54,9 @@ pub trait Problem {
     /// What the problem knows of a converged point (multipliers, orbit
     /// statistics): computed once per point.
     type Info: Clone;
+    /// What an evaluation saw that the point's [`Problem::Info`] is made
+    /// from (a shooting's flows; `()` where nothing).
+    type Seen;
     /// Number of unknowns n (and of equations).
     fn dim(&self) -> usize;
     /// Scales of the unknowns (length n) and of the parameter.
@@ -61,23 +64,25 @@ pub trait Problem {
     /// Scales of the residual's components (length n).
     fn residual_scales(&self) -> DVector<f64>;
     /// The residual and its Jacobian. A problem gives this or
-    /// [`Problem::eval_with_info`] (each defaults to the other).
+    /// [`Problem::eval_seen`] (each defaults to the other).
     fn eval(&self, u: &DVector<f64>, p: f64) -> Result<Eval, String> {
-        Ok(self.eval_with_info(u, p)?.0)
+        Ok(self.eval_seen(u, p)?.0)
     }
-    /// [`Problem::eval`] with, where the problem has it from the same work
-    /// (a shooting's flows), what is known of the point, equal to
-    /// [`Problem::info`] there: the corrector keeps the last one, so that a
-    /// converged point is not integrated again.
-    fn eval_with_info(
-        &self,
-        u: &DVector<f64>,
-        p: f64,
-    ) -> Result<(Eval, Option<Self::Info>), String> {
+    /// [`Problem::eval`] with what it saw, where the point's info can be
+    /// made from it ([`Problem::info_seen`]): the corrector keeps the last
+    /// evaluation's, so that a converged point is not integrated again,
+    /// and makes the info of the converged point only.
+    fn eval_seen(&self, u: &DVector<f64>, p: f64) -> Result<(Eval, Option<Self::Seen>), String> {
         Ok((self.eval(u, p)?, None))
     }
     /// What is known of a converged point.
     fn info(&self, u: &DVector<f64>, p: f64) -> Result<Self::Info, String>;
+    /// [`Problem::info`] from what [`Problem::eval_seen`] saw at `(u, p)`,
+    /// equal to it.
+    fn info_seen(&self, u: &DVector<f64>, p: f64, seen: Self::Seen) -> Result<Self::Info, String> {
+        let _ = seen;
+        self.info(u, p)
+    }
     /// The test functions at a point (always the same number, in order).
     fn tests(&self, info: &Self::Info) -> Vec<f64>;
     /// Whether a point is stable, where the problem knows (for
@@ -298,12 +303,12 @@ struct Core<'a, P: Problem> {
     s: &'a PalcSettings,
 }
 
-/// A corrected point in scaled coordinates with its tangent (and what is
-/// known of it, where its last evaluation gave it).
-struct Corrected<I> {
+/// A corrected point in scaled coordinates with its tangent (and what its
+/// last evaluation saw, until its info is made from it).
+struct Corrected<S> {
     z: DVector<f64>,
     tau: DVector<f64>,
-    info: Option<I>,
+    seen: Option<S>,
     iterations: usize,
 }
 
@@ -325,18 +330,18 @@ impl<'a, P: Problem> Core<'a, P> {
         z_pred: &DVector<f64>,
         tau: &DVector<f64>,
         from: Option<&DVector<f64>>,
-    ) -> Result<Corrected<P::Info>, String> {
+    ) -> Result<Corrected<P::Seen>, String> {
         let n = self.sc.n;
         type Evaluated<I> = (DVector<f64>, DMatrix<f64>, f64, Option<I>);
-        let eval = |z: &DVector<f64>| -> Result<Evaluated<P::Info>, String> {
+        let eval = |z: &DVector<f64>| -> Result<Evaluated<P::Seen>, String> {
             let (u, p) = self.sc.unscale(z);
-            let (e, info) = self.prob.eval_with_info(&u, p)?;
+            let (e, seen) = self.prob.eval_seen(&u, p)?;
             let r = self.sc.residual(&e);
             let res = r.amax();
             if !res.is_finite() {
                 return Err("non-finite residual".to_owned());
             }
-            Ok((r, self.sc.jac(&e), res, info))
+            Ok((r, self.sc.jac(&e), res, seen))
         };
         let mut z = z_pred.clone();
         let (mut r, mut a, mut res, _) = eval(&z)?;
@@ -360,7 +365,7 @@ impl<'a, P: Problem> Core<'a, P> {
                     _ => break None,
                 }
             };
-            let Some((zt, (rt, at, rest, it_info))) = trial else {
+            let Some((zt, (rt, at, rest, seen))) = trial else {
                 return Err("Newton step failed".to_owned());
             };
             z = zt;
@@ -379,7 +384,7 @@ impl<'a, P: Problem> Core<'a, P> {
                 return Ok(Corrected {
                     z,
                     tau: t,
-                    info: it_info,
+                    seen,
                     iterations: it,
                 });
             }
@@ -390,10 +395,10 @@ impl<'a, P: Problem> Core<'a, P> {
         ))
     }
 
-    fn point(&self, c: &Corrected<P::Info>) -> Result<RawPoint<P::Info>, String> {
+    fn point(&self, c: &mut Corrected<P::Seen>) -> Result<RawPoint<P::Info>, String> {
         let (u, p) = self.sc.unscale(&c.z);
-        let info = match &c.info {
-            Some(i) => i.clone(),
+        let info = match c.seen.take() {
+            Some(seen) => self.prob.info_seen(&u, p, seen)?,
             None => self.prob.info(&u, p)?,
         };
         let tests = self.prob.tests(&info);
@@ -440,8 +445,8 @@ impl<'a, P: Problem> Core<'a, P> {
             if !s.is_finite() || s <= a.min(b) || s >= a.max(b) {
                 s = 0.5 * (a + b);
             }
-            let c = self.correct(&(z0 + s * tau0), tau0, Some(z0)).ok()?;
-            let pt = self.point(&c).ok()?;
+            let mut c = self.correct(&(z0 + s * tau0), tau0, Some(z0)).ok()?;
+            let pt = self.point(&mut c).ok()?;
             let g = value(&pt);
             let p = pt.p;
             if best.as_ref().is_none_or(|(_, gbst)| g.abs() < gbst.abs()) {
@@ -535,14 +540,14 @@ const UNRESOLVED_TURN: f64 = 0.75;
 
 fn continue_from<P: Problem>(
     core: &Core<'_, P>,
-    first: Corrected<P::Info>,
+    first: Corrected<P::Seen>,
     ds0: f64,
 ) -> RawBranch<P::Info> {
     let s = core.s;
     let mut points = Vec::new();
     let mut events = Vec::new();
     let mut cur = first;
-    match core.point(&cur) {
+    match core.point(&mut cur) {
         Ok(pt) => points.push(pt),
         Err(why) => return RawBranch::no_start(why),
     }
@@ -562,21 +567,23 @@ fn continue_from<P: Problem>(
         }
         let z_pred = &cur.z + ds * &cur.tau;
         let mut turned = None;
-        let step = core.correct(&z_pred, &cur.tau, Some(&cur.z)).and_then(|c| {
-            let turn = c.tau.dot(&cur.tau).clamp(-1.0, 1.0).acos();
-            // A corner, not a jump: a turn that persists at a step this
-            // small, or that half the step did not shrink with the
-            // parameter going on the same way (not a fold within the step).
-            let same_way = c.tau[core.sc.n] * cur.tau[core.sc.n] > 0.0;
-            let corner = ds <= 64.0 * s.ds_min
-                || (same_way && rejected_turn.is_some_and(|t: f64| turn > UNRESOLVED_TURN * t));
-            if turn > s.max_turn_rad && (!corner || turn > 2.0) {
-                turned = Some(turn);
-                return Err(format!("tangent turned by {turn:.3} rad"));
-            }
-            let pt = core.point(&c)?;
-            Ok((c, pt))
-        });
+        let step = core
+            .correct(&z_pred, &cur.tau, Some(&cur.z))
+            .and_then(|mut c| {
+                let turn = c.tau.dot(&cur.tau).clamp(-1.0, 1.0).acos();
+                // A corner, not a jump: a turn that persists at a step this
+                // small, or that half the step did not shrink with the
+                // parameter going on the same way (not a fold within the step).
+                let same_way = c.tau[core.sc.n] * cur.tau[core.sc.n] > 0.0;
+                let corner = ds <= 64.0 * s.ds_min
+                    || (same_way && rejected_turn.is_some_and(|t: f64| turn > UNRESOLVED_TURN * t));
+                if turn > s.max_turn_rad && (!corner || turn > 2.0) {
+                    turned = Some(turn);
+                    return Err(format!("tangent turned by {turn:.3} rad"));
+                }
+                let pt = core.point(&mut c)?;
+                Ok((c, pt))
+            });
         rejected_turn = turned;
         let (c, pt) = match step {
             Ok(x) => x,

@@ -261,6 +261,7 @@ pub const EQUILIBRIUM_TESTS: [&str; 3] = ["hopf", "branch_point", "grazing"];
 
 impl Problem for Equilibrium {
     type Info = OrbitInfo;
+    type Seen = ();
 
     fn dim(&self) -> usize {
         4
@@ -370,6 +371,8 @@ impl Forced {
 
 impl Problem for Forced {
     type Info = OrbitInfo;
+    /// The flow over the period, and the period, s.
+    type Seen = (Flow, f64);
 
     fn dim(&self) -> usize {
         4
@@ -385,11 +388,7 @@ impl Problem for Forced {
 
     /// The flow of the residual is the flow [`Forced::flow_at`] gives (the
     /// parameter's derivative column does not enter the steps' control).
-    fn eval_with_info(
-        &self,
-        u: &DVector<f64>,
-        p: f64,
-    ) -> Result<(Eval, Option<OrbitInfo>), String> {
+    fn eval_seen(&self, u: &DVector<f64>, p: f64) -> Result<(Eval, Option<(Flow, f64)>), String> {
         let sys = self.setup.sys(p)?;
         let dp = self.setup.dp();
         let sys_p = self.setup.sys(p + dp)?;
@@ -414,44 +413,33 @@ impl Problem for Forced {
             f_u: DMatrix::from_fn(4, 4, |r, c| fl.m[(r, c)] - if r == c { 1.0 } else { 0.0 }),
             f_p: DVector::from_fn(4, |i, _| fp[i]),
         };
-        Ok((e, Some(forced_info(&fl, t, y0))))
+        Ok((e, Some((fl, t))))
     }
 
     fn info(&self, u: &DVector<f64>, p: f64) -> Result<OrbitInfo, String> {
-        let (fl, period_s) = self.flow_at(u, p)?;
-        Ok(forced_info(&fl, period_s, to_state(u)))
+        let seen = self.flow_at(u, p)?;
+        self.info_seen(u, p, seen)
+    }
+
+    fn info_seen(
+        &self,
+        u: &DVector<f64>,
+        _p: f64,
+        (fl, t): (Flow, f64),
+    ) -> Result<OrbitInfo, String> {
+        Ok(OrbitInfo {
+            multipliers: fl.m.complex_eigenvalues().iter().copied().collect(),
+            trivial: None,
+            period_s: t,
+            stats: fl.stats,
+            state: to_state(u),
+            eigenvalues: vec![],
+            torus: None,
+        })
     }
 
     fn tests(&self, info: &OrbitInfo) -> Vec<f64> {
         orbit_tests(info, self.setup.tol.stick_speed_rad_s)
-    }
-}
-
-/// What a forced orbit's flow `fl` over its period from `y0` says of it.
-fn forced_info(fl: &Flow, period_s: f64, y0: State) -> OrbitInfo {
-    OrbitInfo {
-        multipliers: fl.m.complex_eigenvalues().iter().copied().collect(),
-        trivial: None,
-        period_s,
-        stats: fl.stats,
-        state: y0,
-        eigenvalues: vec![],
-        torus: None,
-    }
-}
-
-/// A cycle's multipliers (the monodromy `m` of its segments' product) and
-/// its statistics.
-fn cycle_info(m: &Matrix4<f64>, stats: OrbitStats, period_s: f64, y0: State) -> OrbitInfo {
-    let (mu, k) = trivial_index(m);
-    OrbitInfo {
-        multipliers: mu,
-        trivial: Some(k),
-        period_s,
-        stats,
-        state: y0,
-        eigenvalues: vec![],
-        torus: None,
     }
 }
 
@@ -548,6 +536,8 @@ impl Cycle {
 
 impl Problem for Cycle {
     type Info = OrbitInfo;
+    /// The segments' monodromies' product, statistics and first node.
+    type Seen = (Matrix4<f64>, OrbitStats, State);
 
     fn dim(&self) -> usize {
         4 * self.segments
@@ -577,11 +567,11 @@ impl Problem for Cycle {
     /// The segments' flows are those [`Problem::info`] integrates (the
     /// parameter's derivative column does not enter the steps' control),
     /// their monodromies multiplied in the same order.
-    fn eval_with_info(
+    fn eval_seen(
         &self,
         u: &DVector<f64>,
         p: f64,
-    ) -> Result<(Eval, Option<OrbitInfo>), String> {
+    ) -> Result<(Eval, Option<(Matrix4<f64>, OrbitStats, State)>), String> {
         let setup = &self.setup;
         let n = self.segments;
         let dim = 4 * n;
@@ -647,8 +637,8 @@ impl Problem for Cycle {
                 f_u[(row, dim - 1)] = fl.f_end[i] / n as f64;
             }
         }
-        let info = cycle_info(&m, stats.expect("one segment at least"), t, nodes[0]);
-        Ok((Eval { f, f_u, f_p }, Some(info)))
+        let seen = (m, stats.expect("one segment at least"), nodes[0]);
+        Ok((Eval { f, f_u, f_p }, Some(seen)))
     }
 
     fn info(&self, u: &DVector<f64>, p: f64) -> Result<OrbitInfo, String> {
@@ -667,12 +657,25 @@ impl Problem for Cycle {
                 Some(s) => s.merge(&fl.stats),
             });
         }
-        Ok(cycle_info(
-            &m,
-            stats.expect("one segment at least"),
-            t,
-            nodes[0],
-        ))
+        self.info_seen(u, p, (m, stats.expect("one segment at least"), nodes[0]))
+    }
+
+    fn info_seen(
+        &self,
+        u: &DVector<f64>,
+        _p: f64,
+        (m, stats, first): (Matrix4<f64>, OrbitStats, State),
+    ) -> Result<OrbitInfo, String> {
+        let (mu, k) = trivial_index(&m);
+        Ok(OrbitInfo {
+            multipliers: mu,
+            trivial: Some(k),
+            period_s: self.period(u),
+            stats,
+            state: first,
+            eigenvalues: vec![],
+            torus: None,
+        })
     }
 
     fn tests(&self, info: &OrbitInfo) -> Vec<f64> {

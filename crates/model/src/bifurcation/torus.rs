@@ -80,8 +80,10 @@ pub struct Torus {
 
 /// Point `j`'s shooting without the circle: its residual rows and their
 /// Jacobian in its own unknowns (`[X, V, Theta, P, T, nodes]`), the
-/// parameter derivative, and what its flows did.
-struct Local {
+/// parameter derivative, and what its flows did (what the corrector keeps
+/// of an evaluation, [`Problem::Seen`]; its fields are the torus's own).
+#[derive(Debug)]
+pub struct Local {
     f: DVector<f64>,
     jac: DMatrix<f64>,
     fp: DVector<f64>,
@@ -356,16 +358,16 @@ impl Torus {
         Ok(tail)
     }
 
-    /// What is known of the circle `u` from its returns' flows `locals`
-    /// (one per point, [`Torus::local`]): its normal stability, rotation,
-    /// size and statistics; refused where its tail passes `tail_tol`.
+    /// What is known of the circle `u` (Fourier tail `tail`) from its
+    /// returns' flows `locals` (one per point, [`Torus::local`]): its
+    /// normal stability, rotation, size and statistics.
     fn info_of(
         &self,
         sys: &DrillString,
         u: &DVector<f64>,
+        tail: f64,
         locals: &[Local],
     ) -> Result<OrbitInfo, String> {
-        let tail = self.check_tail(u)?;
         let (m, b, n) = (self.points, self.block(), self.dim());
         let rho = u[n - 1];
         let mut stats: Option<OrbitStats> = None;
@@ -477,6 +479,8 @@ impl Torus {
 
 impl Problem for Torus {
     type Info = OrbitInfo;
+    /// Each point's return, as [`Torus::local`] gives it.
+    type Seen = Vec<Local>;
 
     fn dim(&self) -> usize {
         self.points * self.block() + 1
@@ -521,11 +525,7 @@ impl Problem for Torus {
 
     /// The returns' flows are those [`Problem::info`] integrates (the
     /// parameter's derivative column does not enter the steps' control).
-    fn eval_with_info(
-        &self,
-        u: &DVector<f64>,
-        p: f64,
-    ) -> Result<(Eval, Option<OrbitInfo>), String> {
+    fn eval_seen(&self, u: &DVector<f64>, p: f64) -> Result<(Eval, Option<Vec<Local>>), String> {
         let sys = self.setup.sys(p)?;
         let dp = self.setup.dp();
         let sys_p = self.setup.sys(p + dp)?;
@@ -559,18 +559,21 @@ impl Problem for Torus {
             f_u[(n - 1, o + 3)] = 1.0 / m as f64;
             locals.push(l);
         }
-        // Where the point would be refused, info says why.
-        let info = self.info_of(&sys, u, &locals).ok();
-        Ok((Eval { f, f_u, f_p }, info))
+        Ok((Eval { f, f_u, f_p }, Some(locals)))
     }
 
     fn info(&self, u: &DVector<f64>, p: f64) -> Result<OrbitInfo, String> {
+        let tail = self.check_tail(u)?;
         let sys = self.setup.sys(p)?;
-        self.check_tail(u)?;
         let locals = (0..self.points)
             .map(|j| self.local(&sys, None, u, j))
             .collect::<Result<Vec<_>, _>>()?;
-        self.info_of(&sys, u, &locals)
+        self.info_of(&sys, u, tail, &locals)
+    }
+
+    fn info_seen(&self, u: &DVector<f64>, p: f64, locals: Vec<Local>) -> Result<OrbitInfo, String> {
+        let tail = self.check_tail(u)?;
+        self.info_of(&self.setup.sys(p)?, u, tail, &locals)
     }
 
     fn tests(&self, info: &OrbitInfo) -> Vec<f64> {

@@ -209,10 +209,23 @@ pub fn rotation_family(
 }
 
 /// Tolerances the cycles are continued at again where their stability
-/// flickers beside a fold ([`fold_flickers`]): the continuation's own
-/// defaults, at which no such flicker has been seen.
+/// flickers beside a fold ([`fold_flickers`]), and the tori always: the
+/// continuation's own defaults, at which no such flicker has been seen
+/// and the tori were validated (at 1800 m, 16 klbf the tori at rtol 1e-8
+/// showed no end in 2 min 24 s; at 1e-10 their end, 192.0778 rpm, in 28.6
+/// s).
 const TIGHT_RTOL: f64 = 1e-10;
 const TIGHT_NEWTON_TOL: f64 = 1e-8;
+
+/// `settings` at [`TIGHT_RTOL`] and [`TIGHT_NEWTON_TOL`] where they are
+/// looser.
+fn tightened(settings: &ContinuationSettings) -> ContinuationSettings {
+    ContinuationSettings {
+        rtol: settings.rtol.min(TIGHT_RTOL),
+        newton_tol: settings.newton_tol.min(TIGHT_NEWTON_TOL),
+        ..settings.clone()
+    }
+}
 
 /// Whether the stability of `b`'s points flips more than once within
 /// three points of one of its folds. At a loose tolerance the multipliers
@@ -264,11 +277,7 @@ pub fn cycle_family(
     else {
         return Ok(first);
     };
-    let tight = ContinuationSettings {
-        rtol: TIGHT_RTOL,
-        newton_tol: TIGHT_NEWTON_TOL.min(settings.newton_tol),
-        ..settings.clone()
-    };
+    let tight = tightened(settings);
     if let Some(spliced) = tight_near_fold(base, &tight, b, fold)? {
         return Ok(Some(spliced));
     }
@@ -529,15 +538,12 @@ pub fn torus_family(
     starts.extend(cycles.points.iter().find(stable));
     starts.dedup_by(|a, b| a.param_value == b.param_value);
     let mut tori = vec![];
-    let ends = |t: &[Branch]| stable_torus_end(t, fold).is_some();
     for start in starts {
         let up = ContinuationSettings {
             from: start.param_value,
             to: 2.0 * hi,
             stop_at_fold: true,
-            rtol: settings.rtol.min(TIGHT_RTOL),
-            newton_tol: settings.newton_tol.min(TIGHT_NEWTON_TOL),
-            ..settings.clone()
+            ..tightened(settings)
         };
         tori = tori_from_cycle(
             base,
@@ -546,7 +552,7 @@ pub fn torus_family(
             [start.state[0], start.state[1], start.state[2]],
             start.period_s,
         )?;
-        if ends(&tori) {
+        if stable_torus_end(&tori, fold).is_some() {
             break;
         }
     }

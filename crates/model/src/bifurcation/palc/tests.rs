@@ -11,6 +11,7 @@ struct Scalar {
 
 impl Problem for Scalar {
     type Info = f64;
+    type Seen = ();
     fn dim(&self) -> usize {
         1
     }

@@ -7,7 +7,7 @@ use super::super::edges::{Edges, RotationState, cycle_edges, rotation_edges};
 use super::super::{cycle_family, range_of, rotation_family};
 use crate::bifurcation::ContinuationSettings;
 use crate::params::Params;
-use crate::units::rad_s_to_rpm;
+use crate::units::{rad_s_to_rpm, rpm_to_rad_s};
 
 /// Which family a node computes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -121,10 +121,10 @@ pub fn node_edges(node: &Node, settings: &ContinuationSettings) -> Result<NodeEd
                 // speed below which the sample's edges are interpolated
                 // (`Atlas::rotation_below`).
                 let (lo, hi) = range_of(settings);
-                let rpm = rad_s_to_rpm(node.params.operating.omega_mr_rad_s);
+                let w = node.params.operating.omega_mr_rad_s;
                 ContinuationSettings {
-                    from: if rpm > lo * (1.0 + 1e-9) {
-                        rpm.min(hi)
+                    from: if w > rpm_to_rad_s(lo) {
+                        rad_s_to_rpm(w).min(hi)
                     } else {
                         lo
                     },

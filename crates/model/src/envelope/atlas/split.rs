@@ -33,13 +33,15 @@ impl Atlas {
             got.push((self.edges.get(key)?.as_ref().ok()?.rotation()?, *w));
         }
         let first = got.first()?.0;
+        if got.iter().any(|(e, _)| e.states[0] != first.states[0]) {
+            return None;
+        }
         // The common first pieces: the same cuts' kinds and states.
         let common = (0..first.cuts.len())
             .take_while(|&k| {
                 got.iter().all(|(e, _)| {
                     e.cuts.get(k).map(|c| c.1) == Some(first.cuts[k].1)
                         && e.states.get(k + 1) == Some(&first.states[k + 1])
-                        && e.states[0] == first.states[0]
                 })
             })
             .count();
