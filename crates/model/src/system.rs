@@ -132,6 +132,29 @@ pub struct DrillString {
     inv_i: f64,
 }
 
+/// How the constants of the right-hand side move with a parameter that
+/// moves the rotary speed only ([`DrillString::speed_rates`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedRates {
+    /// d omega_mr / dp, rad/s per the parameter's unit.
+    pub omega_rad_s_per_p: f64,
+    /// d r_cut / dp (the depth of cut follows the speed), m per unit.
+    pub r_cut_m_per_p: f64,
+}
+
+/// The right-hand side and Jacobian at a point with the slopes its
+/// derivatives in time and speed are made of.
+struct Linearised {
+    f: State,
+    j: Matrix4<f64>,
+    dg_dth: f64,
+    dwob_dg: f64,
+    dtob_dg: f64,
+    /// The cutting weight times its direction factor (`TOB`'s slope in
+    /// the cutting arm).
+    wc_cut: f64,
+}
+
 /// Weights of the friction and cutting terms as functions of the gap, and
 /// their slopes: TOB = wf(g) r_f mu(w) + wc(g) r_cut s(w).
 struct Weights {
@@ -353,13 +376,67 @@ impl DrillString {
     /// The right-hand side together with its analytic Jacobian `df/dy` and
     /// time derivative `df/dt`.
     pub fn rhs_jac(&self, t: f64, y: &State) -> (State, Matrix4<f64>, State) {
+        let d = self.linearised(t, y);
+        let dg_dt = d.dg_dth * self.omega_rad_s;
+        let ft = Vector4::new(
+            0.0,
+            -d.dwob_dg * dg_dt / self.props.m_a_kg,
+            0.0,
+            -d.dtob_dg * dg_dt / self.props.i_t_kg_m2,
+        );
+        (d.f, d.j, ft)
+    }
+
+    /// Whether `moved` (this case at a parameter `dp` away) differs from
+    /// it only in the rotary speed and what follows from the speed (the
+    /// depth of cut, so the cutting arm), and if so how fast those move
+    /// with the parameter: the derivative of the right-hand side in it is
+    /// then [`DrillString::rhs_jac_dp`]'s, without a second right-hand side.
+    pub fn speed_rates(&self, moved: &DrillString, dp: f64) -> Option<SpeedRates> {
+        let mut only_speed = moved.clone();
+        only_speed.omega_rad_s = self.omega_rad_s;
+        only_speed.r_cut_m = self.r_cut_m;
+        only_speed.delta_c_m = self.delta_c_m;
+        (only_speed == *self && dp != 0.0).then(|| SpeedRates {
+            omega_rad_s_per_p: (moved.omega_rad_s - self.omega_rad_s) / dp,
+            r_cut_m_per_p: (moved.r_cut_m - self.r_cut_m) / dp,
+        })
+    }
+
+    /// The right-hand side, its Jacobian `df/dy` and its derivative in a
+    /// parameter that moves the constants at `rates` (a rotary speed): with
+    /// the table angle `phi = theta + phi_mr0 + omega t`, the gap moves by
+    /// `dg/dtheta t d omega`, the torsional row by `-d omega`, and the
+    /// torque on bit by the cutting arm's rate as well.
+    #[inline(always)]
+    pub fn rhs_jac_dp(
+        &self,
+        t: f64,
+        y: &State,
+        rates: &SpeedRates,
+    ) -> (State, Matrix4<f64>, State) {
+        let d = self.linearised(t, y);
+        let d_omega = rates.omega_rad_s_per_p;
+        let dg = d.dg_dth * t * d_omega;
+        let fp = Vector4::new(
+            0.0,
+            -d.dwob_dg * dg * self.inv_m,
+            -d_omega,
+            -(d.dtob_dg * dg + d.wc_cut * rates.r_cut_m_per_p) * self.inv_i,
+        );
+        (d.f, d.j, fp)
+    }
+
+    /// The right-hand side, its Jacobian and the slopes its derivatives in
+    /// time and in the rotary speed are made of.
+    #[inline(always)]
+    fn linearised(&self, t: f64, y: &State) -> Linearised {
         let p = &self.props;
         let phi = self.phi(t, y);
         let (sn, cs) = (self.n_b * phi).sin_cos();
         let g = y[0] - self.s0_m * sn;
-        // dg/dtheta and dg/dt (phi = theta + phi_mr0 + omega t).
+        // dg/dtheta (phi = theta + phi_mr0 + omega t).
         let dg_dth = -self.s0_m * self.n_b * cs;
-        let dg_dt = dg_dth * self.omega_rad_s;
         let wt = self.weights(g);
         let (mu, dmu, c, dc) = self.speed_terms(y[3]);
         let tob = wt.wf * self.r_f_m * mu + wt.wc * self.r_cut_m * c;
@@ -379,8 +456,14 @@ impl DrillString {
             0.0, 0.0, 0.0, 1.0,
             -dtob_dg / i, 0.0, (-p.k_t_n_m_per_rad - dtob_dg * dg_dth) / i, (-self.c_t_n_m_s_per_rad - dtob_dw) / i,
         );
-        let ft = Vector4::new(0.0, -wt.dwob * dg_dt / m, 0.0, -dtob_dg * dg_dt / i);
-        (f, j, ft)
+        Linearised {
+            f,
+            j,
+            dg_dth,
+            dwob_dg: wt.dwob,
+            dtob_dg,
+            wc_cut: wt.wc * c,
+        }
     }
 
     /// Kinetic plus elastic energy of the string relative to the table, J:

@@ -29,7 +29,7 @@ use nalgebra::{Matrix4, Vector4};
 
 use crate::system::{DrillString, State};
 
-use super::stiff_step::Aug;
+use super::stiff_step::{Aug, ParamRate};
 
 /// The system at a nearby parameter value, for the derivative of the flow
 /// in the parameter: `d psi/dt = J psi + (f(sys_p) - f(sys)) / dp`.
@@ -124,18 +124,31 @@ use crate::integrate::dopri5::{
     A76, C2, C3, C4, C5, E1, E3, E4, E5, E6, E7,
 };
 
+/// How the flow of `sys` forces its derivative column for `shift`: the
+/// analytic derivative where the shift moves the rotary speed only
+/// ([`DrillString::speed_rates`]), else the difference of the two
+/// right-hand sides.
+fn param_rate<'a>(sys: &DrillString, shift: Option<ParamShift<'a>>) -> ParamRate<'a> {
+    match shift {
+        None => ParamRate::None,
+        Some(s) => match sys.speed_rates(s.sys, s.dp) {
+            Some(rates) => ParamRate::Speed(rates),
+            None => ParamRate::Shift(s.sys, s.dp),
+        },
+    }
+}
+
 /// The augmented vector field `[f(t, y) | J(t, y) Phi | J psi + f_p]`.
 #[inline]
-fn aug_rhs(sys: &DrillString, shift: Option<ParamShift<'_>>, t: f64, z: &Aug) -> Aug {
+fn aug_rhs(sys: &DrillString, rate: ParamRate<'_>, t: f64, z: &Aug) -> Aug {
     let y: State = z.column(0).into_owned();
-    let (f, j, _) = sys.rhs_jac(t, &y);
+    let (f, j, fp) = rate.field(sys, t, &y);
     let phi = z.fixed_view::<4, 5>(0, 1);
     let jp = j * phi;
     let mut out = Aug::zeros();
     out.set_column(0, &f);
     out.fixed_view_mut::<4, 5>(0, 1).copy_from(&jp);
-    if let Some(s) = shift {
-        let fp = (s.sys.rhs(t, &y) - f) / s.dp;
+    if let Some(fp) = fp {
         let mut c = out.column_mut(5);
         c += fp;
     }
@@ -265,7 +278,8 @@ pub fn flow(
     z.fixed_view_mut::<4, 4>(0, 1)
         .copy_from(&Matrix4::identity());
     let mut t = t0;
-    let mut k1 = aug_rhs(sys, shift, t, &z);
+    let rate = param_rate(sys, shift);
+    let mut k1 = aug_rhs(sys, rate, t, &z);
     let mut gap0 = sys.gap_and_rate(t, &y0);
     let mut stats = OrbitStats::start(&y0, gap0.0);
     // A first step from the fastest scale of the case.
@@ -307,15 +321,7 @@ pub fn flow(
         // solution), 5 (Dormand-Prince's fourth-order one).
         let exponent = if implicit { 0.25 } else { 0.2 };
         let (z1, k7, e) = if implicit {
-            match super::stiff_step::sdirk4(
-                sys,
-                shift.map(|s| (s.sys, s.dp)),
-                t,
-                &z,
-                h,
-                tol.rtol,
-                &tol.atol,
-            ) {
+            match super::stiff_step::sdirk4(sys, rate, t, &z, h, tol.rtol, &tol.atol) {
                 Some(stepped) => stepped,
                 None => {
                     h *= 0.25;
@@ -324,7 +330,7 @@ pub fn flow(
                 }
             }
         } else {
-            dopri5_step(sys, shift, t, z, k1, h, t1)
+            dopri5_step(sys, rate, t, z, k1, h, t1)
         };
         let err = error_norm(&e, &z, &z1, tol, &sc, &inv_sc);
         if !err.is_finite() || z1.iter().any(|v| !v.is_finite()) {
@@ -383,35 +389,35 @@ pub fn flow(
 /// vector field (FSAL) and the embedded error.
 fn dopri5_step(
     sys: &DrillString,
-    shift: Option<ParamShift<'_>>,
+    rate: ParamRate<'_>,
     t: f64,
     z: Aug,
     k1: Aug,
     h: f64,
     t1: f64,
 ) -> (Aug, Aug, Aug) {
-    let k2 = aug_rhs(sys, shift, t + C2 * h, &(z + h * A21 * k1));
-    let k3 = aug_rhs(sys, shift, t + C3 * h, &(z + h * (A31 * k1 + A32 * k2)));
+    let k2 = aug_rhs(sys, rate, t + C2 * h, &(z + h * A21 * k1));
+    let k3 = aug_rhs(sys, rate, t + C3 * h, &(z + h * (A31 * k1 + A32 * k2)));
     let k4 = aug_rhs(
         sys,
-        shift,
+        rate,
         t + C4 * h,
         &(z + h * (A41 * k1 + A42 * k2 + A43 * k3)),
     );
     let k5 = aug_rhs(
         sys,
-        shift,
+        rate,
         t + C5 * h,
         &(z + h * (A51 * k1 + A52 * k2 + A53 * k3 + A54 * k4)),
     );
     let k6 = aug_rhs(
         sys,
-        shift,
+        rate,
         t + h,
         &(z + h * (A61 * k1 + A62 * k2 + A63 * k3 + A64 * k4 + A65 * k5)),
     );
     let z1 = z + h * (A71 * k1 + A73 * k3 + A74 * k4 + A75 * k5 + A76 * k6);
-    let k7 = aug_rhs(sys, shift, t1, &z1);
+    let k7 = aug_rhs(sys, rate, t1, &z1);
     let e = h * (E1 * k1 + E3 * k3 + E4 * k4 + E5 * k5 + E6 * k6 + E7 * k7);
     (z1, k7, e)
 }
@@ -525,6 +531,46 @@ mod tests {
                     "M[{r},{c}]: {a} against {b}"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn the_derivative_in_the_rotary_speed_is_that_of_the_flow() {
+        // The lobed stick-slip transient of the test above, 6 s: the
+        // analytic derivative in the speed (the depth of cut moves with it
+        // under Eq. 8) against central differences of the flow over
+        // +-1e-5 rad/s, within 1e-5 in the case's scales; a shift in WOB
+        // moves F_0 too, so it takes the difference of right-hand sides.
+        let p = Params::default();
+        let at = |w: f64| {
+            let mut q = p.clone();
+            q.operating.omega_mr_rad_s = w;
+            DrillString::new(&q, 0.0)
+        };
+        let w = p.operating.omega_mr_rad_s;
+        let (sys, dp) = (at(w), 1e-7 * w);
+        let sys_p = at(w + dp);
+        assert!(sys.speed_rates(&sys_p, dp).is_some());
+        let mut heavier = p.clone();
+        heavier.operating.f_b_n *= 1.0 + 1e-7;
+        assert!(
+            sys.speed_rates(&DrillString::new(&heavier, 0.0), 1.0)
+                .is_none()
+        );
+        let y0 = State::new(sys.static_x_m(), 0.0, -0.5, 0.3);
+        let shift = ParamShift { sys: &sys_p, dp };
+        let fl = flow(&sys, Some(shift), 0.0, y0, 6.0, &tol()).unwrap();
+        let an = fl.dp.unwrap();
+        let h = 1e-5;
+        let end = |w| flow(&at(w), None, 0.0, y0, 6.0, &tol()).unwrap().y;
+        let fd = (end(w + h) - end(w - h)) / (2.0 * h);
+        let sc = sys.scales().state(w);
+        for r in 0..4 {
+            let (a, b) = (an[r] / sc[r], fd[r] / sc[r]);
+            assert!(
+                (a - b).abs() < 1e-5 * (1.0 + b.abs()),
+                "d y[{r}] / d omega scaled: analytic {a}, finite differences {b}"
+            );
         }
     }
 

@@ -20,16 +20,54 @@
 
 use nalgebra::{Matrix4, SMatrix};
 
-use crate::system::{DrillString, State};
+use crate::system::{DrillString, SpeedRates, State};
 
 /// The augmented state of a shooting flow (`super::flow`): column 0 the
 /// state, columns 1..5 the fundamental matrix, column 5 the derivative of
 /// the state in the parameter (zero when none is asked for).
 pub(super) type Aug = SMatrix<f64, 4, 6>;
 
-/// The system at `p + dp` and the shift `dp`, for the derivative in the
-/// parameter (`super::flow::ParamShift`).
-type Shift<'a> = Option<(&'a DrillString, f64)>;
+/// Where the forcing of the derivative column in the parameter comes from
+/// (built from a `super::flow::ParamShift`).
+#[derive(Debug, Clone, Copy)]
+pub(super) enum ParamRate<'a> {
+    /// No derivative in the parameter.
+    None,
+    /// A parameter that moves the rotary speed only: the derivative of the
+    /// right-hand side is analytic ([`DrillString::rhs_jac_dp`]), and needs
+    /// no second evaluation of it.
+    Speed(SpeedRates),
+    /// Any other: the difference of the right-hand sides at `p + dp` (the
+    /// system given) and at `p`, over `dp`.
+    Shift(&'a DrillString, f64),
+}
+
+impl ParamRate<'_> {
+    /// The right-hand side, its Jacobian and the parameter's forcing (where
+    /// one is asked for) at `(t, y)`.
+    #[inline(always)]
+    pub(super) fn field(
+        &self,
+        sys: &DrillString,
+        t: f64,
+        y: &State,
+    ) -> (State, Matrix4<f64>, Option<State>) {
+        match self {
+            Self::None => {
+                let (f, j, _) = sys.rhs_jac(t, y);
+                (f, j, None)
+            }
+            Self::Speed(rates) => {
+                let (f, j, fp) = sys.rhs_jac_dp(t, y, rates);
+                (f, j, Some(fp))
+            }
+            Self::Shift(sys_p, dp) => {
+                let (f, j, _) = sys.rhs_jac(t, y);
+                (f, j, Some((sys_p.rhs(t, y) - f) / *dp))
+            }
+        }
+    }
+}
 
 /// Hairer and Wanner's SDIRK4 (`gamma = 1/4`, five stages; Solving ODEs II,
 /// IV.6, table 6.5): fourth order, L-stable, stiffly accurate (its weights
@@ -59,14 +97,14 @@ const MAX_NEWTON: usize = 12;
 /// (the parameter's, where a shift is given) at `(t, y)`.
 fn field(
     sys: &DrillString,
-    shift: Shift<'_>,
+    rate: ParamRate<'_>,
     t: f64,
     y: &State,
 ) -> (State, Matrix4<f64>, SMatrix<f64, 4, 5>) {
-    let (f, j, _) = sys.rhs_jac(t, y);
+    let (f, j, fp) = rate.field(sys, t, y);
     let mut g = SMatrix::<f64, 4, 5>::zeros();
-    if let Some((sys_p, dp)) = shift {
-        g.set_column(4, &((sys_p.rhs(t, y) - f) / dp));
+    if let Some(fp) = fp {
+        g.set_column(4, &fp);
     }
     (f, j, g)
 }
@@ -110,7 +148,7 @@ fn stage(
 /// converged value.
 pub(super) fn sdirk4(
     sys: &DrillString,
-    shift: Shift<'_>,
+    rate: ParamRate<'_>,
     t: f64,
     z: &Aug,
     h: f64,
@@ -134,7 +172,7 @@ pub(super) fn sdirk4(
         }
         // From the previous stage's value.
         yi = stage(sys, ti, &r, yi, hd, (rtol, atol))?;
-        let (fi, ji, gi) = field(sys, shift, ti, &yi);
+        let (fi, ji, gi) = field(sys, rate, ti, &yi);
         let mi = Matrix4::identity() - hd * ji;
         vi = mi.lu().solve(&(rv + hd * gi))?;
         k[i] = aug(&fi, &(ji * vi + gi));
