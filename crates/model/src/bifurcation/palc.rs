@@ -344,7 +344,12 @@ impl<'a, P: Problem> Core<'a, P> {
             Ok((r, self.sc.jac(&e), res, seen))
         };
         let mut z = z_pred.clone();
-        let (mut r, mut a, mut res, _) = eval(&z)?;
+        let (mut r, mut a, mut res, seen) = eval(&z)?;
+        if res < self.s.newton_tol {
+            // The prediction is on the branch already, by the corrector's
+            // own measure.
+            return self.converged(z, &a, tau, from, seen, 0);
+        }
         for it in 1..=self.s.max_newton {
             let mut m = DMatrix::zeros(n + 1, n + 1);
             m.view_mut((0, 0), (n, n + 1)).copy_from(&a);
@@ -371,28 +376,40 @@ impl<'a, P: Problem> Core<'a, P> {
             z = zt;
             (r, a, res) = (rt, at, rest);
             if res < self.s.newton_tol {
-                let t = tangent(&a, tau).ok_or("singular tangent system")?;
-                // Oriented along the secant from the point the step left
-                // (`z_pred - ds tau`): past a corner sharper than a right
-                // angle the previous tangent would point back along the
-                // branch.
-                let t = if from.is_some_and(|f| t.dot(&(&z - f)) < 0.0) {
-                    -t
-                } else {
-                    t
-                };
-                return Ok(Corrected {
-                    z,
-                    tau: t,
-                    seen,
-                    iterations: it,
-                });
+                return self.converged(z, &a, tau, from, seen, it);
             }
         }
         Err(format!(
             "Newton did not converge in {} iterations",
             self.s.max_newton
         ))
+    }
+
+    /// The corrected point `z` (scaled Jacobian `a`) with its tangent:
+    /// oriented along `tau`, then along the secant from the point the step
+    /// left (`from`; past a corner sharper than a right angle the previous
+    /// tangent would point back along the branch).
+    fn converged(
+        &self,
+        z: DVector<f64>,
+        a: &DMatrix<f64>,
+        tau: &DVector<f64>,
+        from: Option<&DVector<f64>>,
+        seen: Option<P::Seen>,
+        iterations: usize,
+    ) -> Result<Corrected<P::Seen>, String> {
+        let t = tangent(a, tau).ok_or("singular tangent system")?;
+        let t = if from.is_some_and(|f| t.dot(&(&z - f)) < 0.0) {
+            -t
+        } else {
+            t
+        };
+        Ok(Corrected {
+            z,
+            tau: t,
+            seen,
+            iterations,
+        })
     }
 
     fn point(&self, c: &mut Corrected<P::Seen>) -> Result<RawPoint<P::Info>, String> {
@@ -532,6 +549,25 @@ pub fn continuation_with_tangent<P: Problem>(
     RawBranch::no_start("the first step off the bifurcation did not converge")
 }
 
+/// The prediction a step `ds` along the branch from `cur`: the parabola
+/// through it with its tangent that passes through the point `before` it
+/// (at the chord's length back), or the tangent alone from the first point.
+/// Its error is third order in the step instead of second, so that more of
+/// the predictions meet the corrector's tolerance as they are.
+fn predicted<S>(cur: &Corrected<S>, before: Option<&DVector<f64>>, ds: f64) -> DVector<f64> {
+    let line = &cur.z + ds * &cur.tau;
+    let Some(b) = before else {
+        return line;
+    };
+    let back = (b - &cur.z).norm();
+    if back == 0.0 {
+        return line;
+    }
+    // z(s) = z + s tau + s^2 c with z(-back) = b.
+    let c = (b - &cur.z + back * &cur.tau) / (back * back);
+    line + (ds * ds) * c
+}
+
 /// A turn refused at one step and found again at half the step, to more
 /// than this fraction of it, is not the branch's curvature (which halves
 /// with the step) but a corner: on Volve F-5's string at 3,310 m, 10 klbf
@@ -553,6 +589,7 @@ fn continue_from<P: Problem>(
     }
     let mut ds = ds0.min(s.ds_max);
     let mut rejected_turn: Option<f64> = None; // the last refused turn here
+    let mut before: Option<DVector<f64>> = None; // the point before `cur`
     let end = loop {
         if points.len() >= s.max_points {
             break End::MaxPoints;
@@ -565,7 +602,7 @@ fn continue_from<P: Problem>(
         if prev.p < s.p_min - slack || prev.p > s.p_max + slack {
             break End::Range;
         }
-        let z_pred = &cur.z + ds * &cur.tau;
+        let z_pred = predicted(&cur, before.as_ref(), ds);
         let mut turned = None;
         let step = core
             .correct(&z_pred, &cur.tau, Some(&cur.z))
@@ -639,7 +676,7 @@ fn continue_from<P: Problem>(
         let lost = s.stop_at_stability_loss
             && prev.stable_hint == Some(true)
             && pt.stable_hint == Some(false);
-        cur = c;
+        before = Some(std::mem::replace(&mut cur, c).z);
         points.push(pt);
         if folded {
             break End::Fold;
