@@ -330,6 +330,7 @@ impl ContinuationSettings {
             locate_tol: self.locate_tol_fraction * self.span(),
             stop_at_fold: self.stop_at_fold,
             stop_at_stability_loss: false,
+            give_up_slow_steps: true,
         }
     }
 

@@ -12,7 +12,7 @@ use super::branch::{
     SpecialPoint, finish, to_point,
 };
 use super::flow;
-use super::palc::{End, continuation, continuation_with_tangent};
+use super::palc::{End, PalcSettings, continuation, continuation_with_tangent};
 use super::problems::{Cycle, Equilibrium, Forced, ParamAxis};
 use super::torus::Torus;
 use crate::params::Params;
@@ -398,7 +398,11 @@ pub fn tori_from_cycle(
         Ok(u) => u,
         Err(e) => return Ok(vec![failed(Family::Torus, &s0_axis, &e), not_started(&e)]),
     };
-    let raw = continuation(&first, &u0, 0.0, 1.0, &in_s0.palc());
+    let patient = |mut pal: PalcSettings| {
+        pal.give_up_slow_steps = false;
+        pal
+    };
+    let raw = continuation(&first, &u0, 0.0, 1.0, &patient(in_s0.palc()));
     let reached = raw.end == End::Range
         && raw
             .points
@@ -415,7 +419,7 @@ pub fn tori_from_cycle(
     };
     let second = torus(settings.setup(base, axis, settings.from));
     let dir = (settings.to - settings.from).signum();
-    let mut pal = settings.palc();
+    let mut pal = patient(settings.palc());
     // The stable tori end at their fold or where they lose normal
     // stability, which can come a step before it.
     pal.stop_at_stability_loss = settings.stop_at_fold;

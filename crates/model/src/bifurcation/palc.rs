@@ -122,6 +122,13 @@ pub struct PalcSettings {
     /// torus's stable end, which can come a step before its fold: a
     /// normal modulus through 1 away from it).
     pub stop_at_stability_loss: bool,
+    /// A step's correction gives up where, at the rate of its last
+    /// iteration, the iterations left would not reach the tolerance
+    /// ([`Patience::Step`]). Not for the tori: near a resonance their
+    /// Newton iteration slows but converges, and giving up there ended a
+    /// piece at 4.14 surface periods per return instead of within 0.05 of 4
+    /// (`crates/model/tests/torus.rs`).
+    pub give_up_slow_steps: bool,
 }
 
 /// A converged point.
@@ -296,6 +303,29 @@ fn tangent(a: &DMatrix<f64>, prev: &DVector<f64>) -> Option<DVector<f64>> {
     Some(if t.dot(prev) < 0.0 { -t } else { t })
 }
 
+/// How long the corrector persists with a point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Patience {
+    /// A step along the branch: a correction that is not converging gives
+    /// up at once (a damped step that does not lower the residual, or,
+    /// with [`PalcSettings::give_up_slow_steps`], a rate at which the
+    /// iterations left would not reach the tolerance), since a shorter
+    /// step is cheaper than the iterations left. Near the
+    /// stick-slip cycles' fold the corrector failed at its last iteration
+    /// again and again: on F-5's string at 3,300 m, 4-28 klbf, 60-90 % of a
+    /// branch's flows were in corrections that failed.
+    Step,
+    /// The first point, a step off a bifurcation, a point located between
+    /// two: every iteration is tried (the damped step accepted at its
+    /// smallest), since there is no shorter step to take instead.
+    Anchored,
+}
+
+/// The iteration from which a step's correction is judged by its rate:
+/// the first two may converge linearly before Newton's quadratic rate
+/// sets in.
+const SLOW_FROM: usize = 2;
+
 /// The core, holding a problem and its scaling.
 struct Core<'a, P: Problem> {
     prob: &'a P,
@@ -330,7 +360,9 @@ impl<'a, P: Problem> Core<'a, P> {
         z_pred: &DVector<f64>,
         tau: &DVector<f64>,
         from: Option<&DVector<f64>>,
+        patience: Patience,
     ) -> Result<Corrected<P::Seen>, String> {
+        let quick = patience == Patience::Step;
         let n = self.sc.n;
         type Evaluated<I> = (DVector<f64>, DMatrix<f64>, f64, Option<I>);
         let eval = |z: &DVector<f64>| -> Result<Evaluated<P::Seen>, String> {
@@ -365,7 +397,7 @@ impl<'a, P: Problem> Core<'a, P> {
             let trial = loop {
                 let zt = &z + lambda * &dz;
                 match eval(&zt) {
-                    Ok(t) if t.2 < res || lambda < 0.05 => break Some((zt, t)),
+                    Ok(t) if t.2 < res || (lambda < 0.05 && !quick) => break Some((zt, t)),
                     Ok(_) | Err(_) if lambda >= 0.05 => lambda *= 0.5,
                     _ => break None,
                 }
@@ -374,9 +406,22 @@ impl<'a, P: Problem> Core<'a, P> {
                 return Err("Newton step failed".to_owned());
             };
             z = zt;
+            let rate = rest / res;
             (r, a, res) = (rt, at, rest);
             if res < self.s.newton_tol {
                 return self.converged(z, &a, tau, from, seen, it);
+            }
+            // At the rate of its last iteration the residual would not
+            // reach the tolerance in the iterations left.
+            let left = self.s.max_newton.saturating_sub(it) as f64;
+            if quick
+                && self.s.give_up_slow_steps
+                && it >= SLOW_FROM
+                && (self.s.newton_tol / res).ln() / rate.ln() > left
+            {
+                return Err(format!(
+                    "Newton converging too slowly (residual {res:.1e}, rate {rate:.2})"
+                ));
             }
         }
         Err(format!(
@@ -462,7 +507,9 @@ impl<'a, P: Problem> Core<'a, P> {
             if !s.is_finite() || s <= a.min(b) || s >= a.max(b) {
                 s = 0.5 * (a + b);
             }
-            let mut c = self.correct(&(z0 + s * tau0), tau0, Some(z0)).ok()?;
+            let mut c = self
+                .correct(&(z0 + s * tau0), tau0, Some(z0), Patience::Anchored)
+                .ok()?;
             let pt = self.point(&mut c).ok()?;
             let g = value(&pt);
             let p = pt.p;
@@ -508,7 +555,7 @@ pub fn continuation<P: Problem>(
     let mut e_p = DVector::zeros(n + 1);
     e_p[n] = direction.signum();
     let z0 = core.sc.scale(u0, p0);
-    let first = match core.correct(&z0, &e_p, None) {
+    let first = match core.correct(&z0, &e_p, None, Patience::Anchored) {
         Ok(c) => c,
         Err(why) => return RawBranch::no_start(why),
     };
@@ -541,7 +588,7 @@ pub fn continuation_with_tangent<P: Problem>(
     tau /= norm;
     let mut ds = s.ds;
     while ds >= s.ds_min {
-        if let Ok(c) = core.correct(&(&z0 + ds * &tau), &tau, Some(&z0)) {
+        if let Ok(c) = core.correct(&(&z0 + ds * &tau), &tau, Some(&z0), Patience::Anchored) {
             return continue_from(&core, c, ds);
         }
         ds *= 0.5;
@@ -605,7 +652,7 @@ fn continue_from<P: Problem>(
         let z_pred = predicted(&cur, before.as_ref(), ds);
         let mut turned = None;
         let step = core
-            .correct(&z_pred, &cur.tau, Some(&cur.z))
+            .correct(&z_pred, &cur.tau, Some(&cur.z), Patience::Step)
             .and_then(|mut c| {
                 let turn = c.tau.dot(&cur.tau).clamp(-1.0, 1.0).acos();
                 // A corner, not a jump: a turn that persists at a step this
