@@ -1,5 +1,7 @@
 //! The continuation core on problems whose branches are known in closed form.
 
+use nalgebra::{DMatrix, DVector};
+
 use super::*;
 
 /// A scalar problem `f(u, p) = 0` given by `f`, `df/du` and `df/dp` at
