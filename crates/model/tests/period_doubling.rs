@@ -111,8 +111,13 @@ fn the_doubled_orbit_is_born_at_the_period_doubling_and_is_what_the_simulator_fi
         st
     );
     let period = st.period_s.expect("a period");
+    // The run's period is estimated from its returns while the start's
+    // small error decays at the orbit's multiplier (0.98 to 0.997 here):
+    // from the nine stable points of 2.4-2.75 klbf it came within 4e-8 to
+    // 4e-6 of the branch's (2026-12-24), so 1e-5; twice the surface period
+    // is what is checked, and the surface period lies 50 % away.
     assert!(
-        (period - q.period_s).abs() < 1e-6 * q.period_s,
+        (period - q.period_s).abs() < 1e-5 * q.period_s,
         "period {period} s against {} s",
         q.period_s
     );

@@ -7,7 +7,7 @@ use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
 
 use super::flow::FlowTol;
-use super::palc::{End, Event, PalcSettings, RawBranch, RawPoint};
+use super::palc::{End, Event, PalcSettings, Predictor, RawBranch, RawPoint};
 use super::problems::{EQUILIBRIUM_TESTS, ORBIT_TESTS, OrbitInfo, ParamAxis, Setup};
 use super::torus::TORUS_TESTS;
 use crate::params::Params;
@@ -331,6 +331,7 @@ impl ContinuationSettings {
             stop_at_fold: self.stop_at_fold,
             stop_at_stability_loss: false,
             give_up_slow_steps: true,
+            predictor: Predictor::Quadratic,
         }
     }
 

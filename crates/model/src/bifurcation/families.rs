@@ -12,7 +12,7 @@ use super::branch::{
     SpecialPoint, finish, to_point,
 };
 use super::flow;
-use super::palc::{End, PalcSettings, continuation, continuation_with_tangent};
+use super::palc::{End, PalcSettings, Predictor, continuation, continuation_with_tangent};
 use super::problems::{Cycle, Equilibrium, Forced, ParamAxis};
 use super::torus::Torus;
 use crate::params::Params;
@@ -48,7 +48,10 @@ pub fn steady_rotation(
     let u0 = DVector::from_fn(4, |i, _| y[i]);
     let setup = settings.setup(base, axis, settings.from);
     let dir = (settings.to - settings.from).signum();
-    let pal = settings.palc();
+    let pal = PalcSettings {
+        predictor: Predictor::Hermite,
+        ..settings.palc()
+    };
     Ok(if p0.formation.s0_m == 0.0 {
         let raw = continuation(&Equilibrium(setup), &u0, settings.from, dir, &pal);
         finish(Family::SteadyRotation, axis, raw, true)
@@ -398,8 +401,11 @@ pub fn tori_from_cycle(
         Ok(u) => u,
         Err(e) => return Ok(vec![failed(Family::Torus, &s0_axis, &e), not_started(&e)]),
     };
+    // The tori's continuation as it was validated: every Newton iteration
+    // at a slow rate, and the tangent's prediction (`Predictor::Tangent`).
     let patient = |mut pal: PalcSettings| {
         pal.give_up_slow_steps = false;
+        pal.predictor = Predictor::Tangent;
         pal
     };
     let raw = continuation(&first, &u0, 0.0, 1.0, &patient(in_s0.palc()));

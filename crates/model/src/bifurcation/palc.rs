@@ -41,7 +41,9 @@ mod driver;
 mod problem;
 
 pub use driver::{continuation, continuation_with_tangent};
-pub use problem::{End, Eval, Event, PalcSettings, Problem, RawBranch, RawEvent, RawPoint};
+pub use problem::{
+    End, Eval, Event, PalcSettings, Predictor, Problem, RawBranch, RawEvent, RawPoint,
+};
 
 #[cfg(test)]
 mod tests;

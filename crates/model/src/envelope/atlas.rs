@@ -62,7 +62,12 @@ pub struct AtlasSettings {
     /// WOB between nodes, klbf.
     pub wob_step_klbf: f64,
     /// k_c between nodes of steady rotation, relative (nodes evenly
-    /// spaced in ln k_c).
+    /// spaced in ln k_c). 20 %: a bit-bounce window's speed grows as the
+    /// square root of k_c, a line in ln rpm against ln k_c, so the cubic
+    /// in ln k_c holds it at twice the 10 % of before. On Volve F-5 (every
+    /// sample, 2026-12-24) 378 nodes instead of 564, every interval the
+    /// same as with 10 %, edges within 0.0057 rpm of it; 30 % moved 16
+    /// samples by 0.01 to 0.042 rpm.
     pub kc_step_rel: f64,
     /// Times the cells about a sample whose nodes differ in shape are
     /// halved ([`Atlas::refine`]; 0: none, the linear stencil on the
@@ -75,7 +80,7 @@ impl Default for AtlasSettings {
         Self {
             depth_step_m: 500.0,
             wob_step_klbf: 3.0,
-            kc_step_rel: 0.1,
+            kc_step_rel: 0.2,
             refine_levels: 0,
         }
     }
@@ -532,6 +537,18 @@ impl Atlas {
             ..self.places[i]
         };
         Ok(self.intervals(self.rotation_of(&pl)?, self.cycles_of(&pl)?))
+    }
+
+    /// The stick-slip cycles' interpolated edges at sample `i`'s depth
+    /// with another WOB (inside [`Atlas::wob_span`]), or why they cannot
+    /// be: what [`Atlas::at_wob`] needs of them alone, for a search that a
+    /// stable cycle already answers (where one exists, the class is not
+    /// smooth drilling whatever steady rotation does).
+    pub fn cycles_at_wob(&self, i: usize, wob_klbf: f64) -> Result<Edges<bool>, StencilError> {
+        self.cycles_of(&Place {
+            wob_klbf,
+            ..self.places[i]
+        })
     }
 
     /// How many samples.

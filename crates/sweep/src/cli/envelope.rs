@@ -88,7 +88,7 @@ pub(crate) struct EnvelopeArgs {
     #[arg(long, allow_negative_numbers = true)]
     node_wob_step_klbf: Option<f64>,
     /// The tracked envelope's nodes of steady rotation: k_c between them,
-    /// relative (0.1: 10 %).
+    /// relative (0.2, the default: 20 %).
     #[arg(long, allow_negative_numbers = true)]
     node_kc_step: Option<f64>,
     /// The tracked envelope's refinement: times the cells about a sample

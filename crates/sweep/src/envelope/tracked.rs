@@ -138,8 +138,12 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
     let t = std::time::Instant::now();
     // Each family interpolated where its nodes agree in shape, computed at
     // the sample itself where they do not (in parallel, as the nodes).
-    let rot: Vec<_> = (0..samples.len()).map(|i| map.rotation_at(i)).collect();
-    let cyc: Vec<_> = (0..samples.len()).map(|i| map.cycles_at(i)).collect();
+    let (rot, cyc): (Vec<_>, Vec<_>) = pool.install(|| {
+        (0..samples.len())
+            .into_par_iter()
+            .map(|i| (map.rotation_at(i), map.cycles_at(i)))
+            .unzip()
+    });
     // Where steady rotation's nodes differ only above some speed, the
     // sample's own branch from there (`Atlas::rotation_below`).
     let below: Vec<_> = rot
@@ -390,6 +394,17 @@ pub fn smooth_wob_down(map: &Atlas, i: usize, wob: f64, rpm: f64) -> Option<(f64
     let (lowest, _) = map.wob_span(i);
     // The smooth interval holding the rig's speed at WOB w, if any.
     let smooth = |w: f64| -> Result<Option<Interval>, String> {
+        // A stable stick-slip cycle at the rig's speed (off its cuts) rules
+        // smooth drilling out without steady rotation, the costlier family
+        // to interpolate.
+        let cycles = map.cycles_at_wob(i, w)?;
+        let off_cuts = cycles
+            .cuts
+            .iter()
+            .all(|c| (c.0 - rpm).abs() > 1e-9 * rpm.abs().max(1.0));
+        if off_cuts && cycles.state_at(rpm) == Some(true) {
+            return Ok(None);
+        }
         Ok(map.at_wob(i, w)?.into_iter().find(|iv| {
             iv.class == EnvelopeClass::SmoothOnly && rpm >= iv.rpm_from && rpm <= iv.rpm_to
         }))

@@ -4,7 +4,7 @@
 use nalgebra::DVector;
 
 use super::core::{Core, Corrected, Patience};
-use super::problem::{End, Event, PalcSettings, Problem, RawBranch, RawEvent};
+use super::problem::{End, Event, PalcSettings, Predictor, Problem, RawBranch, RawEvent};
 
 /// Continues the branch through `(u0, p0)` (corrected first at fixed p0),
 /// first in the direction of increasing parameter if `direction > 0`.
@@ -62,27 +62,29 @@ pub fn continuation_with_tangent<P: Problem>(
     RawBranch::no_start("the first step off the bifurcation did not converge")
 }
 
-/// The prediction a step `ds` along the branch from `cur`: the cubic
-/// Hermite extrapolation through it and the point `before` it with their
-/// tangents (the chord's length between them for the arclength), or the
-/// tangent alone from the first point. Its error is fourth order in the
-/// step instead of second, so that more predictions meet the corrector's
-/// tolerance as they are. On steady rotation at 3,300 m, 16 klbf, k_c 5e7
-/// (F-5's string), the tangent alone: 476 points, 1,056 flows in steps;
-/// a parabola through the point before: 207 points with no Newton step,
-/// 711 flows; this cubic: 664 (and 1,402 -> 1,258 on five cycle nodes).
+/// The prediction a step `ds` along the branch from `cur` ([`Predictor`]):
+/// along its tangent, or through it and the point `before` it (the
+/// chord's length between them for the arclength), whose error is third
+/// or fourth order in the step instead of second, so that more
+/// predictions meet the corrector's tolerance as they are.
 fn predicted<S>(
+    predictor: Predictor,
     cur: &Corrected<S>,
     before: Option<&(DVector<f64>, DVector<f64>)>,
     ds: f64,
 ) -> DVector<f64> {
     let line = &cur.z + ds * &cur.tau;
-    let Some((b, tb)) = before else {
+    let Some((b, tb)) = before.filter(|_| predictor != Predictor::Tangent) else {
         return line;
     };
     let h = (b - &cur.z).norm();
     if h == 0.0 {
         return line;
+    }
+    if predictor == Predictor::Quadratic {
+        // z(s) = z + s tau + s^2 c with z(-h) = b.
+        let c = (b - &cur.z + h * &cur.tau) / (h * h);
+        return line + (ds * ds) * c;
     }
     let t = 1.0 + ds / h;
     let (t2, t3) = (t * t, t * t * t);
@@ -126,7 +128,7 @@ fn continue_from<P: Problem>(
         if prev.p < s.p_min - slack || prev.p > s.p_max + slack {
             break End::Range;
         }
-        let z_pred = predicted(&cur, before.as_ref(), ds);
+        let z_pred = predicted(s.predictor, &cur, before.as_ref(), ds);
         let mut turned = None;
         let step = core
             .correct(&z_pred, &cur.tau, Some(&cur.z), Patience::Step)

@@ -93,6 +93,29 @@ pub struct PalcSettings {
     /// piece at 4.14 surface periods per return instead of within 0.05 of 4
     /// (`crates/model/tests/torus.rs`).
     pub give_up_slow_steps: bool,
+    /// How a step's first guess is made.
+    pub predictor: Predictor,
+}
+
+/// How a step along the branch is predicted. Measured on F-5's string at
+/// 3,300 m (steady rotation at 16 klbf, k_c 5e7: 476 points, 1,056 flows
+/// along the tangent; 207 of 471 points needing no Newton step and 711
+/// flows with the parabola; 664 with the cubic).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Predictor {
+    /// Along the tangent (second-order error): the tori's, as they were
+    /// validated. Near a resonance their circles' high modes grow and the
+    /// cubic overshot: a piece ended at 4.15 surface periods per return
+    /// instead of within 0.05 of 4 (`crates/model/tests/torus.rs`).
+    Tangent,
+    /// The parabola through the point, with its tangent, and the point
+    /// before it (third order): the default.
+    Quadratic,
+    /// The cubic Hermite extrapolation through the point and the one before
+    /// it with their tangents (fourth order): steady rotation's. At the
+    /// stick-slip cycles' sharp fold it crept up to the fold without
+    /// passing it (1800 m, 10 klbf: no fold found), so not theirs.
+    Hermite,
 }
 
 /// A converged point.

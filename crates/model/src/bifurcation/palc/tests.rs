@@ -72,6 +72,7 @@ fn a_fold_and_a_test_zero_are_located_to_the_tolerance() {
         stop_at_fold: false,
         stop_at_stability_loss: false,
         give_up_slow_steps: true,
+        predictor: Predictor::Quadratic,
     };
     // From x = -1 at p = -1, increasing p: through the fold at p = 0
     // to the upper half, then x = 0.5 at p = -0.25, until p < -1.
@@ -115,6 +116,7 @@ fn a_corner_whose_turn_the_halved_step_does_not_shrink_is_passed_at_once() {
         stop_at_fold: false,
         stop_at_stability_loss: false,
         give_up_slow_steps: true,
+        predictor: Predictor::Quadratic,
     };
     let b = continuation(&KINK, &DVector::from_element(1, 0.5), -1.0, 1.0, &s);
     assert_eq!(b.end, End::Range);

@@ -233,10 +233,19 @@ where
         .axis_desc_style((SANS, 15))
         .draw()
         .map_err(drawing_error)?;
+    // Each band's bars looked up by its depth, not searched for: a log's
+    // every sample (F-5: 17,883 bands, 88,157 bars) took seconds so.
+    let mut at_depth: std::collections::HashMap<u64, Vec<&Bar>> = std::collections::HashMap::new();
+    for b in bars {
+        at_depth.entry(b.depth.to_bits()).or_default().push(b);
+    }
     for band in bands {
         let (top, bottom) = (band.from - 0.5, band.to + 0.5);
+        let mine = at_depth
+            .get(&band.depth.to_bits())
+            .map_or(&[][..], Vec::as_slice);
         chart
-            .draw_series(bars.iter().filter(|b| b.depth == band.depth).map(|b| {
+            .draw_series(mine.iter().map(|b| {
                 Rectangle::new(
                     [(b.from, top), (b.to, bottom)],
                     class_color(&b.class).filled(),
