@@ -387,6 +387,15 @@ impl DrillString {
         (d.f, d.j, ft)
     }
 
+    /// The right-hand side and its analytic Jacobian `df/dy`, without the
+    /// time derivative [`DrillString::rhs_jac`] adds (its two divisions
+    /// were paid at every stage of every shooting, which drops it).
+    #[inline(always)]
+    pub fn rhs_and_jac(&self, t: f64, y: &State) -> (State, Matrix4<f64>) {
+        let d = self.linearised(t, y);
+        (d.f, d.j)
+    }
+
     /// Whether `moved` (this case at a parameter `dp` away) differs from
     /// it only in the rotary speed and what follows from the speed (the
     /// depth of cut, so the cutting arm), and if so how fast those move
@@ -513,6 +522,7 @@ mod tests {
         let s = DrillString::new(p, 0.3);
         let (f, j, ft) = s.rhs_jac(t, &y);
         assert_eq!(f, s.rhs(t, &y));
+        assert_eq!(s.rhs_and_jac(t, &y), (f, j));
         for k in 0..4 {
             let typical = [1e-4, 1e-3, 1.0, 1.0][k];
             let h = 1e-6 * y[k].abs().max(typical);

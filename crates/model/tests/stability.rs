@@ -38,7 +38,7 @@ fn multipliers_are_the_exponentials_of_the_eigenvalues_at_an_equilibrium() {
     let p = case(120.0);
     let sys = DrillString::new(&p, 0.0);
     let (y, _) = initial_state(&p, &InitialState::Rotating);
-    let (_, j, _) = sys.rhs_jac(0.0, &y);
+    let (_, j) = sys.rhs_and_jac(0.0, &y);
     let re_max = j
         .complex_eigenvalues()
         .iter()

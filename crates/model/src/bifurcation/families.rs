@@ -101,7 +101,7 @@ pub fn cycles_from_hopf(
     let sys = DrillString::new(&p, 0.0);
     let s = hopf.point.state;
     let y = State::new(s[0], s[1], s[2], s[3]);
-    let (_, j, _) = sys.rhs_jac(0.0, &y);
+    let (_, j) = sys.rhs_and_jac(0.0, &y);
     let lambda = j
         .complex_eigenvalues()
         .iter()

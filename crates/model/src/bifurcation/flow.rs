@@ -32,7 +32,9 @@ use crate::system::{DrillString, State};
 use super::stiff_step::{Aug, ParamRate};
 
 /// The system at a nearby parameter value, for the derivative of the flow
-/// in the parameter: `d psi/dt = J psi + (f(sys_p) - f(sys)) / dp`.
+/// in the parameter: `d psi/dt = J psi + df/dp`, with `df/dp` analytic
+/// where the two systems differ in the rotary speed only
+/// ([`DrillString::speed_rates`]), else `(f(sys_p) - f(sys)) / dp`.
 #[derive(Debug, Clone, Copy)]
 pub struct ParamShift<'a> {
     /// The system at `p + dp`.

@@ -281,7 +281,7 @@ impl Problem for Equilibrium {
     fn eval(&self, u: &DVector<f64>, p: f64) -> Result<Eval, String> {
         let sys = self.0.sys(p)?;
         let y = to_state(u);
-        let (f, j, _) = sys.rhs_jac(0.0, &y);
+        let (f, j) = sys.rhs_and_jac(0.0, &y);
         let dp = self.0.dp();
         let fp = (self.0.sys(p + dp)?.rhs(0.0, &y) - self.0.sys(p - dp)?.rhs(0.0, &y)) / (2.0 * dp);
         Ok(Eval {
@@ -294,7 +294,7 @@ impl Problem for Equilibrium {
     fn info(&self, u: &DVector<f64>, p: f64) -> Result<OrbitInfo, String> {
         let sys = self.0.sys(p)?;
         let y = to_state(u);
-        let (_, j, _) = sys.rhs_jac(0.0, &y);
+        let (_, j) = sys.rhs_and_jac(0.0, &y);
         let eig: Vec<Complex<f64>> = j.complex_eigenvalues().iter().copied().collect();
         let t = sys.surface_period_s();
         let g = sys.gap(0.0, &y);

@@ -54,7 +54,7 @@ impl ParamRate<'_> {
     ) -> (State, Matrix4<f64>, Option<State>) {
         match self {
             Self::None => {
-                let (f, j, _) = sys.rhs_jac(t, y);
+                let (f, j) = sys.rhs_and_jac(t, y);
                 (f, j, None)
             }
             Self::Speed(rates) => {
@@ -62,7 +62,7 @@ impl ParamRate<'_> {
                 (f, j, Some(fp))
             }
             Self::Shift(sys_p, dp) => {
-                let (f, j, _) = sys.rhs_jac(t, y);
+                let (f, j) = sys.rhs_and_jac(t, y);
                 (f, j, Some((sys_p.rhs(t, y) - f) / *dp))
             }
         }
@@ -122,7 +122,7 @@ fn stage(
     (rtol, atol): (f64, &State),
 ) -> Option<State> {
     for _ in 0..MAX_NEWTON {
-        let (f, j, _) = sys.rhs_jac(t, &y);
+        let (f, j) = sys.rhs_and_jac(t, &y);
         let m = Matrix4::identity() - hd * j;
         let res = y - r - hd * f;
         let dy = m.lu().solve(&res)?;
@@ -184,7 +184,7 @@ pub(super) fn sdirk4(
     for (kj, ej) in k.iter().zip(E) {
         e += (h * ej) * kj;
     }
-    let (_, j0, _) = sys.rhs_jac(t, &y0);
+    let (_, j0) = sys.rhs_and_jac(t, &y0);
     let e = (Matrix4::identity() - hd * j0).lu().solve(&e)?;
     Some((z1, k[4], e))
 }

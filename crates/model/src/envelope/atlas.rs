@@ -529,21 +529,26 @@ impl Atlas {
         (w.value(w.first), w.value(w.last))
     }
 
-    /// The intervals at sample `i`'s depth and k_c with another WOB
-    /// (inside [`Atlas::wob_span`]), interpolated, or why they cannot be.
-    pub fn at_wob(&self, i: usize, wob_klbf: f64) -> Result<Vec<Interval>, StencilError> {
-        let pl = Place {
+    /// Steady rotation's interpolated edges at sample `i`'s depth and k_c
+    /// with another WOB (inside [`Atlas::wob_span`]), or why they cannot
+    /// be; with [`Atlas::cycles_at_wob`], the intervals there
+    /// ([`Atlas::intervals`]).
+    pub fn rotation_at_wob(
+        &self,
+        i: usize,
+        wob_klbf: f64,
+    ) -> Result<Edges<RotationState>, StencilError> {
+        self.rotation_of(&Place {
             wob_klbf,
             ..self.places[i]
-        };
-        Ok(self.intervals(self.rotation_of(&pl)?, self.cycles_of(&pl)?))
+        })
     }
 
     /// The stick-slip cycles' interpolated edges at sample `i`'s depth
     /// with another WOB (inside [`Atlas::wob_span`]), or why they cannot
-    /// be: what [`Atlas::at_wob`] needs of them alone, for a search that a
-    /// stable cycle already answers (where one exists, the class is not
-    /// smooth drilling whatever steady rotation does).
+    /// be: apart from steady rotation's ([`Atlas::rotation_at_wob`]) for a
+    /// search that a stable cycle can answer alone (where one exists, the
+    /// class is not smooth drilling whatever steady rotation does).
     pub fn cycles_at_wob(&self, i: usize, wob_klbf: f64) -> Result<Edges<bool>, StencilError> {
         self.cycles_of(&Place {
             wob_klbf,

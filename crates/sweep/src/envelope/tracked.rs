@@ -405,7 +405,8 @@ pub fn smooth_wob_down(map: &Atlas, i: usize, wob: f64, rpm: f64) -> Option<(f64
         if off_cuts && cycles.state_at(rpm) == Some(true) {
             return Ok(None);
         }
-        Ok(map.at_wob(i, w)?.into_iter().find(|iv| {
+        let rotation = map.rotation_at_wob(i, w)?;
+        Ok(map.intervals(rotation, cycles).into_iter().find(|iv| {
             iv.class == EnvelopeClass::SmoothOnly && rpm >= iv.rpm_from && rpm <= iv.rpm_to
         }))
     };

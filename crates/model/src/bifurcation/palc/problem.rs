@@ -87,8 +87,8 @@ pub struct PalcSettings {
     /// normal modulus through 1 away from it).
     pub stop_at_stability_loss: bool,
     /// A step's correction gives up where, at the rate of its last
-    /// iteration, the iterations left would not reach the tolerance
-    /// ([`Patience::Step`]). Not for the tori: near a resonance their
+    /// iteration, the iterations left would not reach the tolerance (a
+    /// step's correction only, `core::Patience::Step`). Not for the tori: near a resonance their
     /// Newton iteration slows but converges, and giving up there ended a
     /// piece at 4.14 surface periods per return instead of within 0.05 of 4
     /// (`crates/model/tests/torus.rs`).
