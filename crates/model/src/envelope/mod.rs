@@ -499,6 +499,25 @@ pub const TORUS_LEADS: [f64; 2] = [0.05, 0.15];
 /// lie 0.04 to 6 % below the flat fold (docs/envelope.md).
 pub const TORUS_LOSS_WITHIN: f64 = 0.15;
 
+/// The flat cycles' fold among the ends of `intervals` (an envelope with
+/// the flat stick-slip edge, [`StickSlipEdge::FlatCycles`]) near which the
+/// lobed model's tori could change the class at `rpm`: the fold `F`, rpm,
+/// with `rpm` in `[F (1 - TORUS_LOSS_WITHIN), F]`. The stable tori end
+/// below the flat fold where they show an end, 0.04 to 6 % below it in
+/// every case measured (docs/envelope.md), and a loss of their stability
+/// counts only within [`TORUS_LOSS_WITHIN`] of it, so elsewhere their end
+/// moves an edge but not the class at `rpm`: above the fold both edges say
+/// no stable stick-slip, and more than 15 % below it both say there is.
+/// None where no such fold is near.
+pub fn flat_fold_in_play(intervals: &[Interval], rpm: f64) -> Option<f64> {
+    intervals
+        .iter()
+        .flat_map(|i| [(i.rpm_from, i.bound_from), (i.rpm_to, i.bound_to)])
+        .filter(|&(f, b)| b == Bound::CycleFold && rpm <= f && rpm >= f * (1.0 - TORUS_LOSS_WITHIN))
+        .map(|(f, _)| f)
+        .next()
+}
+
 /// The lobed model's stick-slip tori of `base`, continued from a stable
 /// point of its flat cycles up to twice the range's top (as the cycles),
 /// to where the stable tori end (their fold or their loss of normal

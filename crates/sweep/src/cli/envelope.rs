@@ -120,7 +120,10 @@ pub(crate) struct EnvelopeArgs {
     /// Where the stick-slip edge comes from with a lobed surface: `torus`
     /// (where the lobed model's own stable stick-slip tori end: their fold
     /// or their loss of normal stability; the flat fold where they show
-    /// neither; `bound_to` says which; not with a tracked envelope),
+    /// neither; `bound_to` says which; a tracked envelope computes them at
+    /// the samples whose rig speed lies within 15 % below the flat fold,
+    /// where they could change its class, and interpolates the flat edge
+    /// elsewhere; not with --follow),
     /// `flat-cycles` (the fold of the cycles without the lobes; fast), or
     /// `auto`: `torus` at given depths, `flat-cycles` along a well's log.
     #[arg(long, value_enum, default_value = "auto")]
@@ -297,6 +300,11 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
     let edge = a
         .stick_slip_edge
         .resolve(a.well.is_some() && a.at_depth_m.is_none());
+    if a.follow && edge == StickSlipEdge::Torus {
+        anyhow::bail!(
+            "--stick-slip-edge torus with --follow: the tori take 10 s to 4 minutes a sample, longer than a log's samples come in; follow with the flat edge and rerun the stretch with --stick-slip-edge torus"
+        );
+    }
     let job = Job {
         name: a.name.clone(),
         params: params.clone(),

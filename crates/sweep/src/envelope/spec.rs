@@ -40,6 +40,9 @@ pub struct Job {
     /// compute in full as well and compare (`verify.parquet`).
     pub verify_samples: u32,
     /// Where the stick-slip edge of each pair computed in full comes from.
+    /// With `tracked` and [`StickSlipEdge::Torus`]: the samples whose rig
+    /// speed lies where the tori could change its class are computed with
+    /// them, the others interpolate the flat edge (`tracked.rs`).
     pub stick_slip_edge: StickSlipEdge,
 }
 
@@ -75,11 +78,6 @@ impl Job {
         if let Some(a) = &self.tracked {
             a.check()
                 .map_err(|e| anyhow::anyhow!("the envelope's lattice: {e}"))?;
-            if self.stick_slip_edge == StickSlipEdge::Torus {
-                bail!(
-                    "--stick-slip-edge torus with a tracked envelope: the tracked envelope interpolates the flat cycles' fold; give --method full, --every-m M or --per-stretch (the tori take 10 s to 4 minutes a sample)"
-                );
-            }
         }
         Ok(())
     }

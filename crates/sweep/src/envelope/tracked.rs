@@ -12,7 +12,9 @@ use drillsweep_model::envelope::atlas::{
     Atlas, AtlasSettings, Node, NodeEdges, NodeFamily, NodeKey, node_edges,
 };
 use drillsweep_model::envelope::edges::{Edges, RotationState};
-use drillsweep_model::envelope::{Bound, EnvelopeClass, Interval};
+use drillsweep_model::envelope::{
+    Bound, EnvelopeClass, Interval, StickSlipEdge, TORUS_LOSS_WITHIN, flat_fold_in_play,
+};
 use drillsweep_model::units::{n_to_klbf, rpm_to_rad_s};
 use rayon::prelude::*;
 
@@ -70,6 +72,11 @@ pub struct TrackedInfo {
     pub nodes_failed: usize,
     /// Samples with a family computed at the sample.
     pub full: usize,
+    /// Samples whose rig speed lies where the lobed model's tori could
+    /// change its class ([`flat_fold_in_play`]), and of them those
+    /// computed at the sample with the tori (all of them with
+    /// `--stick-slip-edge torus`, none with the flat edge).
+    pub tori: [usize; 2],
     /// The verified samples.
     pub verified: Vec<Verified>,
     /// Each sample's advice on WOB ([`smooth_wob_down`]).
@@ -195,7 +202,7 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
             .into_iter()
             .map(|x| x.0),
     );
-    let per_sample: Vec<Vec<Row>> = stretches
+    let mut per_sample: Vec<Vec<Row>> = stretches
         .iter()
         .enumerate()
         .map(|(i, s)| {
@@ -222,10 +229,13 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
             sample_rows(i as u32, &s.params, &map, rotation, cycles, &why)
         })
         .collect();
-    let full = per_sample
-        .iter()
-        .filter(|r| r.first().is_some_and(|r| r.method != Method::Tracked))
-        .count();
+    let full_of = |per_sample: &[Vec<Row>]| {
+        per_sample
+            .iter()
+            .filter(|r| r.first().is_some_and(|r| r.method != Method::Tracked))
+            .count()
+    };
+    let full = full_of(&per_sample);
     let t_samples = t.elapsed().as_secs_f64();
     eprintln!(
         "{}: {} samples interpolated, {full} with a family computed at the sample ({} computations, {} of steady rotation from above the speeds its nodes agree below, {} of them again from the range's low end), in {t_samples:.1} s",
@@ -235,6 +245,18 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
         below.iter().filter(|b| b.is_some()).count(),
         again.len()
     );
+    let t_tori = std::time::Instant::now();
+    let tori = tori_in_play(job, stretches, &mut per_sample, &pool);
+    if tori[1] > 0 {
+        eprintln!(
+            "{}: {} samples computed at the sample with the tori, in {:.1} s",
+            job.name,
+            tori[1],
+            t_tori.elapsed().as_secs_f64()
+        );
+    }
+    let full = full_of(&per_sample);
+    let t_samples = t.elapsed().as_secs_f64();
     let wob_down: Vec<Option<(f64, Bound)>> = pool.install(|| {
         stretches
             .par_iter()
@@ -253,11 +275,81 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
             nodes: n_nodes,
             nodes_failed,
             full,
+            tori,
             verified,
             wob_down,
             cost_s: [t_nodes, t_samples, t.elapsed().as_secs_f64()],
         },
     })
+}
+
+/// The samples whose rig speed lies within [`TORUS_LOSS_WITHIN`] below a
+/// flat fold of their interpolated envelope ([`flat_fold_in_play`]), where
+/// the lobed model's tori could change the class at that speed: with the
+/// job's edge [`StickSlipEdge::Torus`] each computed in full at the sample
+/// with the tori (in parallel, 10 s to 4 minutes each) and its rows
+/// replaced, the reason kept. Elsewhere the tori's end, below the flat
+/// fold, would move an edge but not the class at the rig's speed, and the
+/// flat edge stays: it bounds the stick-slip from above, so the window it
+/// gives is the narrower. Returns how many are in play and how many were
+/// computed.
+fn tori_in_play(
+    job: &Job,
+    stretches: &[super::Stretch],
+    per_sample: &mut [Vec<Row>],
+    pool: &rayon::ThreadPool,
+) -> [usize; 2] {
+    let in_play: Vec<(usize, f64)> = per_sample
+        .iter()
+        .enumerate()
+        .filter_map(|(i, rows)| {
+            let ivs: Vec<Interval> = rows.iter().filter_map(|r| r.interval).collect();
+            flat_fold_in_play(&ivs, stretches[i].rig_rpm()).map(|f| (i, f))
+        })
+        .collect();
+    if job.stick_slip_edge != StickSlipEdge::Torus {
+        if !in_play.is_empty() {
+            eprintln!(
+                "{}: at {} samples the rig's speed lies within {:.0} % below the flat cycles' fold, where the lobed model's tori could change its class (--stick-slip-edge torus computes them there, 10 s to 4 minutes each)",
+                job.name,
+                in_play.len(),
+                100.0 * TORUS_LOSS_WITHIN
+            );
+        }
+        return [in_play.len(), 0];
+    }
+    let bar = progress_bar(false, in_play.len() as u64, 0, "samples with the tori");
+    let computed: Vec<Vec<Row>> = pool.install(|| {
+        in_play
+            .par_iter()
+            .with_max_len(1)
+            .map(|&(i, _)| {
+                let o = &stretches[i].params.operating;
+                let rows = pair(
+                    job,
+                    i as u32,
+                    o.depth_m,
+                    n_to_klbf(o.f_b_n),
+                    Some(&stretches[i].params),
+                );
+                bar.inc(1);
+                rows
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    for (&(i, fold), mut rows) in in_play.iter().zip(computed) {
+        let why = format!(
+            "the rig's speed {:.1} rpm lies within {:.0} % below the flat cycles' fold {fold:.1} rpm, where the tori could change its class: computed at the sample with the tori",
+            stretches[i].rig_rpm(),
+            100.0 * TORUS_LOSS_WITHIN
+        );
+        for r in &mut rows {
+            r.method_reason = Some(why.clone());
+        }
+        per_sample[i] = rows;
+    }
+    [in_play.len(), in_play.len()]
 }
 
 /// A node's key and edges (or why they could not be computed).
@@ -442,7 +534,10 @@ pub fn smooth_wob_down(map: &Atlas, i: usize, wob: f64, rpm: f64) -> Option<(f64
 }
 
 /// `job.verify_samples` tracked samples, picked at random (seed 1), each
-/// computed in full (with the job's census checks) and compared.
+/// computed in full (with the job's census checks) and compared. The full
+/// envelope takes the flat edge the tracked samples interpolate, whatever
+/// the job's edge (those computed with the tori are not tracked, so not
+/// picked).
 fn verify(
     job: &Job,
     stretches: &[super::Stretch],
@@ -462,6 +557,10 @@ fn verify(
     }
     let mut picked = tracked[..n].to_vec();
     picked.sort_unstable();
+    let job = &Job {
+        stick_slip_edge: StickSlipEdge::FlatCycles,
+        ..job.clone()
+    };
     pool.install(|| {
         picked
             .par_iter()
