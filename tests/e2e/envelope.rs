@@ -143,7 +143,7 @@ fn envelope_stick_slip_edge_from_the_tori_lies_below_the_flat_fold_and_says_so()
 }
 
 #[test]
-fn a_tracked_envelope_takes_the_tori_where_they_could_change_the_class_at_the_rigs_speed() {
+fn a_tracked_envelope_takes_the_lobed_edge_where_it_could_change_the_class_at_the_rigs_speed() {
     // Two samples at 1800 m, 10 klbf, k_c 1.09e7: the flat cycles fold at
     // 136.24 rpm, the tori end at 132.21. At 134 rpm the rig is between
     // them (within 15 % below the flat fold): bistable by the flat edge,
@@ -217,7 +217,11 @@ rotary_speed = "rpm"
                 .iter()
                 .map(|c| c.to_string())
                 .collect::<Vec<_>>(),
-            [&t["samples_torus_in_play"], &t["samples_with_tori"]].map(|v| v.as_u64()),
+            [
+                &t["samples_lobed_edge_in_play"],
+                &t["samples_lobed_edge_computed"],
+            ]
+            .map(|v| v.as_u64()),
             read(&d.join(out).join("envelope.parquet")),
         )
     };
@@ -249,8 +253,22 @@ rotary_speed = "rpm"
     let (flat, bound) = edge(1801.0);
     assert_eq!(bound, "fold_of_cycles");
     assert!((flat - 136.24).abs() < 0.05, "{flat}");
-    // Following a log with the tori is refused: they take longer than
-    // samples come in.
+    // With runs of the lobed model: the same sample moved, to where runs
+    // stop stick-slipping (132.19 rpm, 0.02 below the tori's end), its
+    // cycles' edges interpolated.
+    let (class, method, tori, e) = at("runs", "runs");
+    assert_eq!(class, ["smooth_only", "bistable"]);
+    assert_eq!(method, ["mixed", "tracked"]);
+    assert_eq!(tori, [Some(1), Some(1)]);
+    let runs: Vec<f64> = f64s(&e, "rpm_to")
+        .into_iter()
+        .zip(strs(&e, "bound_to"))
+        .filter(|(_, b)| *b == "run_end")
+        .map(|(t, _)| t)
+        .collect();
+    assert_eq!(runs.len(), 1, "{e:?}");
+    assert!((runs[0] - torus).abs() < 0.1, "{} against {torus}", runs[0]);
+    // Following a log takes the flat edge; a lobed one is refused.
     refused(
         &d,
         &[

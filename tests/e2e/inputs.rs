@@ -361,6 +361,10 @@ fn settled_census_and_continuation_inputs_are_refused_naming_them() {
             format!("{DEPTH_SPEC}[envelope]\nrpms = [20.0, 200.0]\n"),
             &["unknown field", "rpms"][..],
         ),
+        (
+            format!("{DEPTH_SPEC}[envelope]\nstick_slip_edge = \"lobes\"\n"),
+            &["stick_slip_edge", "lobes", "flat_cycles", "runs"][..],
+        ),
     ] {
         fails_with(&d, &spec, needles);
     }

@@ -219,9 +219,12 @@ def test_envelope_at_every_sample_of_a_well_equals_cli(tmp_path):
         drillsweep.envelope(well=spec, method="fast")
     with pytest.raises(ValueError, match="stick_slip_edge"):
         drillsweep.envelope(well=spec, stick_slip_edge="lobes")
-    # The tracked envelope interpolates the flat fold: the tori are refused.
-    with pytest.raises(ValueError, match="stick-slip-edge torus"):
-        drillsweep.envelope(well=spec, stick_slip_edge="torus")
+    # The lobed edge is computed only where the rig's speed lies within 25 %
+    # below the flat fold: on the sample well nowhere (the rig runs at
+    # 163-176 rpm, the flat folds lie at 74-82 rpm), so the same tables.
+    lobed = drillsweep.envelope(well=spec, check_starts=0, stick_slip_edge="runs")
+    for t in ("envelope", "operating"):
+        assert_frame_equal(getattr(lobed, t), getattr(r, t))
 
 
 # One refusal of each class the command line's e2e tests check, with the

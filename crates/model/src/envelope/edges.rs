@@ -438,22 +438,25 @@ pub fn cycle_edges(cycles: Option<&Branch>, lo: f64, hi: f64) -> Edges<bool> {
     }
 }
 
-/// The stable stick-slip edges with the lobed model's tori: `flat` (the
-/// flat cycles' [`cycle_edges`]) with its fold of cycles moved to where
-/// the stable tori end ([`super::stable_torus_end`]: the first fold of the
-/// last piece along the speed axis, where the stable tori meet the
+/// The stable stick-slip edges of the lobed model: `flat` (the flat
+/// cycles' [`cycle_edges`]) with its fold of cycles nearest `end` moved
+/// there, with `end`'s bound: where the stable tori end
+/// ([`super::stable_torus_end`], [`Bound::TorusEnd`]: the first fold of
+/// the last piece along the speed axis, where the stable tori meet the
 /// unstable ones, or their loss of normal stability where it comes
-/// first), of kind [`Bound::TorusEnd`]. Between the tori's pieces (the resonances, where
-/// the motion locks to the lobes) stick-slip is taken to go on, as the
-/// flat cycles say (at 1800 m, 120 rpm, 10 klbf, in the 9:1 gap, a
-/// 20,000 s run stays on a stable stick-slip torus: docs/census.md). Where
-/// the tori show no end, or the flat cycles no fold to move, `flat` as it
-/// is.
-pub fn torus_edges(flat: Edges<bool>, tori: &[Branch], flat_fold: Option<f64>) -> Edges<bool> {
-    let Some((fold, _)) = super::stable_torus_end(tori, flat_fold) else {
+/// first), or where runs of the lobed model stop stick-slipping
+/// ([`super::runs::lobed_end_by_runs`], [`Bound::RunEnd`]). Between the
+/// tori's pieces (the resonances, where the motion locks to the lobes)
+/// stick-slip is taken to go on, as the flat cycles say (at 1800 m, 120
+/// rpm, 10 klbf, in the 9:1 gap, a 20,000 s run stays on a stable
+/// stick-slip torus: docs/census.md). Where there is no `end`, or the flat
+/// cycles no fold to move, or the end would pass another of their edges,
+/// `flat` as it is.
+pub fn lobed_edges(flat: Edges<bool>, end: Option<(f64, Bound)>) -> Edges<bool> {
+    let Some((fold, bound)) = end else {
         return flat;
     };
-    // The flat fold the tori's stands for: the nearest one.
+    // The flat fold the lobed end stands for: the nearest one.
     let Some(k) = flat
         .cuts
         .iter()
@@ -468,11 +471,11 @@ pub fn torus_edges(flat: Edges<bool>, tori: &[Branch], flat_fold: Option<f64>) -
     let neighbours_ok =
         (k == 0 || out.cuts[k - 1].0 < fold) && out.cuts.get(k + 1).is_none_or(|c| fold < c.0);
     if !neighbours_ok {
-        // The tori's fold passes another edge of the cycles: the shape is
+        // The lobed end passes another edge of the cycles: the shape is
         // not the flat one's, and the flat fold stays.
         return out;
     }
-    out.cuts[k] = (fold, Bound::TorusEnd);
+    out.cuts[k] = (fold, bound);
     out
 }
 

@@ -34,8 +34,10 @@ use crate::bifurcation::{
 
 pub mod atlas;
 pub mod edges;
+pub mod runs;
 
-pub use self::edges::{FamilyEdges, classify, cycle_edges, intervals, rotation_edges, torus_edges};
+pub use self::edges::{FamilyEdges, classify, cycle_edges, intervals, lobed_edges, rotation_edges};
+pub use self::runs::lobed_end_by_runs;
 use crate::params::Params;
 use crate::simulate::{Case, InitialState, simulate};
 
@@ -105,6 +107,11 @@ pub enum Bound {
     /// klbf, 0.006 rpm before it). One bound for both, so that an edge
     /// whose kind flips between neighbouring nodes still interpolates.
     TorusEnd,
+    /// Where runs of the lobed model (from rest, and from the flat stable
+    /// cycle) stop stick-slipping below the flat fold
+    /// ([`StickSlipEdge::Runs`], [`runs::lobed_end_by_runs`]); with
+    /// [`StickSlipEdge::Torus`] where the tori show no end.
+    RunEnd,
 }
 
 /// Where the envelope's stick-slip edge comes from with a lobed surface
@@ -125,8 +132,18 @@ pub enum StickSlipEdge {
     /// klbf, 4 minutes at 14 klbf); the flat fold where the tori show
     /// none (they end at a breakdown, or at the most pieces), and the
     /// table's `bound` says which. The command line's default at given
-    /// depths.
+    /// depths. Where the tori show no end, where runs of the lobed model
+    /// stop stick-slipping ([`Self::Runs`]) before the flat fold.
     Torus,
+    /// Where runs of the lobed model stop stick-slipping below the flat
+    /// fold ([`runs::lobed_end_by_runs`]: a scan down from the flat fold,
+    /// then a bisection, each speed a run from rest and one from the flat
+    /// stable cycle; 0.2 to 0.3 s a pair above the flat cycles' 3.5 s).
+    /// A bound from below of the lobed stick-slip's end: at 1800 m, 10
+    /// klbf, k_c 1.09e7, 132.11 rpm against the tori's 132.21; on Volve
+    /// F-5 at 3,700 m, where the tori cannot be followed, 128.0 rpm
+    /// against the flat fold's 152.03 (docs/envelope.md).
+    Runs,
 }
 
 impl StickSlipEdge {
@@ -135,6 +152,7 @@ impl StickSlipEdge {
         match self {
             Self::FlatCycles => "flat_cycles",
             Self::Torus => "torus",
+            Self::Runs => "runs",
         }
     }
 }
@@ -148,6 +166,7 @@ impl Bound {
             Self::CycleFold => "fold_of_cycles",
             Self::CycleEnd => "cycle_end",
             Self::TorusEnd => "torus_end",
+            Self::RunEnd => "run_end",
         }
     }
 }
@@ -459,15 +478,25 @@ pub fn envelope_with(
     let rotation = rotation_family(base, settings)?;
     let cycles = cycle_family(base, settings, Some(&rotation))?;
     let flat = cycle_edges(cycles.as_ref(), lo, hi);
+    let fold = cycles.as_ref().and_then(first_fold);
+    let lobed = base.formation.s0_m > 0.0;
     let tori = match (edge, &cycles) {
-        (StickSlipEdge::Torus, Some(c)) if base.formation.s0_m > 0.0 => {
-            torus_family(base, settings, c)?
-        }
+        (StickSlipEdge::Torus, Some(c)) if lobed => torus_family(base, settings, c)?,
         _ => vec![],
     };
+    // Where the lobed model's stick-slip ends: the tori's end, else (with
+    // the tori, or asked for) where runs stop stick-slipping.
+    let end = stable_torus_end(&tori, fold)
+        .map(|(at, _)| (at, Bound::TorusEnd))
+        .or_else(|| match (edge, &cycles, fold) {
+            (StickSlipEdge::Torus | StickSlipEdge::Runs, Some(c), Some(f)) if lobed => {
+                lobed_end_by_runs(base, Some(c), f).map(|at| (at, Bound::RunEnd))
+            }
+            _ => None,
+        });
     let edges = FamilyEdges {
         rotation: rotation_edges(&rotation),
-        cycles: torus_edges(flat, &tori, cycles.as_ref().and_then(first_fold)),
+        cycles: lobed_edges(flat, end),
     };
     Ok(Envelope {
         intervals: intervals(&edges, lo, hi),
@@ -499,21 +528,27 @@ pub const TORUS_LEADS: [f64; 2] = [0.05, 0.15];
 /// lie 0.04 to 6 % below the flat fold (docs/envelope.md).
 pub const TORUS_LOSS_WITHIN: f64 = 0.15;
 
+/// How far below the flat cycles' fold the lobed model's own stick-slip
+/// edge may lie, as a fraction of the fold's speed ([`flat_fold_in_play`]).
+/// Measured: the tori's end 0.04 to 6 % below it at 1800 m (2 to 16
+/// klbf, k_c 1.09e7 and 1.2e8), and the runs' end 16 % below it on Volve
+/// F-5 at 3,700 m, 15.7 klbf, k_c 4.6e7 (128.0 against 152.03 rpm;
+/// docs/envelope.md). 25 % holds both with room.
+pub const LOBED_IN_PLAY: f64 = 0.25;
+
 /// The flat cycles' fold among the ends of `intervals` (an envelope with
 /// the flat stick-slip edge, [`StickSlipEdge::FlatCycles`]) near which the
-/// lobed model's tori could change the class at `rpm`: the fold `F`, rpm,
-/// with `rpm` in `[F (1 - TORUS_LOSS_WITHIN), F]`. The stable tori end
-/// below the flat fold where they show an end, 0.04 to 6 % below it in
-/// every case measured (docs/envelope.md), and a loss of their stability
-/// counts only within [`TORUS_LOSS_WITHIN`] of it, so elsewhere their end
-/// moves an edge but not the class at `rpm`: above the fold both edges say
-/// no stable stick-slip, and more than 15 % below it both say there is.
-/// None where no such fold is near.
+/// lobed model's own edge could change the class at `rpm`: the fold `F`,
+/// rpm, with `rpm` in `[F (1 - LOBED_IN_PLAY), F]`. The lobed end lies
+/// below the flat fold, within [`LOBED_IN_PLAY`] of it in every case
+/// measured, so elsewhere it moves an edge but not the class at `rpm`:
+/// above the fold both edges say no stable stick-slip, and further below
+/// it both say there is. None where no such fold is near.
 pub fn flat_fold_in_play(intervals: &[Interval], rpm: f64) -> Option<f64> {
     intervals
         .iter()
         .flat_map(|i| [(i.rpm_from, i.bound_from), (i.rpm_to, i.bound_to)])
-        .filter(|&(f, b)| b == Bound::CycleFold && rpm <= f && rpm >= f * (1.0 - TORUS_LOSS_WITHIN))
+        .filter(|&(f, b)| b == Bound::CycleFold && rpm <= f && rpm >= f * (1.0 - LOBED_IN_PLAY))
         .map(|(f, _)| f)
         .next()
 }

@@ -78,7 +78,7 @@ fn a_loss_of_the_tori_s_stability_far_below_the_flat_fold_is_not_where_stick_sli
 }
 
 #[test]
-fn the_tori_are_in_play_only_within_fifteen_percent_below_the_flat_fold() {
+fn the_lobed_edge_is_in_play_only_within_a_quarter_below_the_flat_fold() {
     // 1800 m, 10 klbf, k_c 1.09e7 with the flat edge: bistable up to the
     // flat fold at 136.24 rpm, smooth above it (the tori end at 132.21).
     let iv = |rpm_from, rpm_to, class, bound_from, bound_to| Interval {
@@ -115,9 +115,9 @@ fn the_tori_are_in_play_only_within_fifteen_percent_below_the_flat_fold() {
     // fold: in play.
     assert_eq!(flat_fold_in_play(&ivs, 130.0), Some(136.24));
     assert_eq!(flat_fold_in_play(&ivs, 136.24), Some(136.24));
-    // 15 % below it, 115.80 rpm, and no further.
-    assert_eq!(flat_fold_in_play(&ivs, 115.9), Some(136.24));
-    assert_eq!(flat_fold_in_play(&ivs, 115.7), None);
+    // 25 % below it, 102.18 rpm, and no further.
+    assert_eq!(flat_fold_in_play(&ivs, 102.3), Some(136.24));
+    assert_eq!(flat_fold_in_play(&ivs, 102.0), None);
     // Above the fold both edges say smooth; the Neimark-Sacker point is
     // not the tori's.
     assert_eq!(flat_fold_in_play(&ivs, 140.0), None);

@@ -447,10 +447,13 @@ def envelope(
     starts (default 8; at every sample: at the ``verify_samples`` samples
     computed in full as well). The stick-slip edge comes from the lobed
     model's own stick-slip tori (``stick_slip_edge="torus"``; ``bound_to``
-    then says ``torus_end``, or ``fold_of_cycles`` where they show no end;
-    not with a tracked envelope) or from the flat cycles' fold
+    then says ``torus_end``, or ``run_end`` where they show no end and
+    runs of the lobed model do), from runs of the lobed model alone
+    (``"runs"``, ``run_end``), or from the flat cycles' fold
     (``"flat_cycles"``, fast); the default ``"auto"`` takes the tori at
-    given depths and the flat cycles along a well's log.
+    given depths and the flat cycles along a well's log. A tracked
+    envelope takes ``"torus"`` or ``"runs"`` at the samples whose rig speed
+    lies within 25 % below the flat fold.
     ``node_refine_levels=N`` halves the tracked envelope's cells N times
     where their nodes differ in shape (``--node-refine-levels``). ``shard=(k, n)`` computes shard
     k of n as ``envelope --shard k/n`` and writes it to the folder ``out``
@@ -462,8 +465,8 @@ def envelope(
         raise ValueError(f"rpm={rpm!r}: expected (A, B), the range searched in rpm")
     if method is not None and method not in ("tracked", "full"):
         raise ValueError(f"method={method!r}: expected 'tracked' or 'full'")
-    if stick_slip_edge is not None and stick_slip_edge not in ("auto", "flat_cycles", "torus"):
-        raise ValueError(f"stick_slip_edge={stick_slip_edge!r}: expected 'auto', 'flat_cycles' or 'torus'")
+    if stick_slip_edge is not None and stick_slip_edge not in ("auto", "flat_cycles", "torus", "runs"):
+        raise ValueError(f"stick_slip_edge={stick_slip_edge!r}: expected 'auto', 'flat_cycles', 'torus' or 'runs'")
     args = _args(
         scalars=dict(well=well, every_m=every_m, at_depth_m=at_depth_m, kc_n_per_m=kc_n_per_m, params=params,
                      check_starts=check_starts, name=name, threads=threads, method=method,

@@ -36,8 +36,12 @@ pub(crate) enum EdgeFlag {
     /// The fold of the same case's cycles without its lobes (s0 = 0).
     FlatCycles,
     /// Where the lobed model's stable stick-slip tori end (10 to 35 s a pair
-    /// at 1800 m, 4 minutes where no start near the flat fold holds).
+    /// at 1800 m, 4 minutes where no start near the flat fold holds); where
+    /// they show no end, where runs of the lobed model stop stick-slipping.
     Torus,
+    /// Where runs of the lobed model stop stick-slipping below the flat
+    /// fold (a fraction of a second a pair above the flat cycles).
+    Runs,
 }
 
 impl EdgeFlag {
@@ -48,6 +52,7 @@ impl EdgeFlag {
             Self::Auto if along_log => StickSlipEdge::FlatCycles,
             Self::Auto | Self::Torus => StickSlipEdge::Torus,
             Self::FlatCycles => StickSlipEdge::FlatCycles,
+            Self::Runs => StickSlipEdge::Runs,
         }
     }
 }
@@ -120,12 +125,15 @@ pub(crate) struct EnvelopeArgs {
     /// Where the stick-slip edge comes from with a lobed surface: `torus`
     /// (where the lobed model's own stable stick-slip tori end: their fold
     /// or their loss of normal stability; the flat fold where they show
-    /// neither; `bound_to` says which; a tracked envelope computes them at
-    /// the samples whose rig speed lies within 15 % below the flat fold,
-    /// where they could change its class, and interpolates the flat edge
-    /// elsewhere; not with --follow),
-    /// `flat-cycles` (the fold of the cycles without the lobes; fast), or
-    /// `auto`: `torus` at given depths, `flat-cycles` along a well's log.
+    /// neither, then where runs of the lobed model stop stick-slipping;
+    /// `bound_to` says which), `runs` (where runs of the lobed model stop
+    /// stick-slipping below the flat fold: `run_end`; a fraction of a
+    /// second more than the flat edge), `flat-cycles` (the fold of the
+    /// cycles without the lobes; fast), or `auto`: `torus` at given
+    /// depths, `flat-cycles` along a well's log. A tracked envelope takes
+    /// `torus` or `runs` at the samples whose rig speed lies within 25 %
+    /// below the flat fold, where the lobed edge could change its class,
+    /// and interpolates the flat edge elsewhere; not with --follow.
     #[arg(long, value_enum, default_value = "auto")]
     stick_slip_edge: EdgeFlag,
     /// Random starts of the census at the middle of each interval (0: no
@@ -300,9 +308,11 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
     let edge = a
         .stick_slip_edge
         .resolve(a.well.is_some() && a.at_depth_m.is_none());
-    if a.follow && edge == StickSlipEdge::Torus {
+    if a.follow && edge != StickSlipEdge::FlatCycles {
         anyhow::bail!(
-            "--stick-slip-edge torus with --follow: the tori take 10 s to 4 minutes a sample, longer than a log's samples come in; follow with the flat edge and rerun the stretch with --stick-slip-edge torus"
+            "--stick-slip-edge {} with --follow: a followed log takes the flat edge; rerun the stretch with --stick-slip-edge {} (the tori take 10 s to 4 minutes a sample, longer than a log's samples come in)",
+            edge.as_str(),
+            edge.as_str()
         );
     }
     let job = Job {

@@ -319,7 +319,7 @@ pub fn run(
         nodes: nodes.0,
         nodes_failed: nodes.1,
         full,
-        tori: [0, 0],
+        lobed: [0, 0],
         verified: vec![],
         wob_down,
         cost_s: [startup_s, t0.elapsed().as_secs_f64() - startup_s, 0.0],

@@ -146,7 +146,7 @@ pub fn job_beside(
         well: Some(Stretch::samples(&samples)?),
         tracked: Some(AtlasSettings::default()),
         verify_samples: e.verify_samples,
-        stick_slip_edge: StickSlipEdge::FlatCycles,
+        stick_slip_edge: e.stick_slip_edge,
     };
     job.check().context("[envelope]")?;
     Ok(job)

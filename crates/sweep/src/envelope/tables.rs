@@ -326,8 +326,8 @@ fn tracked_account(t: &TrackedInfo) -> serde_json::Value {
         "nodes": t.nodes,
         "nodes_failed": t.nodes_failed,
         "samples_full": t.full,
-        "samples_torus_in_play": t.tori[0],
-        "samples_with_tori": t.tori[1],
+        "samples_lobed_edge_in_play": t.lobed[0],
+        "samples_lobed_edge_computed": t.lobed[1],
         "cost_s": { "nodes": t.cost_s[0], "samples": t.cost_s[1], "verify": t.cost_s[2] },
         "verify": {
             "samples": v.len(),

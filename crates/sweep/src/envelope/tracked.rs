@@ -13,7 +13,8 @@ use drillsweep_model::envelope::atlas::{
 };
 use drillsweep_model::envelope::edges::{Edges, RotationState};
 use drillsweep_model::envelope::{
-    Bound, EnvelopeClass, Interval, StickSlipEdge, TORUS_LOSS_WITHIN, flat_fold_in_play,
+    Bound, EnvelopeClass, Interval, LOBED_IN_PLAY, StickSlipEdge, flat_fold_in_play, lobed_edges,
+    lobed_end_by_runs,
 };
 use drillsweep_model::units::{n_to_klbf, rpm_to_rad_s};
 use rayon::prelude::*;
@@ -72,11 +73,12 @@ pub struct TrackedInfo {
     pub nodes_failed: usize,
     /// Samples with a family computed at the sample.
     pub full: usize,
-    /// Samples whose rig speed lies where the lobed model's tori could
-    /// change its class ([`flat_fold_in_play`]), and of them those
-    /// computed at the sample with the tori (all of them with
-    /// `--stick-slip-edge torus`, none with the flat edge).
-    pub tori: [usize; 2],
+    /// Samples whose rig speed lies where the lobed model's own
+    /// stick-slip edge could change its class ([`flat_fold_in_play`]),
+    /// and of them those whose lobed edge was computed at the sample (all
+    /// of them with `--stick-slip-edge torus` or `runs`, none with the
+    /// flat edge).
+    pub lobed: [usize; 2],
     /// The verified samples.
     pub verified: Vec<Verified>,
     /// Each sample's advice on WOB ([`smooth_wob_down`]).
@@ -202,10 +204,10 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
             .into_iter()
             .map(|x| x.0),
     );
-    let mut per_sample: Vec<Vec<Row>> = stretches
+    let families: Vec<Families> = stretches
         .iter()
         .enumerate()
-        .map(|(i, s)| {
+        .map(|(i, _)| {
             let fam = |f: NodeFamily| at_sample.get(&map.sample_key(i, f));
             let mut why = Vec::new();
             let rotation = match (&joined[i], &rot[i], &below[i]) {
@@ -226,7 +228,21 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
                 &mut why,
                 NodeEdges::cycles,
             );
-            sample_rows(i as u32, &s.params, &map, rotation, cycles, &why)
+            (rotation, cycles, why)
+        })
+        .collect();
+    let mut per_sample: Vec<Vec<Row>> = families
+        .iter()
+        .enumerate()
+        .map(|(i, (r, c, why))| {
+            sample_rows(
+                i as u32,
+                &stretches[i].params,
+                &map,
+                r.clone(),
+                c.clone(),
+                why,
+            )
         })
         .collect();
     let full_of = |per_sample: &[Vec<Row>]| {
@@ -245,14 +261,15 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
         below.iter().filter(|b| b.is_some()).count(),
         again.len()
     );
-    let t_tori = std::time::Instant::now();
-    let tori = tori_in_play(job, stretches, &mut per_sample, &pool);
-    if tori[1] > 0 {
+    let t_lobed = std::time::Instant::now();
+    let lobed = lobed_in_play(job, stretches, &mut per_sample, &families, &map, &pool);
+    if lobed[1] > 0 {
         eprintln!(
-            "{}: {} samples computed at the sample with the tori, in {:.1} s",
+            "{}: {} samples with the lobed model's stick-slip edge ({}) computed at the sample, in {:.1} s",
             job.name,
-            tori[1],
-            t_tori.elapsed().as_secs_f64()
+            lobed[1],
+            job.stick_slip_edge.as_str(),
+            t_lobed.elapsed().as_secs_f64()
         );
     }
     let full = full_of(&per_sample);
@@ -275,7 +292,7 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
             nodes: n_nodes,
             nodes_failed,
             full,
-            tori,
+            lobed,
             verified,
             wob_down,
             cost_s: [t_nodes, t_samples, t.elapsed().as_secs_f64()],
@@ -283,20 +300,33 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
     })
 }
 
-/// The samples whose rig speed lies within [`TORUS_LOSS_WITHIN`] below a
-/// flat fold of their interpolated envelope ([`flat_fold_in_play`]), where
-/// the lobed model's tori could change the class at that speed: with the
-/// job's edge [`StickSlipEdge::Torus`] each computed in full at the sample
-/// with the tori (in parallel, 10 s to 4 minutes each) and its rows
-/// replaced, the reason kept. Elsewhere the tori's end, below the flat
-/// fold, would move an edge but not the class at the rig's speed, and the
-/// flat edge stays: it bounds the stick-slip from above, so the window it
+/// A sample's families' edges (interpolated or its own) and the reasons
+/// any was computed at the sample.
+type Families = (
+    Result<Edges<RotationState>, String>,
+    Result<Edges<bool>, String>,
+    Vec<String>,
+);
+
+/// The samples whose rig speed lies within [`LOBED_IN_PLAY`] below a flat
+/// fold of their interpolated envelope ([`flat_fold_in_play`]), where the
+/// lobed model's own stick-slip edge could change the class at that
+/// speed. With the job's edge [`StickSlipEdge::Torus`] each is computed in
+/// full at the sample with the tori (10 s to 4 minutes each); with
+/// [`StickSlipEdge::Runs`] its interpolated flat fold is moved to where
+/// runs of the lobed model from rest stop stick-slipping below it
+/// ([`lobed_end_by_runs`], a fraction of a second each). Both in parallel,
+/// the reason kept. Elsewhere the lobed end, below the flat fold, would
+/// move an edge but not the class at the rig's speed, and the flat edge
+/// stays: it bounds the stick-slip from above, so the smooth window it
 /// gives is the narrower. Returns how many are in play and how many were
 /// computed.
-fn tori_in_play(
+fn lobed_in_play(
     job: &Job,
     stretches: &[super::Stretch],
     per_sample: &mut [Vec<Row>],
+    families: &[Families],
+    map: &Atlas,
     pool: &rayon::ThreadPool,
 ) -> [usize; 2] {
     let in_play: Vec<(usize, f64)> = per_sample
@@ -307,46 +337,58 @@ fn tori_in_play(
             flat_fold_in_play(&ivs, stretches[i].rig_rpm()).map(|f| (i, f))
         })
         .collect();
-    if job.stick_slip_edge != StickSlipEdge::Torus {
+    if job.stick_slip_edge == StickSlipEdge::FlatCycles {
         if !in_play.is_empty() {
             eprintln!(
-                "{}: at {} samples the rig's speed lies within {:.0} % below the flat cycles' fold, where the lobed model's tori could change its class (--stick-slip-edge torus computes them there, 10 s to 4 minutes each)",
+                "{}: at {} samples the rig's speed lies within {:.0} % below the flat cycles' fold, where the lobed model's own stick-slip edge could change its class (--stick-slip-edge runs computes it there)",
                 job.name,
                 in_play.len(),
-                100.0 * TORUS_LOSS_WITHIN
+                100.0 * LOBED_IN_PLAY
             );
         }
         return [in_play.len(), 0];
     }
-    let bar = progress_bar(false, in_play.len() as u64, 0, "samples with the tori");
+    let what = match job.stick_slip_edge {
+        StickSlipEdge::Torus => "samples with the tori",
+        _ => "samples' lobed runs",
+    };
+    let bar = progress_bar(false, in_play.len() as u64, 0, what);
     let computed: Vec<Vec<Row>> = pool.install(|| {
         in_play
             .par_iter()
             .with_max_len(1)
-            .map(|&(i, _)| {
-                let o = &stretches[i].params.operating;
-                let rows = pair(
-                    job,
-                    i as u32,
-                    o.depth_m,
-                    n_to_klbf(o.f_b_n),
-                    Some(&stretches[i].params),
+            .map(|&(i, fold)| {
+                let s = &stretches[i];
+                let o = &s.params.operating;
+                let lead = format!(
+                    "the rig's speed {:.1} rpm lies within {:.0} % below the flat cycles' fold {fold:.1} rpm, where the lobed model's edge could change its class",
+                    s.rig_rpm(),
+                    100.0 * LOBED_IN_PLAY
                 );
+                let rows = if job.stick_slip_edge == StickSlipEdge::Torus {
+                    let mut rows = pair(job, i as u32, o.depth_m, n_to_klbf(o.f_b_n), Some(&s.params));
+                    for r in &mut rows {
+                        r.method_reason = Some(format!("{lead}: computed at the sample with the tori"));
+                    }
+                    rows
+                } else {
+                    let (r, c, why) = &families[i];
+                    let end = lobed_end_by_runs(&s.params, None, fold);
+                    let mut why = why.clone();
+                    why.push(match end {
+                        Some(e) => format!("{lead}: runs from rest at the sample end its stick-slip at {e:.2} rpm"),
+                        None => format!("{lead}: runs from rest at the sample show no end below it, the flat fold stays"),
+                    });
+                    let moved = c.clone().map(|c| lobed_edges(c, end.map(|e| (e, Bound::RunEnd))));
+                    sample_rows(i as u32, &s.params, map, r.clone(), moved, &why)
+                };
                 bar.inc(1);
                 rows
             })
             .collect()
     });
     bar.finish_and_clear();
-    for (&(i, fold), mut rows) in in_play.iter().zip(computed) {
-        let why = format!(
-            "the rig's speed {:.1} rpm lies within {:.0} % below the flat cycles' fold {fold:.1} rpm, where the tori could change its class: computed at the sample with the tori",
-            stretches[i].rig_rpm(),
-            100.0 * TORUS_LOSS_WITHIN
-        );
-        for r in &mut rows {
-            r.method_reason = Some(why.clone());
-        }
+    for (&(i, _), rows) in in_play.iter().zip(computed) {
         per_sample[i] = rows;
     }
     [in_play.len(), in_play.len()]
@@ -536,7 +578,7 @@ pub fn smooth_wob_down(map: &Atlas, i: usize, wob: f64, rpm: f64) -> Option<(f64
 /// `job.verify_samples` tracked samples, picked at random (seed 1), each
 /// computed in full (with the job's census checks) and compared. The full
 /// envelope takes the flat edge the tracked samples interpolate, whatever
-/// the job's edge (those computed with the tori are not tracked, so not
+/// the job's edge (those with the lobed edge at the sample are not tracked, so not
 /// picked).
 fn verify(
     job: &Job,

@@ -69,6 +69,13 @@ pub struct EnvelopeSpec {
     /// compared with the interpolated envelope (`verify.parquet`).
     #[serde(default)]
     pub verify_samples: u32,
+    /// Where the stick-slip edge comes from with a lobed surface:
+    /// `"flat_cycles"` (the default: the fold of the cycles without the
+    /// lobes), `"runs"` or `"torus"` (the lobed model's own edge at the
+    /// samples whose rig speed lies within 25 % below the flat fold;
+    /// docs/envelope.md).
+    #[serde(default)]
+    pub stick_slip_edge: drillsweep_model::envelope::StickSlipEdge,
 }
 
 /// A two-value range `[from, to]` of a spec, refused with any other
