@@ -258,6 +258,9 @@ rotary_speed = "rpm"
     // cycles' edges interpolated.
     let (class, method, tori, e) = at("runs", "runs");
     assert_eq!(class, ["smooth_only", "bistable"]);
+    // Smooth at the logged WOB: no weight need come off there.
+    let o = read(&d.join("runs/operating.parquet"));
+    assert_eq!(f64s(&o, "smooth_wob_down_klbf")[0], 10.0, "{o:?}");
     assert_eq!(method, ["mixed", "tracked"]);
     assert_eq!(tori, [Some(1), Some(1)]);
     let runs: Vec<f64> = f64s(&e, "rpm_to")

@@ -302,10 +302,13 @@ pub fn run(
     let stretches = stretches_of(&f.seen);
     let mut rows: Vec<Row> = Vec::new();
     let mut wob_down = Vec::new();
-    let mut full = 0;
+    let (mut full, mut in_play) = (0, 0);
     for (i, s) in f.seen.iter().enumerate() {
         let (r, w) = s.computed.clone().unwrap_or_default();
         full += usize::from(r.first().is_some_and(|r| r.method != Method::Tracked));
+        let ivs: Vec<_> = r.iter().filter_map(|r| r.interval).collect();
+        let rig = drillsweep_model::units::rad_s_to_rpm(s.params.operating.omega_mr_rad_s);
+        in_play += usize::from(drillsweep_model::envelope::flat_fold_in_play(&ivs, rig).is_some());
         rows.extend(r.into_iter().map(|mut r| {
             r.pair = i as u32;
             r
@@ -319,7 +322,7 @@ pub fn run(
         nodes: nodes.0,
         nodes_failed: nodes.1,
         full,
-        lobed: [0, 0],
+        lobed: [in_play, 0],
         verified: vec![],
         wob_down,
         cost_s: [startup_s, t0.elapsed().as_secs_f64() - startup_s, 0.0],

@@ -262,7 +262,9 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
         again.len()
     );
     let t_lobed = std::time::Instant::now();
-    let lobed = lobed_in_play(job, stretches, &mut per_sample, &families, &map, &pool);
+    let (in_play, lobed_at) =
+        lobed_in_play(job, stretches, &mut per_sample, &families, &map, &pool);
+    let lobed = [in_play, lobed_at.iter().filter(|&&x| x).count()];
     if lobed[1] > 0 {
         eprintln!(
             "{}: {} samples with the lobed model's stick-slip edge ({}) computed at the sample, in {:.1} s",
@@ -279,7 +281,22 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
             .par_iter()
             .enumerate()
             .map(|(i, s)| {
-                smooth_wob_down(&map, i, n_to_klbf(s.params.operating.f_b_n), s.rig_rpm())
+                let wob = n_to_klbf(s.params.operating.f_b_n);
+                // Where the lobed edge made the rig's speed smooth, no
+                // weight need come off (the search below reads the flat
+                // edges).
+                let rig = s.rig_rpm();
+                let smooth_here = lobed_at[i].then(|| {
+                    per_sample[i].iter().filter_map(|r| r.interval).find(|iv| {
+                        iv.class == EnvelopeClass::SmoothOnly
+                            && rig >= iv.rpm_from
+                            && rig <= iv.rpm_to
+                    })
+                });
+                match smooth_here.flatten() {
+                    Some(iv) => Some((wob, nearest_end(&iv, rig))),
+                    None => smooth_wob_down(&map, i, wob, rig),
+                }
             })
             .collect()
     });
@@ -319,8 +336,8 @@ type Families = (
 /// the reason kept. Elsewhere the lobed end, below the flat fold, would
 /// move an edge but not the class at the rig's speed, and the flat edge
 /// stays: it bounds the stick-slip from above, so the smooth window it
-/// gives is the narrower. Returns how many are in play and how many were
-/// computed.
+/// gives is the narrower. Returns how many are in play, and whether each
+/// sample's lobed edge was computed.
 fn lobed_in_play(
     job: &Job,
     stretches: &[super::Stretch],
@@ -328,7 +345,8 @@ fn lobed_in_play(
     families: &[Families],
     map: &Atlas,
     pool: &rayon::ThreadPool,
-) -> [usize; 2] {
+) -> (usize, Vec<bool>) {
+    let mut at = vec![false; per_sample.len()];
     let in_play: Vec<(usize, f64)> = per_sample
         .iter()
         .enumerate()
@@ -346,7 +364,7 @@ fn lobed_in_play(
                 100.0 * LOBED_IN_PLAY
             );
         }
-        return [in_play.len(), 0];
+        return (in_play.len(), at);
     }
     let what = match job.stick_slip_edge {
         StickSlipEdge::Torus => "samples with the tori",
@@ -390,8 +408,18 @@ fn lobed_in_play(
     bar.finish_and_clear();
     for (&(i, _), rows) in in_play.iter().zip(computed) {
         per_sample[i] = rows;
+        at[i] = true;
     }
-    [in_play.len(), in_play.len()]
+    (in_play.len(), at)
+}
+
+/// The bound of the end of `iv` nearer `rpm`.
+fn nearest_end(iv: &Interval, rpm: f64) -> Bound {
+    if (rpm - iv.rpm_from).abs() <= (iv.rpm_to - rpm).abs() {
+        iv.bound_from
+    } else {
+        iv.bound_to
+    }
 }
 
 /// A node's key and edges (or why they could not be computed).
@@ -544,15 +572,8 @@ pub fn smooth_wob_down(map: &Atlas, i: usize, wob: f64, rpm: f64) -> Option<(f64
             iv.class == EnvelopeClass::SmoothOnly && rpm >= iv.rpm_from && rpm <= iv.rpm_to
         }))
     };
-    let edge = |iv: Interval| {
-        if (rpm - iv.rpm_from).abs() <= (iv.rpm_to - rpm).abs() {
-            iv.bound_from
-        } else {
-            iv.bound_to
-        }
-    };
     if let Some(iv) = smooth(wob).ok()? {
-        return Some((wob, edge(iv)));
+        return Some((wob, nearest_end(&iv, rpm)));
     }
     let mut above = wob;
     while above > lowest {
@@ -568,7 +589,7 @@ pub fn smooth_wob_down(map: &Atlas, i: usize, wob: f64, rpm: f64) -> Option<(f64
                     b = m;
                 }
             }
-            return smooth(a).ok()?.map(|iv| (a, edge(iv)));
+            return smooth(a).ok()?.map(|iv| (a, nearest_end(&iv, rpm)));
         }
         above = w;
     }
