@@ -8,6 +8,7 @@ mod envelope;
 mod follow;
 mod hardening;
 mod inputs;
+mod lobed;
 mod logs;
 mod report;
 mod sweeps;
