@@ -1,9 +1,9 @@
 //! The envelope at 1800 m in shale (k_c 1.09e7) for WOB 2 to 20 klbf over
 //! 20-200 rpm: the intervals and their bounds, and the cost. With
 //! arguments, one WOB and range, and the stick-slip edge from the flat
-//! cycles or the tori:
+//! cycles, the tori or runs of the lobed model:
 //!
-//! `cargo run --release -p drillsweep-model --example envelope [-- WOB_KLBF FROM TO flat|torus]`
+//! `cargo run --release -p drillsweep-model --example envelope [-- WOB_KLBF FROM TO flat|torus|runs]`
 
 use drillsweep_model::Params;
 use drillsweep_model::bifurcation::ContinuationSettings;
@@ -20,6 +20,7 @@ fn main() {
     let (from, to) = (num(1).unwrap_or(20.0), num(2).unwrap_or(200.0));
     let edge = match args.get(3).map(String::as_str) {
         Some("torus") => StickSlipEdge::Torus,
+        Some("runs") => StickSlipEdge::Runs,
         _ => StickSlipEdge::FlatCycles,
     };
     let t = std::time::Instant::now();
