@@ -346,6 +346,34 @@ pub(crate) fn data(name: &str) -> String {
 }
 
 pub(crate) fn log_spec(path: &str, columns: &str, units: &str, extra: &str) -> String {
+    log_spec_over(path, columns, units, extra, &LOG_SPAN)
+}
+
+/// Where a log spec's depth sweep runs and its one rock interval lies.
+pub(crate) struct LogSpan {
+    /// The sweep's depths, m.
+    pub depths_m: (f64, f64),
+    /// The shale interval's depths, m, and its k_c, N/m.
+    pub shale: (f64, f64, f64),
+}
+
+/// [`log_spec`]'s span: 1500-1508 m in shale of k_c 6e6 from 1400 to 1600 m.
+pub(crate) const LOG_SPAN: LogSpan = LogSpan {
+    depths_m: (1500.0, 1508.0),
+    shale: (1400.0, 1600.0, 6e6),
+};
+
+/// A depth sweep over a log at `path` (`columns`, `units`: inline TOML
+/// tables), `extra` lines in its `[depth.well]`, over `span`.
+pub(crate) fn log_spec_over(
+    path: &str,
+    columns: &str,
+    units: &str,
+    extra: &str,
+    span: &LogSpan,
+) -> String {
+    let (from, to) = span.depths_m;
+    let (top, bottom, k_c) = span.shale;
     format!(
         r#"
 name = "log"
@@ -353,17 +381,17 @@ name = "log"
 duration_s = 20.0
 transient_s = 10.0
 [depth]
-from_m = 1500.0
-to_m = 1508.0
+from_m = {from:?}
+to_m = {to:?}
 step_m = 1.0
 continuation = "independent"
 [depth.well]
 {extra}
 [[depth.well.intervals]]
-from_m = 1400.0
-to_m = 1600.0
+from_m = {top:?}
+to_m = {bottom:?}
 lithology = "shale"
-k_c_n_per_m = 6e6
+k_c_n_per_m = {k_c:e}
 [depth.well.log]
 path = "{path}"
 columns = {columns}

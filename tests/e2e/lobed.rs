@@ -57,35 +57,15 @@ fn a_tracked_envelope_takes_the_lobed_edge_where_it_could_change_the_class_at_th
         "log.csv",
         "depth_m,wob_klbf,rpm\n1800.0,10,134\n1801.0,10,100\n",
     );
-    let spec = format!(
-        r#"
-name = "tori-well"
-[window]
-duration_s = 20.0
-transient_s = 10.0
-[depth]
-from_m = 1800.0
-to_m = 1801.0
-step_m = 1.0
-continuation = "independent"
-[depth.well]
-[[depth.well.intervals]]
-from_m = 1700.0
-to_m = 1900.0
-lithology = "shale"
-k_c_n_per_m = 1.09e7
-[depth.well.log]
-path = "{}"
-[depth.well.log.columns]
-depth = "depth_m"
-wob = "wob_klbf"
-rotary_speed = "rpm"
-[depth.well.log.units]
-depth = "m"
-wob = "klbf"
-rotary_speed = "rpm"
-"#,
-        csv.display()
+    let spec = log_spec_over(
+        csv.to_str().unwrap(),
+        r#"{ depth = "depth_m", wob = "wob_klbf", rotary_speed = "rpm" }"#,
+        r#"{ depth = "m", wob = "klbf", rotary_speed = "rpm" }"#,
+        "",
+        &LogSpan {
+            depths_m: (1800.0, 1801.0),
+            shale: (1700.0, 1900.0, 1.09e7),
+        },
     );
     let well = write_spec(&d, "well.toml", &spec);
     let well = well.to_str().unwrap();

@@ -138,11 +138,11 @@ pub enum StickSlipEdge {
     /// Where runs of the lobed model stop stick-slipping below the flat
     /// fold ([`runs::lobed_end_by_runs`]: a scan down from the flat fold,
     /// then a bisection, each speed a run from rest and one from the flat
-    /// stable cycle; 0.2 to 0.3 s a pair above the flat cycles' 3.5 s).
-    /// A bound from below of the lobed stick-slip's end: at 1800 m, 10
-    /// klbf, k_c 1.09e7, 132.11 rpm against the tori's 132.21; on Volve
-    /// F-5 at 3,700 m, where the tori cannot be followed, 128.0 rpm
-    /// against the flat fold's 152.03 (docs/envelope.md).
+    /// stable cycle; 0.2 to 0.5 s a pair above the flat cycles' 1.2 to
+    /// 3.5 s). A bound from below of the lobed stick-slip's end: at 1800
+    /// m, 10 klbf, k_c 1.09e7, 132.19 rpm against the tori's 132.21; on
+    /// Volve F-5 at 3,700 m, where the tori cannot be followed, 134.47
+    /// rpm against the flat fold's 152.03 (docs/envelope.md).
     Runs,
 }
 
@@ -531,8 +531,8 @@ pub const TORUS_LOSS_WITHIN: f64 = 0.15;
 /// How far below the flat cycles' fold the lobed model's own stick-slip
 /// edge may lie, as a fraction of the fold's speed ([`flat_fold_in_play`]).
 /// Measured: the tori's end 0.04 to 6 % below it at 1800 m (2 to 16
-/// klbf, k_c 1.09e7 and 1.2e8), and the runs' end 16 % below it on Volve
-/// F-5 at 3,700 m, 15.7 klbf, k_c 4.6e7 (128.0 against 152.03 rpm;
+/// klbf, k_c 1.09e7 and 1.2e8), and the runs' end up to 15.8 % below it
+/// along Volve F-5 (2,494 samples at 3,294 to 3,791 m, median 9.2 %;
 /// docs/envelope.md). 25 % holds both with room.
 pub const LOBED_IN_PLAY: f64 = 0.25;
 

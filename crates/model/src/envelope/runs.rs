@@ -18,7 +18,9 @@
 //!
 //! It is a bound from below of where a stable stick-slip motion exists:
 //! a thin basin near the end can hold neither start. Measured at 1800 m,
-//! 10 klbf, k_c 1.09e7: 132.11 rpm, against the tori's end at 132.21 rpm.
+//! 10 klbf, k_c 1.09e7: 132.19 rpm, against the tori's end at 132.21 rpm;
+//! along Volve F-5 censuses still find stick-slip up to a few rpm above it
+//! (docs/envelope.md).
 
 use crate::bifurcation::Branch;
 use crate::params::Params;
@@ -27,8 +29,8 @@ use crate::start::BitState;
 use crate::units::rpm_to_rad_s;
 
 /// The scan's step down from the flat fold, as a fraction of its speed:
-/// the lobed end lay 3 % below it at 1800 m, 10 klbf, and 16 % below it on
-/// Volve F-5 (3,700 m), so 0.5 % takes 6 to 32 steps.
+/// the lobed end lay 3 % below it at 1800 m, 10 klbf, and up to 16 %
+/// below it along Volve F-5, so 0.5 % takes 6 to 32 steps.
 pub const RUNS_STEP: f64 = 0.005;
 
 /// How far below the flat fold the scan goes, as a fraction of its speed.

@@ -310,7 +310,7 @@ pub(crate) fn job_of(a: &EnvelopeArgs) -> Result<(Job, serde_json::Value)> {
         .resolve(a.well.is_some() && a.at_depth_m.is_none());
     if a.follow && edge != StickSlipEdge::FlatCycles {
         anyhow::bail!(
-            "--stick-slip-edge {} with --follow: a followed log takes the flat edge; rerun the stretch with --stick-slip-edge {} (the tori take 10 s to 4 minutes a sample, longer than a log's samples come in)",
+            "--stick-slip-edge {} with --follow: a followed log takes the flat edge (its manifest counts the samples where the lobed edge could change the class); rerun the log with --well and --stick-slip-edge {} for it",
             edge.as_str(),
             edge.as_str()
         );

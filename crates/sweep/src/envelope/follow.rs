@@ -41,7 +41,7 @@ use serde_json::json;
 use super::pairs::{Method, Row, settings_of};
 use super::spec::Job;
 use super::tables::{Standing, assemble};
-use super::tracked::{TrackedInfo, own_or, sample_rows, smooth_wob_down};
+use super::tracked::{TrackedInfo, fold_in_play, own_or, sample_rows, smooth_wob_down};
 use super::well::Stretch;
 use super::workers::Workers;
 use crate::input::log::LogSample;
@@ -306,9 +306,8 @@ pub fn run(
     for (i, s) in f.seen.iter().enumerate() {
         let (r, w) = s.computed.clone().unwrap_or_default();
         full += usize::from(r.first().is_some_and(|r| r.method != Method::Tracked));
-        let ivs: Vec<_> = r.iter().filter_map(|r| r.interval).collect();
         let rig = drillsweep_model::units::rad_s_to_rpm(s.params.operating.omega_mr_rad_s);
-        in_play += usize::from(drillsweep_model::envelope::flat_fold_in_play(&ivs, rig).is_some());
+        in_play += usize::from(fold_in_play(&r, rig).is_some());
         rows.extend(r.into_iter().map(|mut r| {
             r.pair = i as u32;
             r

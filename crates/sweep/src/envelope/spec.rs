@@ -40,9 +40,10 @@ pub struct Job {
     /// compute in full as well and compare (`verify.parquet`).
     pub verify_samples: u32,
     /// Where the stick-slip edge of each pair computed in full comes from.
-    /// With `tracked` and [`StickSlipEdge::Torus`]: the samples whose rig
-    /// speed lies where the tori could change its class are computed with
-    /// them, the others interpolate the flat edge (`tracked.rs`).
+    /// With `tracked` and [`StickSlipEdge::Torus`] or
+    /// [`StickSlipEdge::Runs`]: the samples whose rig speed lies where the
+    /// lobed edge could change its class take it, the others interpolate
+    /// the flat edge (`tracked.rs`).
     pub stick_slip_edge: StickSlipEdge,
 }
 

@@ -88,6 +88,20 @@ pub struct TrackedInfo {
     pub cost_s: [f64; 3],
 }
 
+/// The `smooth_only` interval of `ivs` holding `rpm`, if any.
+fn smooth_holding(ivs: impl IntoIterator<Item = Interval>, rpm: f64) -> Option<Interval> {
+    ivs.into_iter()
+        .find(|iv| iv.class == EnvelopeClass::SmoothOnly && rpm >= iv.rpm_from && rpm <= iv.rpm_to)
+}
+
+/// The flat cycles' fold near which the lobed model's edge could change
+/// the class of a sample's `rows` at the rig's speed `rig_rpm`
+/// ([`flat_fold_in_play`]).
+pub(crate) fn fold_in_play(rows: &[Row], rig_rpm: f64) -> Option<f64> {
+    let ivs: Vec<Interval> = rows.iter().filter_map(|r| r.interval).collect();
+    flat_fold_in_play(&ivs, rig_rpm)
+}
+
 fn class_at(rpm: f64, ivs: &[Interval]) -> Option<&'static str> {
     ivs.iter()
         .find(|i| rpm >= i.rpm_from && rpm <= i.rpm_to)
@@ -286,13 +300,8 @@ pub fn compute(job: &Job, atlas: &AtlasSettings, threads: Option<usize>) -> Resu
                 // weight need come off (the search below reads the flat
                 // edges).
                 let rig = s.rig_rpm();
-                let smooth_here = lobed_at[i].then(|| {
-                    per_sample[i].iter().filter_map(|r| r.interval).find(|iv| {
-                        iv.class == EnvelopeClass::SmoothOnly
-                            && rig >= iv.rpm_from
-                            && rig <= iv.rpm_to
-                    })
-                });
+                let smooth_here = lobed_at[i]
+                    .then(|| smooth_holding(per_sample[i].iter().filter_map(|r| r.interval), rig));
                 match smooth_here.flatten() {
                     Some(iv) => Some((wob, nearest_end(&iv, rig))),
                     None => smooth_wob_down(&map, i, wob, rig),
@@ -350,10 +359,7 @@ fn lobed_in_play(
     let in_play: Vec<(usize, f64)> = per_sample
         .iter()
         .enumerate()
-        .filter_map(|(i, rows)| {
-            let ivs: Vec<Interval> = rows.iter().filter_map(|r| r.interval).collect();
-            flat_fold_in_play(&ivs, stretches[i].rig_rpm()).map(|f| (i, f))
-        })
+        .filter_map(|(i, rows)| fold_in_play(rows, stretches[i].rig_rpm()).map(|f| (i, f)))
         .collect();
     if job.stick_slip_edge == StickSlipEdge::FlatCycles {
         if !in_play.is_empty() {
@@ -568,9 +574,7 @@ pub fn smooth_wob_down(map: &Atlas, i: usize, wob: f64, rpm: f64) -> Option<(f64
             return Ok(None);
         }
         let rotation = map.rotation_at_wob(i, w)?;
-        Ok(map.intervals(rotation, cycles).into_iter().find(|iv| {
-            iv.class == EnvelopeClass::SmoothOnly && rpm >= iv.rpm_from && rpm <= iv.rpm_to
-        }))
+        Ok(smooth_holding(map.intervals(rotation, cycles), rpm))
     };
     if let Some(iv) = smooth(wob).ok()? {
         return Some((wob, nearest_end(&iv, rpm)));
@@ -599,8 +603,8 @@ pub fn smooth_wob_down(map: &Atlas, i: usize, wob: f64, rpm: f64) -> Option<(f64
 /// `job.verify_samples` tracked samples, picked at random (seed 1), each
 /// computed in full (with the job's census checks) and compared. The full
 /// envelope takes the flat edge the tracked samples interpolate, whatever
-/// the job's edge (those with the lobed edge at the sample are not tracked, so not
-/// picked).
+/// the job's edge (those with the lobed edge at the sample are not
+/// tracked, so not picked).
 fn verify(
     job: &Job,
     stretches: &[super::Stretch],
@@ -620,9 +624,15 @@ fn verify(
     }
     let mut picked = tracked[..n].to_vec();
     picked.sort_unstable();
-    let job = &Job {
-        stick_slip_edge: StickSlipEdge::FlatCycles,
-        ..job.clone()
+    let flat;
+    let job = if n == 0 || job.stick_slip_edge == StickSlipEdge::FlatCycles {
+        job
+    } else {
+        flat = Job {
+            stick_slip_edge: StickSlipEdge::FlatCycles,
+            ..job.clone()
+        };
+        &flat
     };
     pool.install(|| {
         picked
